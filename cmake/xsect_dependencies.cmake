@@ -1,0 +1,18 @@
+# All dependencies are Debian 12 packages (scripts/install-deps.sh installs them).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(MPI COMPONENTS C QUIET)   # VTK's config needs MPI's C target
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel FiltersCore FiltersGeneral FiltersSources
+  IOXML IOPLY IOGeometry IOImage RenderingCore RenderingOpenGL2 InteractionStyle
+  RenderingFreeType)
+find_package(CLI11 QUIET CONFIG)
+if(NOT TARGET CLI11::CLI11)
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_library(CLI11::CLI11 INTERFACE IMPORTED)
+  set_target_properties(CLI11::CLI11 PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${CLI11_INCLUDE_DIR})
+endif()
+if(XSECT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()

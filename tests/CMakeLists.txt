@@ -1,0 +1,15 @@
+# One gtest binary per module: tests/<module>/*_test.cpp -> test_xsect_<module>.
+# Tests that take long get the ctest label `slow` (set_tests_properties in the module dir).
+foreach(m sections meshing io eval core ingest fairing cli)
+  file(GLOB T CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/*_test.cpp)
+  if(T)
+    set(libs xsect::sections xsect::meshing xsect::io xsect::eval nlohmann_json::nlohmann_json)
+    foreach(opt core ingest fairing)
+      if(TARGET xsect_${opt})
+        list(APPEND libs xsect_${opt})
+      endif()
+    endforeach()
+    xsect_add_module_tests(${m} SOURCES ${T} LIBS ${libs})
+    target_include_directories(test_xsect_${m} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+endforeach()
