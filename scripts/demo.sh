@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The main job on the bundled default: four-sphere phantom (15 labelled domains) sliced by
+# fan-shaped partial frames -> exact reconstruction -> validation -> picture.
+# Usage: scripts/demo.sh [OUTDIR]   (default: ./xsect-demo)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+out="$(realpath -m "${1:-xsect-demo}")"
+"$here/scripts/install-deps.sh"
+build="$here/build"
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DXSECT_BUILD_TESTS=OFF >/dev/null
+cmake --build "$build" -j"$(nproc)" --target xsect
+x="$build/tools/xsect"
+mkdir -p "$out"
+"$x" phantom spheres --planes oblique -o "$out/phantom"
+"$x" reconstruct "$out/phantom/sections.json" -o "$out/reconstruction"
+"$x" validate "$out/reconstruction" --sections "$out/phantom/sections.json"
+if "$x" --help | grep -q "^  render"; then
+  xvfb-run -a "$x" render "$out/reconstruction" -o "$out/picture.png" --sections
+fi
+echo "results: $out"
