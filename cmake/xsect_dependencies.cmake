@@ -16,3 +16,8 @@ endif()
 if(XSECT_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
+# ITK: label images and volumes (modules/ingest only, linked PRIVATE). ITK and CGAL must
+# never meet in one translation unit (LIBRARY-NOTES.md: bundled Eigen clash).
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD
+  ITKIOMeta ITKIOPNG)
+include(${ITK_USE_FILE})
