@@ -18,6 +18,7 @@ if(XSECT_BUILD_TESTS)
 endif()
 # ITK: label images and volumes (modules/ingest only, linked PRIVATE). ITK and CGAL must
 # never meet in one translation unit (LIBRARY-NOTES.md: bundled Eigen clash).
+# include(${ITK_USE_FILE}) is done in modules/ingest/CMakeLists.txt, NOT here: it adds ITK's
+# include directories (with its bundled Eigen) to every target of the directory it runs in.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD
   ITKIOMeta ITKIOPNG)
-include(${ITK_USE_FILE})
