@@ -14,3 +14,9 @@ foreach(m sections meshing io eval core ingest fairing cli)
     add_dependencies(test_xsect_${m} xsect)
   endif()
 endforeach()
+# White-box tests of the core's private stages (hand-made pieces) need its private headers
+# and CGAL's flags (-frounding-math).
+if(TARGET test_xsect_core)
+  target_include_directories(test_xsect_core PRIVATE ${CMAKE_SOURCE_DIR}/modules/core/src)
+  target_link_libraries(test_xsect_core PRIVATE CGAL::CGAL Threads::Threads)
+endif()
