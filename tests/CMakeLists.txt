@@ -20,8 +20,3 @@ if(TARGET test_xsect_core)
   target_include_directories(test_xsect_core PRIVATE ${CMAKE_SOURCE_DIR}/modules/core/src)
   target_link_libraries(test_xsect_core PRIVATE CGAL::CGAL Threads::Threads)
 endif()
-# Core tests check private contracts (src/internal/*.h, CGAL inside).
-if(TARGET test_xsect_core)
-  target_include_directories(test_xsect_core PRIVATE ${CMAKE_SOURCE_DIR}/modules/core/src)
-  target_link_libraries(test_xsect_core PRIVATE CGAL::CGAL)
-endif()
