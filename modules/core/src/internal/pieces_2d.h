@@ -1,0 +1,75 @@
+#pragma once
+// PRIVATE to xsect::core: the 2D (in-plane) half of the 2D stage (DESIGN §2, §3 step 1).
+// All coordinates are a section's exact in-plane coordinates (s, t); see pieces.cpp for how
+// they relate to world space. Everything here is exact (Epeck); no tolerance anywhere.
+#include <optional>
+#include <vector>
+
+#include "internal/pieces.h"
+#include "xsect/sections/section_set.h"
+
+namespace xsect::core::internal {
+
+using Point2E = K::Point_2;
+using Ring2E = std::vector<Point2E>;
+
+/// f(p) = a*s + b*t + c: an exact affine function of the plane.
+struct Affine2 {
+  FT a = 0, b = 0, c = 0;
+  FT operator()(const Point2E& p) const { return a * p.x() + b * p.y() + c; }
+};
+
+/// One convex labelled polygon of a section's extended image E_Q.
+/// `ring`: counter-clockwise, >= 3 vertices, no two consecutive edges collinear, nonzero area.
+/// `offset`: nullopt inside the known region (a = 0 there); otherwise the exterior mitered
+/// offset distance a(p) on this polygon, affine (DESIGN §3), >= 0 on the polygon.
+struct LabelledConvex2 {
+  Ring2E ring;
+  sections::Label label = 0;
+  std::optional<Affine2> offset;
+};
+
+/// A piece of a known-region boundary ring: the image label just inside, K on the left of
+/// from -> to. The runs of one ring are consecutive and close up.
+struct BoundaryRun {
+  Point2E from, to;
+  sections::Label label = 0;
+};
+struct KnownPolygonRuns {
+  std::vector<BoundaryRun> outer;               ///< counter-clockwise
+  std::vector<std::vector<BoundaryRun>> holes;  ///< clockwise
+};
+
+/// Result of labelling the image inside the known region.
+struct KnownImage2 {
+  std::vector<LabelledConvex2> inside;       ///< convex parts of K ∩ D, one label each
+  std::vector<KnownPolygonRuns> boundaries;  ///< empty for a full section
+};
+
+/// Labels the image of `sec` on its known region K (D itself when sec.known is nullopt),
+/// clipped to the convex domain `domain` (the box cross-section, counter-clockwise), and
+/// decomposes K ∩ D into convex labelled polygons (constrained Delaunay triangulation of all
+/// rings with exact intersections, then Hertel–Mehlhorn merging of same-label triangles).
+/// Also returns, for a partial section, the labels along the full boundary of K (not clipped).
+/// Cost: O(N log N) for the triangulation of N ring vertices (+ intersections), plus
+/// O(C·N) exact point-in-polygon tests for C connected components of the subdivision.
+/// Throws InputError if two regions overlap.
+KnownImage2 label_known_region(const sections::Section& sec, const Ring2E& domain);
+
+/// Clips a convex counter-clockwise polygon by { f <= 0 } (Sutherland–Hodgman, exact).
+/// Returns an empty ring when the remainder has zero area. Collinear vertices are dropped.
+Ring2E clip_convex(const Ring2E& poly, const Affine2& f);
+
+/// Drops repeated and straight (collinear) vertices of a convex ring; empty if degenerate.
+Ring2E normalize_convex(const Ring2E& poly);
+
+/// The extended image outside K, clipped to `domain`: convex labelled polygons carrying the
+/// affine offset distance a. Covers D \ K exactly (with the interior parts: all of D).
+/// Convex K (one polygon, no holes, convex): a = max_j a_j over edge lines, each face is
+/// { a_e >= a_j for all j }, cut into strips perpendicular to e through its label changes.
+/// Otherwise: exterior straight skeleton of K, recomputed exactly (docs/core-fronts.md).
+std::vector<LabelledConvex2> extend_image(const sections::Section& sec,
+                                          const std::vector<KnownPolygonRuns>& boundaries,
+                                          const Ring2E& domain);
+
+}  // namespace xsect::core::internal

@@ -1,0 +1,218 @@
+// build_pieces: box faces and the affine front pieces of every section (DESIGN §2, §3.1).
+// In-plane coordinates of a world point y for section Q (exact linear forms):
+//   s(y) = u·(y-o), t(y) = v·(y-o), h(y) = n·(y-o)
+// u, v are the input doubles taken as exact; n = u x v is normalised once in double and then
+// taken as exact (DESIGN §3 "Exactness rules"). Input polygon vertices (x, y) are the points
+// with s = x, t = y on h = 0. A 2D halfplane { a s + b t + c <= 0 } is the 3D halfspace
+// { (a u + b v)·y + c - (a u + b v)·o <= 0 }: the prism over it along ker(s, t).
+#include <CGAL/Interval_nt.h>
+#include <CGAL/convex_hull_2.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "internal/pieces.h"
+#include "internal/pieces_2d.h"
+#include "xsect/common/errors.h"
+
+namespace xsect::core::internal {
+namespace {
+
+using IA = CGAL::Interval_nt<false>;
+using P3 = K::Point_3;
+using V3 = K::Vector_3;
+
+struct Frame {
+  P3 o;
+  V3 u, v, n;
+  std::array<std::array<IA, 3>, 3> inv;  ///< rows: y - o = inv · (s, t, h), rigorous intervals
+};
+
+Frame make_frame(const sections::Section& sec) {
+  Frame f;
+  f.o = P3(sec.origin.x, sec.origin.y, sec.origin.z);
+  f.u = V3(sec.u.x, sec.u.y, sec.u.z);
+  f.v = V3(sec.v.x, sec.v.y, sec.v.z);
+  const Vector3 nd = sec.normal();
+  const double l = norm(nd);
+  XSECT_CHECK(l > 0, "section axes are parallel (validation missed it)");
+  f.n = V3(nd.x / l, nd.y / l, nd.z / l);
+  // Exact inverse of M (rows u, v, n), then rigorous intervals of its entries.
+  const std::array<V3, 3> r{f.u, f.v, f.n};
+  const FT det = CGAL::determinant(r[0], r[1], r[2]);
+  XSECT_CHECK(!CGAL::is_zero(det), "singular section frame");
+  // inv = adj(M)/det; columns of inv are (r1 x r2, r2 x r0, r0 x r1)/det.
+  const std::array<V3, 3> c{CGAL::cross_product(r[1], r[2]), CGAL::cross_product(r[2], r[0]),
+                            CGAL::cross_product(r[0], r[1])};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) f.inv[std::size_t(i)][std::size_t(j)] = CGAL::to_interval(c[std::size_t(j)][i] / det);
+  return f;
+}
+
+/// L(y) = g·y + k for the in-plane affine form a s + b t + c.
+struct Affine3 {
+  V3 g;
+  FT k;
+};
+Affine3 lift(const Frame& f, const Affine2& a) {
+  const V3 g = a.a * f.u + a.b * f.v;
+  return {g, a.c - g * (f.o - CGAL::ORIGIN)};
+}
+K::Plane_3 plane_le0(const Affine3& L) { return K::Plane_3(L.g.x(), L.g.y(), L.g.z(), L.k); }
+Affine3 neg(const Affine3& L) { return {-L.g, -L.k}; }
+Affine3 sub(const Affine3& A, const Affine3& B) { return {A.g - B.g, A.k - B.k}; }
+Affine3 add(const Affine3& A, const Affine3& B) { return {A.g + B.g, A.k + B.k}; }
+
+/// Halfplane { p : p strictly right of a -> b is excluded } as { f <= 0 }.
+Affine2 left_of(const Point2E& p, const Point2E& q) {
+  const FT dx = q.x() - p.x(), dy = q.y() - p.y();
+  return {dy, -dx, dx * p.y() - dy * p.x()};
+}
+
+/// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
+/// meets the box in less than a polygon.
+Ring2E box_cross_section(const Frame& f, const Box3& b) {
+  std::array<std::array<FT, 3>, 8> c;  // (s, t, h) of the 8 corners
+  for (int i = 0; i < 8; ++i) {
+    const P3 y(i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z);
+    const V3 d = y - f.o;
+    c[std::size_t(i)] = {d * f.u, d * f.v, d * f.n};
+  }
+  std::vector<Point2E> pts;
+  for (int i = 0; i < 8; ++i) {
+    const auto& ci = c[std::size_t(i)];
+    if (CGAL::is_zero(ci[2])) pts.emplace_back(ci[0], ci[1]);
+    for (int bit = 1; bit < 8; bit <<= 1) {
+      if (i & bit) continue;
+      const auto& cj = c[std::size_t(i | bit)];
+      if (CGAL::sign(ci[2]) * CGAL::sign(cj[2]) != CGAL::NEGATIVE) continue;
+      const FT lam = ci[2] / (ci[2] - cj[2]);
+      pts.emplace_back(ci[0] + lam * (cj[0] - ci[0]), ci[1] + lam * (cj[1] - ci[1]));
+    }
+  }
+  Ring2E hull;
+  CGAL::convex_hull_2(pts.begin(), pts.end(), std::back_inserter(hull), K());
+  return normalize_convex(hull);
+}
+
+struct Assembler {
+  const Box3& box;
+  std::vector<Piece>& out;
+
+  CGAL::Bbox_3 prism_bbox(const Frame& f, const Ring2E& ring, IA hlo, IA hhi) const {
+    double lo[3] = {box.max.x, box.max.y, box.max.z}, hi[3] = {box.min.x, box.min.y, box.min.z};
+    const double o[3] = {CGAL::to_double(f.o.x()), CGAL::to_double(f.o.y()), CGAL::to_double(f.o.z())};
+    for (const auto& p : ring) {
+      const IA s(CGAL::to_interval(p.x())), t(CGAL::to_interval(p.y()));
+      for (const IA& h : {hlo, hhi}) {
+        for (int i = 0; i < 3; ++i) {
+          const auto& r = f.inv[std::size_t(i)];
+          const IA x = IA(o[i]) + r[0] * s + r[1] * t + r[2] * h;
+          lo[i] = std::min(lo[i], x.inf());
+          hi[i] = std::max(hi[i], x.sup());
+        }
+      }
+    }
+    const double bl[3] = {box.min.x, box.min.y, box.min.z}, bh[3] = {box.max.x, box.max.y, box.max.z};
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::max(lo[i], bl[i]);
+      hi[i] = std::min(hi[i], bh[i]);
+    }
+    return CGAL::Bbox_3(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+  }
+
+  void emit(int section, sections::Label label, const std::vector<Affine3>& prism,
+            std::initializer_list<Affine3> extra, const Affine3& tau, const CGAL::Bbox_3& bb) {
+    Piece p;
+    p.section = section;
+    p.label = label;
+    p.bounds.reserve(prism.size() + extra.size());
+    for (const auto& L : prism) p.bounds.push_back(plane_le0(L));
+    for (const auto& L : extra) p.bounds.push_back(plane_le0(L));
+    p.tau_grad = tau.g;
+    p.tau_const = tau.k;
+    p.bbox = bb;
+    out.push_back(std::move(p));
+  }
+
+  void add_section(int index, const sections::Section& sec, const ReconstructOptions& opt) {
+    const Frame f = make_frame(sec);
+    const Ring2E D = box_cross_section(f, box);
+    if (D.empty()) return;  // the plane misses the box: it constrains nothing inside
+    KnownImage2 img = label_known_region(sec, D);
+    std::vector<LabelledConvex2> parts = std::move(img.inside);
+    if (sec.known) {
+      auto ext = extend_image(sec, img.boundaries, D);
+      parts.insert(parts.end(), std::make_move_iterator(ext.begin()), std::make_move_iterator(ext.end()));
+    }
+    // h range over the box, rigorous.
+    IA hlo(0), hhi(0);
+    {
+      bool first = true;
+      for (int i = 0; i < 8; ++i) {
+        const P3 y(i & 1 ? box.max.x : box.min.x, i & 2 ? box.max.y : box.min.y,
+                   i & 4 ? box.max.z : box.min.z);
+        const IA h(CGAL::to_interval((y - f.o) * f.n));
+        if (first) hlo = IA(h.inf()), hhi = IA(h.sup());
+        hlo = IA(std::min(hlo.inf(), h.inf()));
+        hhi = IA(std::max(hhi.sup(), h.sup()));
+        first = false;
+      }
+    }
+    const Affine3 H{f.n, -(f.n * (f.o - CGAL::ORIGIN))};  // h(y)
+    const FT w(opt.extension_speed);
+    for (const auto& part : parts) {
+      std::vector<Affine3> prism;
+      const std::size_t m = part.ring.size();
+      prism.reserve(m);
+      for (std::size_t i = 0; i < m; ++i) prism.push_back(lift(f, left_of(part.ring[i], part.ring[(i + 1) % m])));
+      if (!part.offset) {
+        emit(index, part.label, prism, {neg(H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
+        emit(index, part.label, prism, {H}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
+        continue;
+      }
+      const Affine2& a = *part.offset;
+      const Affine3 A = lift(f, Affine2{a.a / w, a.b / w, a.c / w});  // a/w
+      double amax = 0;
+      for (const auto& p : part.ring) amax = std::max(amax, IA(CGAL::to_interval(a(p))).sup());
+      const IA aw = IA(amax) / IA(opt.extension_speed);
+      emit(index, part.label, prism, {sub(A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
+      emit(index, part.label, prism, {add(A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
+      emit(index, part.label, prism, {sub(H, A), sub(neg(H), A)}, A,
+           prism_bbox(f, part.ring, IA(-aw.sup()), IA(aw.sup())));
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<Piece> build_pieces(const sections::SectionSet& s, const ResolvedBox& rb,
+                                const ReconstructOptions& opt) {
+  if (!(opt.extension_speed > 0) || !std::isfinite(opt.extension_speed))
+    throw InputError("", std::nullopt, "extension_speed",
+                     "must be a finite number > 0 (got " + std::to_string(opt.extension_speed) + ")",
+                     "pass --extension-speed W with W > 0 (1 = the paper)");
+  const Box3& b = rb.box;
+  std::vector<Piece> out;
+  const CGAL::Bbox_3 bb(b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z);
+  const double lo[3] = {b.min.x, b.min.y, b.min.z}, hi[3] = {b.max.x, b.max.y, b.max.z};
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      Piece p;
+      p.section = -(2 * axis + side + 1);
+      p.label = 0;
+      FT g[3] = {0, 0, 0};
+      g[axis] = side == 0 ? 1 : -1;
+      p.tau_grad = V3(g[0], g[1], g[2]);
+      p.tau_const = side == 0 ? FT(-lo[axis]) : FT(hi[axis]);
+      p.bbox = bb;
+      out.push_back(std::move(p));
+    }
+  }
+  Assembler as{b, out};
+  for (std::size_t i = 0; i < s.sections.size(); ++i) as.add_section(int(i), s.sections[i], opt);
+  return out;
+}
+
+}  // namespace xsect::core::internal
