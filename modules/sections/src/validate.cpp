@@ -1,0 +1,459 @@
+// validate_sections: exact (CGAL Epeck) checks and the few repairs we allow.
+// What is repaired and what is refused: docs/sections.md.
+//
+// Polygon checks use one tool, a *coverage arrangement*: the edges of a set of oriented
+// rings go into a CGAL Arrangement_2 (one sweep, O((n + k) log n) for n edges and k
+// intersections), every edge carries the weight of the rings it comes from (interior on
+// the left of its ring), and a breadth-first walk from the unbounded face (coverage 0)
+// gives each face its coverage = the number of polygons covering it. A valid polygon with
+// holes covers every face 0 or 1 times; valid regions cover at most once together; a
+// region lies in the known region iff no face has region coverage above known coverage.
+// Touching (shared vertices and shared edges) never changes coverage, so it is allowed.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include <CGAL/Arr_curve_data_traits_2.h>
+#include <CGAL/Arr_extended_dcel.h>
+#include <CGAL/Arr_segment_traits_2.h>
+#include <CGAL/Arrangement_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Polygon_2_algorithms.h>
+#include <CGAL/Surface_sweep_2_algorithms.h>
+
+#include "xsect/common/errors.h"
+#include "xsect/sections/validate.h"
+
+namespace xsect::sections {
+namespace {
+
+using K = CGAL::Epeck;
+using EPoint = K::Point_2;
+using ESegment = K::Segment_2;
+
+/// Coverage weights an edge carries, oriented left-to-right (lexicographic xy): the weight
+/// of the polygons whose interior lies to the left of the edge so oriented. `a` counts
+/// regions (or rings of one polygon), `b` counts known-region polygons.
+struct Weight {
+  int a = 0, b = 0;
+};
+struct MergeWeight {
+  Weight operator()(const Weight& x, const Weight& y) const { return {x.a + y.a, x.b + y.b}; }
+};
+struct FaceCoverage {
+  int a = 0, b = 0;
+  bool seen = false;
+};
+
+using SegTraits = CGAL::Arr_segment_traits_2<K>;
+using Traits = CGAL::Arr_curve_data_traits_2<SegTraits, Weight, MergeWeight>;
+using Dcel = CGAL::Arr_face_extended_dcel<Traits, FaceCoverage>;
+using Arrangement = CGAL::Arrangement_2<Traits, Dcel>;
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s.precision(10);
+  s << x;
+  return s.str();
+}
+std::string fmt(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ")"; }
+std::string fmt(const EPoint& p) {
+  return fmt(Point2{CGAL::to_double(p.x()), CGAL::to_double(p.y())});
+}
+
+EPoint to_exact(const Point2& p) { return EPoint(p.x, p.y); }
+
+/// One oriented ring (interior on its left) with its coverage weights.
+struct WeightedRing {
+  const Ring2* ring;
+  Weight w;
+};
+
+/// Faces whose coverage `bad(a, b)` rejects: returns a point on the boundary of the first
+/// such face (for the message), or nothing when every face is fine.
+/// Cost: O((n + k) log n) for n edges with k crossings, then O(n + k) for the walk.
+template <class Bad>
+std::optional<EPoint> find_bad_face(const std::vector<WeightedRing>& rings, Bad bad) {
+  std::vector<Traits::Curve_2> curves;
+  std::size_t n = 0;
+  for (const auto& r : rings) n += r.ring->size();
+  curves.reserve(n);
+  for (const auto& r : rings) {
+    const Ring2& ring = *r.ring;
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+      const EPoint p = to_exact(ring[i]);
+      const EPoint q = to_exact(ring[(i + 1) % ring.size()]);
+      const bool left_to_right = CGAL::compare_xy(p, q) == CGAL::SMALLER;
+      const Weight w = left_to_right ? r.w : Weight{-r.w.a, -r.w.b};
+      curves.emplace_back(ESegment(p, q), w);
+    }
+  }
+  Arrangement arr;
+  CGAL::insert(arr, curves.begin(), curves.end());
+
+  std::queue<Arrangement::Face_handle> todo;
+  auto start = arr.unbounded_face();
+  start->set_data({0, 0, true});
+  todo.push(start);
+  auto visit_ccb = [&](Arrangement::Ccb_halfedge_circulator first,
+                       const FaceCoverage& here) -> std::optional<EPoint> {
+    auto h = first;
+    do {
+      const Weight d = h->curve().data();
+      // The curve's left side is the halfedge's face iff both run left to right.
+      const int sign = h->direction() == CGAL::ARR_LEFT_TO_RIGHT ? -1 : 1;
+      FaceCoverage there{here.a + sign * d.a, here.b + sign * d.b, true};
+      auto g = h->twin()->face();
+      if (!g->data().seen) {
+        g->set_data(there);
+        if (bad(there.a, there.b)) return h->source()->point();
+        todo.push(g);
+      } else {
+        XSECT_CHECK(g->data().a == there.a && g->data().b == there.b,
+                    "coverage arrangement inconsistent (rings not closed?)");
+      }
+    } while (++h != first);
+    return std::nullopt;
+  };
+  while (!todo.empty()) {
+    auto f = todo.front();
+    todo.pop();
+    const FaceCoverage here = f->data();
+    if (f->has_outer_ccb())
+      if (auto p = visit_ccb(f->outer_ccb(), here)) return p;
+    for (auto it = f->inner_ccbs_begin(); it != f->inner_ccbs_end(); ++it)
+      if (auto p = visit_ccb(*it, here)) return p;
+  }
+  return std::nullopt;
+}
+
+struct Ctx {
+  const std::string& file;
+  ReadNotes* notes;
+  [[noreturn]] void fail(const std::optional<std::string>& section, const std::string& field,
+                         const std::string& problem, const std::string& hint = {}) const {
+    throw InputError(file, section, field, problem, hint);
+  }
+  void note(const std::string& msg) const {
+    if (notes) notes->messages.push_back((file.empty() ? std::string("input") : file) + ": " + msg);
+  }
+};
+
+bool finite(const Point3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+/// Per-section repair counters, reported as one note per section.
+struct RepairCount {
+  std::size_t duplicates = 0, closing = 0, reversed = 0;
+};
+
+/// Cleans one ring (duplicates, closing vertex, orientation) and refuses degenerate or
+/// self-intersecting rings. `want_ccw`: outer rings (true) or holes (false).
+/// Cost: O(n log n) (CGAL's sweep-line simplicity test), exact.
+void check_ring(const Ctx& c, const std::string& sid, const std::string& field, Ring2& r,
+                bool want_ccw, RepairCount& rep) {
+  for (const Point2& p : r)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      c.fail(sid, field, "vertex " + fmt(p) + " is not finite");
+  // Consecutive duplicates, then a repeated closing vertex.
+  Ring2 out;
+  out.reserve(r.size());
+  for (const Point2& p : r) {
+    if (!out.empty() && out.back() == p) {
+      ++rep.duplicates;
+      continue;
+    }
+    out.push_back(p);
+  }
+  while (out.size() > 1 && out.front() == out.back()) {
+    out.pop_back();
+    ++rep.closing;
+  }
+  r = std::move(out);
+  if (r.size() < 3)
+    c.fail(sid, field, "ring has " + std::to_string(r.size()) + " distinct vertices (need 3)");
+  std::vector<EPoint> pts;
+  pts.reserve(r.size());
+  for (const Point2& p : r) pts.push_back(to_exact(p));
+  {
+    // All vertices on one line: zero area (refused before simplicity, for a clear message).
+    std::size_t j = 1;
+    while (j < pts.size() && pts[j] == pts[0]) ++j;
+    bool collinear = true;
+    for (std::size_t i = j + 1; i < pts.size() && collinear; ++i)
+      collinear = CGAL::collinear(pts[0], pts[j], pts[i]);
+    if (collinear) c.fail(sid, field, "ring has zero area (all vertices on one line)");
+  }
+  if (!CGAL::is_simple_2(pts.begin(), pts.end(), K())) {
+    // Name a place: a proper crossing, or a vertex the ring passes through twice.
+    std::vector<ESegment> segs;
+    for (std::size_t i = 0; i < pts.size(); ++i) segs.emplace_back(pts[i], pts[(i + 1) % pts.size()]);
+    std::vector<EPoint> xs;
+    CGAL::compute_intersection_points(segs.begin(), segs.end(), std::back_inserter(xs));
+    std::string where;
+    if (!xs.empty()) {
+      where = "crosses itself at " + fmt(xs.front());
+    } else {
+      std::vector<Point2> sorted = r;
+      std::sort(sorted.begin(), sorted.end(),
+                [](const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+      auto dup = std::adjacent_find(sorted.begin(), sorted.end());
+      where = dup != sorted.end() ? "passes twice through vertex " + fmt(*dup)
+                                  : "is degenerate (collinear overlapping edges)";
+    }
+    c.fail(sid, field, "ring is self-intersecting: it " + where,
+           "split it into simple rings, or fix the tracing");
+  }
+  const CGAL::Sign area = CGAL::sign(CGAL::polygon_area_2(pts.begin(), pts.end(), K()));
+  if (area == CGAL::ZERO) c.fail(sid, field, "ring has zero area");
+  if ((area == CGAL::POSITIVE) != want_ccw) {
+    std::reverse(r.begin(), r.end());
+    ++rep.reversed;
+  }
+}
+
+/// Validates one polygon with holes: rings, holes inside the outer ring, holes pairwise
+/// interior-disjoint, nonzero area.
+void check_polygon(const Ctx& c, const std::string& sid, const std::string& field,
+                   Polygon2WithHoles& p, RepairCount& rep) {
+  check_ring(c, sid, field + ".outer", p.outer, true, rep);
+  for (std::size_t k = 0; k < p.holes.size(); ++k)
+    check_ring(c, sid, field + ".holes[" + std::to_string(k) + "]", p.holes[k], false, rep);
+  if (p.holes.empty()) return;
+  auto outside_01 = [](int a, int) { return a < 0 || a > 1; };
+  std::vector<WeightedRing> all{{&p.outer, {1, 0}}};
+  for (const auto& h : p.holes) all.push_back({&h, {1, 0}});
+  if (auto at = find_bad_face(all, outside_01)) {
+    // Error path: find which hole(s).
+    for (std::size_t k = 0; k < p.holes.size(); ++k)
+      if (auto q = find_bad_face({{&p.outer, {1, 0}}, {&p.holes[k], {1, 0}}}, outside_01))
+        c.fail(sid, field + ".holes[" + std::to_string(k) + "]",
+               "hole is not inside the outer ring (near " + fmt(*q) + ")");
+    for (std::size_t k = 0; k < p.holes.size(); ++k)
+      for (std::size_t l = k + 1; l < p.holes.size(); ++l)
+        if (auto q = find_bad_face({{&p.outer, {1, 0}}, {&p.holes[k], {1, 0}}, {&p.holes[l], {1, 0}}},
+                                   outside_01))
+          c.fail(sid, field + ".holes[" + std::to_string(k) + "]",
+                 "hole overlaps holes[" + std::to_string(l) + "] (near " + fmt(*q) + ")");
+    c.fail(sid, field + ".holes", "holes overlap or leave the outer ring (near " + fmt(*at) + ")");
+  }
+  // Interior-disjoint holes inside the outer ring: the area is outer minus holes.
+  auto ring_area = [](const Ring2& r) {
+    std::vector<EPoint> pts;
+    pts.reserve(r.size());
+    for (const auto& q : r) pts.push_back(to_exact(q));
+    return CGAL::polygon_area_2(pts.begin(), pts.end(), K());
+  };
+  K::FT area = ring_area(p.outer);
+  for (const auto& h : p.holes) area += ring_area(h);  // holes are clockwise: negative
+  if (CGAL::sign(area) != CGAL::POSITIVE)
+    c.fail(sid, field, "polygon has zero area (its holes cover the outer ring)");
+}
+
+struct Bbox2 {
+  double x0, y0, x1, y1;
+};
+Bbox2 bbox(const Polygon2WithHoles& p) {
+  Bbox2 b{p.outer[0].x, p.outer[0].y, p.outer[0].x, p.outer[0].y};
+  for (const auto& q : p.outer) {
+    b.x0 = std::min(b.x0, q.x);
+    b.y0 = std::min(b.y0, q.y);
+    b.x1 = std::max(b.x1, q.x);
+    b.y1 = std::max(b.y1, q.y);
+  }
+  return b;
+}
+bool boxes_overlap(const Bbox2& a, const Bbox2& b) {
+  return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+}
+
+void push_rings(std::vector<WeightedRing>& out, const Polygon2WithHoles& p, Weight w) {
+  out.push_back({&p.outer, w});
+  for (const auto& h : p.holes) out.push_back({&h, w});
+}
+
+/// Regions interior-disjoint, known polygons interior-disjoint, regions inside known.
+void check_section_overlaps(const Ctx& c, const Section& s) {
+  const bool has_known = s.known.has_value();
+  if (s.regions.size() < 2 && !has_known) return;
+  std::vector<WeightedRing> rings;
+  for (const auto& r : s.regions) push_rings(rings, r.shape, {1, 0});
+  if (has_known)
+    for (const auto& k : *s.known) push_rings(rings, k, {0, 1});
+  auto bad = [has_known](int a, int b) { return a > 1 || b > 1 || (has_known && a > b); };
+  const auto at = find_bad_face(rings, bad);
+  if (!at) return;
+  // Error path: name the culprits (pairwise, bounding boxes first).
+  auto over = [](int a, int) { return a > 1; };
+  const auto n = s.regions.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (!boxes_overlap(bbox(s.regions[i].shape), bbox(s.regions[j].shape))) continue;
+      std::vector<WeightedRing> two;
+      push_rings(two, s.regions[i].shape, {1, 0});
+      push_rings(two, s.regions[j].shape, {1, 0});
+      if (auto q = find_bad_face(two, over))
+        c.fail(s.id, "regions[" + std::to_string(i) + "]",
+               "overlaps regions[" + std::to_string(j) + "] (near " + fmt(*q) + ")",
+               "regions must share boundary edges, not area");
+    }
+  if (has_known) {
+    const auto& known = *s.known;
+    for (std::size_t i = 0; i < known.size(); ++i)
+      for (std::size_t j = i + 1; j < known.size(); ++j) {
+        std::vector<WeightedRing> two;
+        push_rings(two, known[i], {1, 0});
+        push_rings(two, known[j], {1, 0});
+        if (auto q = find_bad_face(two, over))
+          c.fail(s.id, "known[" + std::to_string(i) + "]",
+                 "overlaps known[" + std::to_string(j) + "] (near " + fmt(*q) + ")");
+      }
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<WeightedRing> two;
+      push_rings(two, s.regions[i].shape, {1, 0});
+      for (const auto& k : known) push_rings(two, k, {0, 1});
+      if (auto q = find_bad_face(two, [](int a, int b) { return a > b; }))
+        c.fail(s.id, "regions[" + std::to_string(i) + "]",
+               "region leaves the known region (near " + fmt(*q) + ")",
+               "clip regions to the known region");
+    }
+  }
+  c.fail(s.id, "regions", "regions overlap or leave the known region (near " + fmt(*at) + ")");
+}
+
+/// Gram-Schmidt within tolerance; refuses axes beyond it.
+void check_axes(const Ctx& c, Section& s, const ValidateOptions& opt) {
+  if (!finite(s.origin)) c.fail(s.id, "origin", "not finite");
+  if (!finite(s.u)) c.fail(s.id, "u", "not finite");
+  if (!finite(s.v)) c.fail(s.id, "v", "not finite");
+  const double nu = norm(s.u), nv = norm(s.v);
+  const double uv = dot(s.u, s.v) / ((nu > 0 && nv > 0) ? nu * nv : 1.0);
+  const double tol = opt.axis_repair_tolerance;
+  if (!(std::fabs(nu - 1) <= tol))
+    c.fail(s.id, "u", "not unit length (|u| = " + fmt(nu) + ")", "repair limit " + fmt(tol));
+  if (!(std::fabs(nv - 1) <= tol))
+    c.fail(s.id, "v", "not unit length (|v| = " + fmt(nv) + ")", "repair limit " + fmt(tol));
+  if (!(std::fabs(uv) <= tol))
+    c.fail(s.id, "v", "not orthogonal to u (cos = " + fmt(uv) + ")", "repair limit " + fmt(tol));
+  // Below this the axes are unit and orthogonal to double precision: nothing to repair.
+  constexpr double kRounding = 1e-12;
+  if (std::fabs(nu - 1) <= kRounding && std::fabs(nv - 1) <= kRounding && std::fabs(uv) <= kRounding)
+    return;
+  const Vector3 u = (1.0 / nu) * s.u;
+  Vector3 v = s.v - dot(s.v, u) * u;
+  v = (1.0 / norm(v)) * v;
+  c.note("section '" + s.id + "': re-orthonormalised u, v (|u| = " + fmt(nu) + ", |v| = " +
+         fmt(nv) + ", cos = " + fmt(uv) + ")");
+  s.u = u;
+  s.v = v;
+}
+
+void check_labels(const Ctx& c, const SectionSet& s) {
+  std::set<Label> ids;
+  for (std::size_t i = 0; i < s.labels.size(); ++i) {
+    const auto& l = s.labels[i];
+    const std::string f = "labels[" + std::to_string(i) + "]";
+    if (l.id < 0) c.fail(std::nullopt, f + ".id", "negative label id " + std::to_string(l.id));
+    if (!ids.insert(l.id).second)
+      c.fail(std::nullopt, f + ".id", "duplicate label id " + std::to_string(l.id));
+    for (int k = 0; k < 3; ++k)
+      if (!(l.color[k] >= 0.0 && l.color[k] <= 1.0))
+        c.fail(std::nullopt, f + ".color", "component " + fmt(l.color[k]) + " outside [0, 1]");
+  }
+}
+
+/// Every vertex of the section inside the box, exactly: origin + s u + t v in exact
+/// arithmetic against the box's doubles.
+void check_in_box(const Ctx& c, const Section& s, const Box3& box) {
+  using FT = K::FT;
+  const FT o[3] = {s.origin.x, s.origin.y, s.origin.z};
+  const FT u[3] = {s.u.x, s.u.y, s.u.z};
+  const FT v[3] = {s.v.x, s.v.y, s.v.z};
+  const double lo[3] = {box.min.x, box.min.y, box.min.z};
+  const double hi[3] = {box.max.x, box.max.y, box.max.z};
+  auto check = [&](const Ring2& r, const std::string& field) {
+    for (const Point2& p : r) {
+      const FT a(p.x), b(p.y);
+      for (int k = 0; k < 3; ++k) {
+        const FT w = o[k] + a * u[k] + b * v[k];
+        if (w < lo[k] || w > hi[k]) {
+          const Point3 q = s.to_world(p);
+          c.fail(s.id, field,
+                 "vertex " + fmt(p) + " (world " + fmt(q.x) + ", " + fmt(q.y) + ", " + fmt(q.z) +
+                     ") lies outside the box",
+                 "grow the box or drop it to let xsect derive one");
+        }
+      }
+    }
+  };
+  auto check_poly = [&](const Polygon2WithHoles& p, const std::string& field) {
+    check(p.outer, field + ".outer");
+    for (std::size_t k = 0; k < p.holes.size(); ++k)
+      check(p.holes[k], field + ".holes[" + std::to_string(k) + "]");
+  };
+  for (std::size_t j = 0; j < s.regions.size(); ++j)
+    check_poly(s.regions[j].shape, "regions[" + std::to_string(j) + "]");
+  if (s.known)
+    for (std::size_t j = 0; j < s.known->size(); ++j)
+      check_poly((*s.known)[j], "known[" + std::to_string(j) + "]");
+}
+
+}  // namespace
+
+void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes* notes,
+                       const ValidateOptions& opt) {
+  const Ctx c{source_name, notes};
+  if (s.units != "mm") c.fail(std::nullopt, "units", "unsupported units \"" + s.units + "\"");
+  if (s.sections.empty()) c.fail(std::nullopt, "sections", "no sections", "nothing to reconstruct");
+  check_labels(c, s);
+  if (s.box) {
+    if (!finite(s.box->min) || !finite(s.box->max)) c.fail(std::nullopt, "box", "not finite");
+    if (!(s.box->min.x < s.box->max.x && s.box->min.y < s.box->max.y && s.box->min.z < s.box->max.z))
+      c.fail(std::nullopt, "box", "min must be below max in x, y and z");
+  }
+  std::set<std::string> ids;
+  std::size_t empty_sections = 0;
+  for (std::size_t i = 0; i < s.sections.size(); ++i) {
+    Section& sec = s.sections[i];
+    if (sec.id.empty())
+      c.fail(std::nullopt, "sections[" + std::to_string(i) + "].id", "empty section id");
+    if (!ids.insert(sec.id).second) c.fail(sec.id, "id", "duplicate section id");
+    check_axes(c, sec, opt);
+    RepairCount rep;
+    for (std::size_t j = 0; j < sec.regions.size(); ++j) {
+      Region& r = sec.regions[j];
+      const std::string f = "regions[" + std::to_string(j) + "]";
+      if (r.label < 0)
+        c.fail(sec.id, f + ".label", "negative label " + std::to_string(r.label));
+      if (r.label != 0 && !s.find_label(r.label))
+        c.fail(sec.id, f + ".label", "label " + std::to_string(r.label) + " is not in the label table",
+               "add it to \"labels\"");
+      check_polygon(c, sec.id, f, r.shape, rep);
+    }
+    if (sec.known) {
+      if (sec.known->empty())
+        c.fail(sec.id, "known", "empty known region", "omit \"known\" for a full section");
+      for (std::size_t j = 0; j < sec.known->size(); ++j)
+        check_polygon(c, sec.id, "known[" + std::to_string(j) + "]", (*sec.known)[j], rep);
+    }
+    check_section_overlaps(c, sec);
+    if (s.box) check_in_box(c, sec, *s.box);
+    if (sec.regions.empty()) ++empty_sections;
+    if (rep.duplicates || rep.closing || rep.reversed) {
+      std::string m = "section '" + sec.id + "': repaired";
+      if (rep.duplicates) m += " " + std::to_string(rep.duplicates) + " duplicate vertices removed;";
+      if (rep.closing) m += " " + std::to_string(rep.closing) + " repeated closing vertices removed;";
+      if (rep.reversed)
+        m += " " + std::to_string(rep.reversed) + " rings reversed (outer CCW, holes CW);";
+      m.pop_back();
+      c.note(m);
+    }
+  }
+  if (empty_sections)
+    c.note(std::to_string(empty_sections) + " section(s) without regions: all background (label 0)");
+}
+
+}  // namespace xsect::sections
