@@ -1,0 +1,38 @@
+#pragma once
+// Private to xsect::ingest: pixel axes -> section plane, and traced image -> section.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "xsect/common/geometry.h"
+#include "xsect/ingest/trace_label_image.h"
+#include "xsect/sections/io.h"
+#include "xsect/sections/section_set.h"
+
+namespace xsect::ingest::internal {
+
+/// A section plane with pixel spacing: world(col, row) = origin + col*su*u + row*sv*v.
+struct PlanePose {
+  Point3 origin;
+  Vector3 u, v;          ///< orthonormal
+  double su = 1, sv = 1;  ///< mm per pixel along u, v
+};
+
+/// Checks and normalises the pixel axis vectors `c0` (one column step) and `c1` (one row
+/// step) of a pose with origin `t`: finite, non-zero, not parallel, orthogonal up to
+/// `tol` (|cos|; repaired by Gram-Schmidt and noted when above 1e-9), else InputError
+/// naming file, frame and field.
+PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, double tol,
+                         const std::string& file, const std::optional<std::string>& frame,
+                         const std::string& field, sections::ReadNotes* notes);
+
+/// Traces `img` and places it on `pose` as section `id`; trace notes are prefixed with
+/// "<file>: section '<id>': " and appended to `notes`.
+sections::Section section_from_image(const LabelImage2D& img, const PlanePose& pose,
+                                     const std::string& id, const TraceOptions& opt,
+                                     const std::string& file, sections::ReadNotes* notes);
+
+/// Default colour of label `id` (a fixed palette, so colours are stable across runs).
+std::array<double, 3> default_color(sections::Label id);
+
+}  // namespace xsect::ingest::internal
