@@ -1,0 +1,148 @@
+// The exact minimization diagram of the front pieces (internal/diagram_build.h).
+#include <map>
+#include <optional>
+
+#include "internal/diagram_build.h"
+#include "internal/diagram_parallel.h"
+#include "xsect/common/errors.h"
+
+namespace xsect::core::internal {
+namespace {
+
+bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
+  return a.xmin() <= b.xmax() && b.xmin() <= a.xmax() && a.ymin() <= b.ymax() &&
+         b.ymin() <= a.ymax() && a.zmin() <= b.zmax() && b.zmin() <= a.zmax();
+}
+
+/// The halfspace {f <= g} of two affine arrival times, or a constant verdict.
+struct Difference {
+  enum Kind { plane, everywhere, nowhere } kind = nowhere;
+  OrientedPlane h;
+};
+
+struct InsertedPiece {
+  int index = 0;
+  std::vector<OrientedPlane> omega;  ///< halfspaces whose intersection (with the box) is Ω
+  CGAL::Bbox_3 bbox;                 ///< of the exact Ω
+};
+
+/// Inserts piece `ip` into cell `c`; returns the replacement cells, or nothing if the
+/// winner region c ∩ Ω ∩ {f < g} is not full-dimensional.
+std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const InsertedPiece& ip,
+                                                    const Difference& d, const PlaneTable& t) {
+  if (d.kind == Difference::nowhere) return std::nullopt;
+  bool whole_below = d.kind == Difference::everywhere;
+  if (d.kind == Difference::plane) {
+    const int s = side_of(c.poly, t.oriented(d.h));
+    if (s > 0) return std::nullopt;  // f >= g on all of c
+    whole_below = s < 0;
+  }
+  for (const auto& b : ip.omega)
+    if (side_of(c.poly, t.oriented(b)) > 0) return std::nullopt;  // c misses Ω's interior
+
+  std::vector<DiagramCell> parts;
+  ConvexPolyhedron cur = c.poly;
+  for (const auto& b : ip.omega) {
+    ClipResult r = clip(cur, b, t);
+    if (!r.inside) return std::nullopt;
+    if (r.outside) parts.push_back({std::move(*r.outside), c.owner});
+    cur = std::move(*r.inside);
+  }
+  if (!whole_below) {
+    ClipResult r = clip(cur, d.h, t);
+    if (!r.inside) return std::nullopt;
+    if (r.outside) parts.push_back({std::move(*r.outside), c.owner});
+    cur = std::move(*r.inside);
+  }
+  parts.push_back({std::move(cur), ip.index});
+  return parts;
+}
+
+}  // namespace
+
+Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int threads,
+                      const Progress& progress) {
+  XSECT_CHECK(!pieces.empty(), "no pieces");
+  XSECT_CHECK(pieces[0].bounds.empty(), "the first piece must cover the box");
+  Diagram d;
+  ConvexPolyhedron box_poly = make_box_polyhedron(box, d.planes, &d.box_planes);
+  d.cells.push_back({box_poly, 0});
+  d.pieces_used = 1;
+
+  std::map<std::pair<int, int>, Difference> differences;
+  auto difference = [&](int f, int g) -> Difference {
+    auto it = differences.find({f, g});
+    if (it != differences.end()) return it->second;
+    const K::Vector_3 grad = pieces[f].tau_grad - pieces[g].tau_grad;
+    const FT c = pieces[f].tau_const - pieces[g].tau_const;
+    Difference r;
+    if (grad == CGAL::NULL_VECTOR)
+      r.kind = CGAL::is_negative(c) ? Difference::everywhere : Difference::nowhere;
+    else {
+      r.kind = Difference::plane;
+      r.h = d.planes.intern(K::Plane_3(grad.x(), grad.y(), grad.z(), c));
+    }
+    differences.emplace(std::make_pair(f, g), r);
+    return r;
+  };
+
+  const std::size_t np = pieces.size();
+  for (std::size_t pi = 1; pi < np; ++pi) {
+    progress("diagram", double(pi) / double(np));
+    const Piece& piece = pieces[pi];
+    InsertedPiece ip;
+    ip.index = static_cast<int>(pi);
+    // Exact Ω: drop pieces that are not full-dimensional.
+    ConvexPolyhedron omega = box_poly;
+    bool full = true;
+    for (const auto& b : piece.bounds) {
+      const OrientedPlane h = d.planes.intern(b);
+      ClipResult r = clip(omega, h, d.planes);
+      if (!r.inside) {
+        full = false;
+        break;
+      }
+      if (r.outside) ip.omega.push_back(h);  // redundant bounds are skipped
+      omega = std::move(*r.inside);
+    }
+    if (!full) continue;
+    ++d.pieces_used;
+    ip.bbox = omega.bbox;
+
+    std::vector<std::size_t> candidates;
+    for (std::size_t ci = 0; ci < d.cells.size(); ++ci)
+      if (overlaps(d.cells[ci].poly.bbox, ip.bbox)) candidates.push_back(ci);
+    if (candidates.empty()) continue;
+    std::vector<Difference> diffs(candidates.size());
+    for (std::size_t k = 0; k < candidates.size(); ++k)
+      diffs[k] = difference(ip.index, d.cells[candidates[k]].owner);
+
+    std::vector<std::optional<std::vector<DiagramCell>>> out(candidates.size());
+    parallel_for(candidates.size(), threads, [&](std::size_t k) {
+      out[k] = insert_into(d.cells[candidates[k]], ip, diffs[k], d.planes);
+    });
+
+    bool any = false;
+    for (const auto& o : out) any |= o.has_value();
+    if (!any) continue;
+    std::vector<DiagramCell> next;
+    next.reserve(d.cells.size() + candidates.size() * 2);
+    std::size_t k = 0;
+    for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
+      if (k < candidates.size() && candidates[k] == ci) {
+        if (out[k]) {
+          for (auto& part : *out[k]) next.push_back(std::move(part));
+          ++k;
+          continue;
+        }
+        ++k;
+      }
+      next.push_back(std::move(d.cells[ci]));
+    }
+    d.cells = std::move(next);
+  }
+  progress("diagram", 1.0);
+  return d;
+}
+
+}  // namespace xsect::core::internal

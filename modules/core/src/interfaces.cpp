@@ -1,0 +1,154 @@
+// Interfaces between labels: per-plane overlay of cell faces (internal/interfaces_overlay.h).
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <atomic>
+#include <unordered_map>
+
+#include "internal/diagram_parallel.h"
+#include "internal/interfaces_overlay.h"
+#include "xsect/common/errors.h"
+
+namespace xsect::core::internal {
+namespace {
+
+/// A convex polygon on plane `plane`, edge k (v[k] -> v[k+1]) on plane edge[k].
+struct FacePolygon {
+  std::vector<K::Point_3> v;
+  std::vector<int> edge;             ///< plane id of the neighbouring face across each edge
+  std::vector<OrientedPlane> bound;  ///< the same planes oriented outward of the cell
+  CGAL::Bbox_3 bbox;
+  int cell = 0;
+  std::int32_t label = 0;
+};
+
+/// Clips `p` (on plane `on`) by the closed negative side of `h`. Returns false if the
+/// result is not two-dimensional.
+bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) {
+  const K::Plane_3& H = t.oriented(h);
+  const std::size_t n = p.v.size();
+  std::vector<signed char> s(n);
+  bool neg = false, pos = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
+    s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+    neg |= s[i] < 0;
+    pos |= s[i] > 0;
+  }
+  if (!neg) return false;
+  if (!pos) return true;
+  FacePolygon q;
+  auto cut = [&](std::size_t k) {
+    const auto x = CGAL::intersection(t.canonical(on), t.canonical(p.edge[k]), H);
+    const K::Point_3* pt = x ? boost::get<K::Point_3>(&*x) : nullptr;
+    XSECT_CHECK(pt, "polygon edge does not cross the clip plane in a point");
+    return *pt;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t l = (k + 1) % n;
+    if (s[k] < 0) {
+      q.v.push_back(p.v[k]);
+      q.edge.push_back(p.edge[k]);
+      if (s[l] > 0) {
+        q.v.push_back(cut(k));
+        q.edge.push_back(h.id);
+      }
+    } else if (s[k] == 0) {
+      q.v.push_back(p.v[k]);
+      q.edge.push_back(s[l] > 0 ? h.id : p.edge[k]);
+    } else if (s[l] < 0) {
+      q.v.push_back(cut(k));
+      q.edge.push_back(p.edge[k]);
+    }
+  }
+  XSECT_CHECK(q.v.size() >= 3, "clipped polygon lost its area");
+  p.v = std::move(q.v);
+  p.edge = std::move(q.edge);
+  return true;
+}
+
+bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
+  return a.xmin() <= b.xmax() && b.xmin() <= a.xmax() && a.ymin() <= b.ymax() &&
+         b.ymin() <= a.ymax() && a.zmin() <= b.zmax() && b.zmin() <= a.zmax();
+}
+
+}  // namespace
+
+std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vector<Piece>& pieces,
+                                                int threads, std::size_t* overlays,
+                                                const Progress& progress) {
+  // Faces by plane: [0] = cells on the negative side of the canonical plane, [1] = positive.
+  std::vector<std::array<std::vector<FacePolygon>, 2>> by_plane(d.planes.size());
+  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
+    const ConvexPolyhedron& c = d.cells[ci].poly;
+    std::unordered_map<std::uint64_t, int> edge_face;
+    for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
+      const auto& l = c.faces[fi].loop;
+      for (std::size_t k = 0; k < l.size(); ++k)
+        edge_face.emplace((std::uint64_t(l[k]) << 32) | std::uint32_t(l[(k + 1) % l.size()]),
+                          static_cast<int>(fi));
+    }
+    const std::int32_t label = pieces[d.cells[ci].owner].label;
+    for (const auto& f : c.faces) {
+      FacePolygon p;
+      p.cell = static_cast<int>(ci);
+      p.label = label;
+      const std::size_t n = f.loop.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        const int a = f.loop[k], b = f.loop[(k + 1) % n];
+        auto it = edge_face.find((std::uint64_t(b) << 32) | std::uint32_t(a));
+        XSECT_CHECK(it != edge_face.end(), "cell edge without a twin");
+        p.v.push_back(c.vertices[a]);
+        p.edge.push_back(c.faces[it->second].plane.id);
+        p.bound.push_back(c.faces[it->second].plane);
+        p.bbox = k == 0 ? c.vertices[a].bbox() : p.bbox + c.vertices[a].bbox();
+      }
+      by_plane[f.plane.id][f.plane.flip ? 1 : 0].push_back(std::move(p));
+    }
+  }
+  std::vector<char> is_box(d.planes.size(), 0);
+  for (const auto& b : d.box_planes) is_box[b.id] = 1;
+
+  const std::size_t np = by_plane.size();
+  std::vector<std::vector<InterfaceRegion>> out(np);
+  std::vector<char> overlaid(np, 0);
+  std::atomic<std::size_t> done{0};
+  parallel_for(np, threads, [&](std::size_t pl) {
+    const auto& below = by_plane[pl][0];
+    const auto& above = by_plane[pl][1];
+    auto section_of = [&](const FacePolygon& f) { return pieces[d.cells[f.cell].owner].section; };
+    if (is_box[pl]) {
+      // One side is outside the box: label 0. Emit each face outward (cell = back).
+      for (int side = 0; side < 2; ++side)
+        for (const auto& f : by_plane[pl][side])
+          if (f.label != 0)
+            out[pl].push_back({f.v, {static_cast<int>(pl), side == 1}, 0, f.label, section_of(f)});
+    } else {
+      for (const auto& a : below)
+        for (const auto& b : above) {
+          if (a.label == b.label || !overlaps(a.bbox, b.bbox)) continue;
+          overlaid[pl] = 1;
+          FacePolygon r = a;
+          bool ok = true;
+          for (const auto& h : b.bound)
+            if (!(ok = clip_polygon(r, static_cast<int>(pl), h, d.planes))) break;
+          if (ok)
+            out[pl].push_back({std::move(r.v), {static_cast<int>(pl), false}, b.label, a.label,
+                               section_of(a)});
+        }
+    }
+    const std::size_t k = ++done;
+    if (threads <= 1) progress("interfaces", double(k) / double(np));
+  });
+  progress("interfaces", 1.0);
+  std::vector<InterfaceRegion> all;
+  std::size_t count = 0;
+  for (std::size_t pl = 0; pl < np; ++pl) {
+    count += overlaid[pl];
+    for (auto& r : out[pl]) all.push_back(std::move(r));
+  }
+  if (overlays) *overlays = count;
+  return all;
+}
+
+}  // namespace xsect::core::internal

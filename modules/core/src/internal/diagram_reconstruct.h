@@ -1,0 +1,19 @@
+#pragma once
+// PRIVATE to xsect::core. The 3D stage on given pieces (DESIGN.md §3 steps 2–5): what
+// reconstruct() runs after resolve_box() and build_pieces(). Separate so that tests can feed
+// hand-made pieces.
+#include <vector>
+
+#include "internal/pieces.h"
+
+namespace xsect::core::internal {
+
+/// Diagram -> interfaces -> conforming mesh. Fills `out.interfaces` and the stats
+/// pieces, diagram_cells, label_cells, overlays, output_vertices/triangles and the stage
+/// timings "diagram", "interfaces", "conform" (appended to out.stats.stages).
+/// \pre pieces as build_pieces() returns them: pieces[0] covers the box.
+void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
+                             const ReconstructOptions& opt, const Progress& progress,
+                             Reconstruction& out);
+
+}  // namespace xsect::core::internal

@@ -1,0 +1,30 @@
+#pragma once
+// PRIVATE to xsect::core. Interfaces between labels (DESIGN.md §3 step 4): the cell faces
+// grouped by supporting plane, overlaid from both sides, kept where the labels differ.
+#include <cstddef>
+#include <vector>
+
+#include "internal/diagram_build.h"
+
+namespace xsect::core::internal {
+
+/// One planar convex interface region. Its loop is counter-clockwise around the normal of
+/// `plane`, which points from the `back` label into the `front` label.
+struct InterfaceRegion {
+  std::vector<K::Point_3> loop;
+  OrientedPlane plane;
+  std::int32_t front = 0, back = 0;
+  std::int32_t owner = 0;  ///< section of the back cell's piece (box faces -1..-6)
+};
+
+/// Overlays, on every plane, the faces of the cells below it with those above it (exact
+/// convex polygon intersection; every new vertex is computed from three planes) and emits
+/// the parts whose labels differ; faces on the box boundary face label 0 outside.
+/// `overlays` receives the number of planes on which an overlay was computed.
+/// Cost: O(Σ_planes below·above) bounding-box tests, exact clipping on overlapping pairs of
+/// different labels. Planes are processed in parallel; output order is deterministic.
+std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vector<Piece>& pieces,
+                                                int threads, std::size_t* overlays,
+                                                const Progress& progress);
+
+}  // namespace xsect::core::internal

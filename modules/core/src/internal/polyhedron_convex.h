@@ -1,0 +1,93 @@
+#pragma once
+// PRIVATE to xsect::core. Exact convex polyhedra for repeated clipping by planes
+// (DESIGN.md §3 step 2), and the table of distinct planes they are bounded by.
+//
+// Representation: every face is a cyclic vertex list (counter-clockwise seen from outside)
+// on a plane of a shared PlaneTable; every vertex is computed once, from three planes of
+// that table (never from earlier points, so constructions never chain). A vertex appears
+// in the loop of every face it lies on (no T-vertices inside one polyhedron).
+#include <CGAL/Bbox_3.h>
+
+#include <array>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "internal/pieces.h"
+
+namespace xsect::core::internal {
+
+/// A plane of the table with an orientation: `flip` = use the opposite of the canonical
+/// plane. As a halfspace it means the closed negative side of the oriented plane.
+struct OrientedPlane {
+  int id = -1;
+  bool flip = false;
+};
+
+/// Distinct geometric planes, each stored once in canonical form (the first nonzero of
+/// a, b, c equal to 1), so two faces lie on the same plane iff they have the same id.
+/// Cost: intern() is O(log #planes) exact comparisons (exact only when planes coincide).
+/// Not thread-safe for intern(); plane() is safe for concurrent readers.
+class PlaneTable {
+ public:
+  /// Id and orientation of `p`. \pre p is a proper plane (a, b, c not all zero).
+  OrientedPlane intern(const K::Plane_3& p);
+  const K::Plane_3& canonical(int id) const { return planes_[id]; }
+  /// The oriented plane (its negative side is the halfspace `h`).
+  const K::Plane_3& oriented(OrientedPlane h) const {
+    return h.flip ? opposite_[h.id] : planes_[h.id];
+  }
+  std::size_t size() const { return planes_.size(); }
+
+ private:
+  struct Less {
+    bool operator()(const std::array<FT, 4>& a, const std::array<FT, 4>& b) const;
+  };
+  std::vector<K::Plane_3> planes_, opposite_;
+  std::map<std::array<FT, 4>, int, Less> index_;
+};
+
+struct PolyFace {
+  OrientedPlane plane;     ///< outward: the polyhedron is on the negative side
+  std::vector<int> loop;   ///< vertex indices, counter-clockwise seen from outside
+};
+
+/// A bounded, full-dimensional convex polyhedron.
+struct ConvexPolyhedron {
+  std::vector<K::Point_3> vertices;
+  std::vector<PolyFace> faces;
+  CGAL::Bbox_3 bbox;  ///< conservative (interval) bounding box of the vertices
+
+  void update_bbox();
+};
+
+/// The box as a polyhedron; its six planes are interned in `t` (outward orientation).
+/// `face_planes` receives them in the order x-min, x-max, y-min, y-max, z-min, z-max.
+ConvexPolyhedron make_box_polyhedron(const Box3& box, PlaneTable& t,
+                                     std::vector<OrientedPlane>* face_planes = nullptr);
+
+/// Result of clipping P by the halfspace h: `inside` = P ∩ h, `outside` = closure of
+/// P \ h. A part is set only when it is full-dimensional.
+struct ClipResult {
+  std::optional<ConvexPolyhedron> inside, outside;
+  bool split() const { return inside && outside; }
+};
+
+/// Exact clip of `p` by halfspace `h`. Cost: O(#vertices) exact orientation tests (filtered)
+/// plus, when split, one three-plane intersection per crossing edge and O(E log E)
+/// bookkeeping. The parts keep the vertex/face invariants of ConvexPolyhedron.
+ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t);
+
+/// Side of all vertices of `p` w.r.t. the oriented plane: returns -1 if every vertex is on
+/// the closed negative side, +1 if every vertex is on the closed positive side, 0 if both
+/// sides hold vertices strictly. (-1 and +1 both possible only for a flat input.)
+int side_of(const ConvexPolyhedron& p, const K::Plane_3& plane);
+
+/// Exact volume (for tests and checks).
+FT volume(const ConvexPolyhedron& p);
+
+/// Checks the invariants (closed, each directed edge once, convex, outward loops).
+/// O(F·V) exact predicates: for tests and debugging only.
+bool is_valid(const ConvexPolyhedron& p, const PlaneTable& t);
+
+}  // namespace xsect::core::internal
