@@ -366,6 +366,81 @@ TEST(BuildPieces, ConvexPartialSectionPieceCountIsLinearInEdgesAndStrips) {
   EXPECT_GE(outside, 40u);  // every edge's face meets D here
 }
 
+/// a(p) of the extended image at p, from the part containing p (all containing parts agree).
+double offset_at(const Image2& im, const Point2E& p) {
+  std::optional<FT> a;
+  for (const auto& q : im.parts)
+    if (contains_closed(q.ring, p)) {
+      const FT v = q.offset ? (*q.offset)(p) : FT(0);
+      if (a) {
+        EXPECT_EQ(*a, v);
+      }
+      a = v;
+    }
+  EXPECT_TRUE(a.has_value());
+  return a ? CGAL::to_double(*a) : -1;
+}
+
+/// 3D: every sampled point of the box over D is in >= 1 piece, in <= 1 piece's interior,
+/// and on K's prism tau = |h| (the section wins with time 0 on its known region).
+void expect_3d_cover(const sections::Section& s, const ResolvedBox& box, unsigned seed) {
+  sections::SectionSet set;
+  set.sections.push_back(s);
+  const auto pieces = build_pieces(set, box, {});
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-box.box.max.x, box.box.max.x);
+  for (int k = 0; k < 600; ++k) {
+    const Point3 y{U(rng), U(rng), U(rng)};
+    const Hit hit = evaluate(pieces, 0, K::Point_3(y.x, y.y, y.z));
+    EXPECT_GE(hit.closed, 1);
+    EXPECT_LE(hit.open, 1);
+    EXPECT_GE(CGAL::to_double(hit.tau), std::abs(y.z) - 1e-12);
+  }
+}
+
+TEST(BuildPieces, NonconvexPartialWithAHoleHasExactSkeletonOffsetsAndCoversTheBox) {
+  // L-shaped K = [-6,6]^2 minus the quadrant [0,6]x[0,6], with a square hole [-4,-2]^2;
+  // a region crosses the hole boundary and one touches the notch.
+  Ring2 L{{-6, -6}, {6, -6}, {6, 0}, {0, 0}, {0, 6}, {-6, 6}};
+  Ring2 hole{{-4, -4}, {-4, -2}, {-2, -2}, {-2, -4}};  // clockwise
+  auto s = plane_z0();
+  s.known = std::vector<Polygon2WithHoles>{{L, {hole}}};
+  s.regions.push_back({1, {{{-5, -5}, {-3, -5}, {-3, -3}, {-5, -3}}, {}}});
+  s.regions.push_back({2, {{{-2, 0}, {0, 0}, {0, 3}, {-2, 3}}, {}}});
+  const Image2 im = image_2d(s, square_e(10));
+  expect_exact_cover_and_continuity(im);
+  // Hand-computed mitered offsets: notch diagonal, notch near an edge, hole centre / side,
+  // outer convex corner.
+  EXPECT_NEAR(offset_at(im, {3, 3}), 3, 1e-12);
+  EXPECT_NEAR(offset_at(im, {2, 1}), 1, 1e-12);
+  EXPECT_NEAR(offset_at(im, {-3, -3}), 1, 1e-12);
+  EXPECT_NEAR(offset_at(im, {-3.5, -3}), 0.5, 1e-12);
+  EXPECT_NEAR(offset_at(im, {8, -9}), 3, 1e-12);
+  EXPECT_EQ(offset_at(im, {-5, 5}), 0);
+  // Labels on K are the image: region areas inside K exact (region 1 minus the hole part).
+  auto in = area_by_label(im, true);
+  EXPECT_EQ(in[1], FT(2 * 3));
+  EXPECT_EQ(in[2], FT(2 * 6));
+  expect_3d_cover(s, cube(10), 6);
+}
+
+TEST(BuildPieces, TwoKnownPolygonsShareOneExteriorSkeleton) {
+  auto s = plane_z0();
+  s.known = std::vector<Polygon2WithHoles>{{{{-7, -2}, {-3, -2}, {-3, 2}, {-7, 2}}, {}},
+                                           {{{3, -2}, {7, -2}, {7, 2}, {3, 2}}, {}}};
+  s.regions.push_back({1, {{{-7, -2}, {-3, -2}, {-3, 2}, {-7, 2}}, {}}});
+  const Image2 im = image_2d(s, square_e(10));
+  expect_exact_cover_and_continuity(im);
+  EXPECT_NEAR(offset_at(im, {0, 0}), 3, 1e-12);    // midway between the two squares
+  EXPECT_NEAR(offset_at(im, {-1, 0.5}), 2, 1e-12);  // nearer the left one
+  // label of the gap: left half extrudes label 1, right half label 0
+  for (const auto& p : im.parts)
+    if (p.offset && contains_closed(p.ring, {-1, 0.5})) {
+      EXPECT_EQ(p.label, 1);
+    }
+  expect_3d_cover(s, cube(10), 7);
+}
+
 TEST(BuildPieces, RejectsNonPositiveExtensionSpeed) {
   sections::SectionSet set;
   set.sections.push_back(plane_z0());

@@ -1,16 +1,274 @@
-// Extended image outside a nonconvex known region: exterior straight skeleton made exact.
+// Extended image outside a general known region K (nonconvex, with holes, several polygons):
+// exterior straight skeleton faces, made exact. CGAL computes the skeleton topology (its
+// own Epick kernel, exact predicates on the input); every skeleton vertex is then recomputed
+// exactly as the common zero of the exact offset forms a_e - a_f of its defining edges, and
+// checked to satisfy all of them (docs/core-fronts.md). One CGAL-heavy TU.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Partition_traits_2.h>
+#include <CGAL/compute_outer_frame_margin.h>
+#include <CGAL/create_straight_skeleton_2.h>
+#include <CGAL/partition_2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
 #include "internal/pieces_exterior.h"
 #include "xsect/common/errors.h"
 
 namespace xsect::core::internal {
+namespace {
+
+using KI = CGAL::Exact_predicates_inexact_constructions_kernel;
+using PI = KI::Point_2;
+using Ss = CGAL::Straight_skeleton_2<KI>;
+using Key = std::pair<std::pair<double, double>, std::pair<double, double>>;
+
+std::pair<double, double> dbl(const Point2E& p) { return {CGAL::to_double(p.x()), CGAL::to_double(p.y())}; }
+Key edge_key(const std::pair<double, double>& a, const std::pair<double, double>& b) {
+  return a < b ? Key{a, b} : Key{b, a};
+}
+
+struct EdgeInfo {
+  Affine2 a;
+  const StraightEdge* edge = nullptr;  ///< nullptr: a frame edge (no image)
+};
+
+/// One skeleton problem: a polygon with holes whose interior is unknown space.
+struct SkeletonInput {
+  std::vector<const std::vector<StraightEdge>*> rings;  ///< [0] outer (CCW as K-edges reversed)
+  bool frame = false;  ///< outer ring is a frame (not a K ring)
+};
+
+class Builder {
+ public:
+  Builder(const Ring2E& domain, std::vector<LabelledConvex2>& out) : domain_(domain), out_(out) {}
+
+  /// `outer` and `holes` are point rings in skeleton orientation (outer CCW, holes CW);
+  /// `edges` gives, for each directed ring edge, its offset form and K edge (if any).
+  void run(const std::vector<PI>& outer, const std::vector<std::vector<PI>>& holes) {
+    auto ss = CGAL::create_interior_straight_skeleton_2(outer.begin(), outer.end(), holes.begin(),
+                                                        holes.end(), KI());
+    XSECT_CHECK(ss != nullptr, "CGAL straight skeleton construction failed");
+    for (auto f = ss->faces_begin(); f != ss->faces_end(); ++f) {
+      Ss::Halfedge_handle h0 = f->halfedge();
+      while (h0->is_bisector()) h0 = h0->next();
+      const int e = edge_of(h0);
+      const EdgeInfo& info = edges_[std::size_t(e)];
+      if (!info.edge) continue;  // frame face: outside D by construction of the frame
+      Ring2E poly;
+      Ss::Halfedge_handle h = h0;
+      do {
+        poly.push_back(exact_vertex(h->vertex()));
+        h = h->next();
+      } while (h != h0);
+      emit_face(poly, info);
+    }
+  }
+
+  void add_edge(const Point2E& p, const Point2E& q, const Affine2& a, const StraightEdge* e) {
+    edge_index_[edge_key(dbl(p), dbl(q))] = int(edges_.size());
+    edges_.push_back({a, e});
+    exact_[dbl(p)] = p;
+    exact_[dbl(q)] = q;
+  }
+
+ private:
+  template <class H>
+  int edge_of(H h) const {
+    const auto a = std::make_pair(h->vertex()->point().x(), h->vertex()->point().y());
+    const auto b = std::make_pair(h->opposite()->vertex()->point().x(),
+                                  h->opposite()->vertex()->point().y());
+    const auto it = edge_index_.find(edge_key(a, b));
+    XSECT_CHECK(it != edge_index_.end(), "skeleton contour edge not among the input edges");
+    return it->second;
+  }
+
+  Point2E exact_vertex(Ss::Vertex_handle v) {
+    const auto it = vcache_.find(v->id());
+    if (it != vcache_.end()) return it->second;
+    Point2E p;
+    if (v->is_contour()) {
+      const auto c = exact_.find({v->point().x(), v->point().y()});
+      XSECT_CHECK(c != exact_.end(), "skeleton contour vertex not an input vertex");
+      p = c->second;
+    } else {
+      std::vector<int> def;
+      auto c = v->defining_contour_halfedges_begin(), done = c;
+      do {
+        const int e = edge_of(*c);
+        if (std::find(def.begin(), def.end(), e) == def.end()) def.push_back(e);
+      } while (++c != done);
+      XSECT_CHECK(def.size() >= 3, "skeleton vertex with fewer than 3 defining edges");
+      // Common zero of the differences a_i - a_j: pick the first independent pair of
+      // differences (collinear edges give identical forms, so not only pairs with def[0]).
+      std::vector<Affine2> rows;
+      for (std::size_t i = 0; i < def.size(); ++i)
+        for (std::size_t j = i + 1; j < def.size(); ++j) {
+          const Affine2& ai = edges_[std::size_t(def[i])].a;
+          const Affine2& aj = edges_[std::size_t(def[j])].a;
+          rows.push_back({ai.a - aj.a, ai.b - aj.b, ai.c - aj.c});
+        }
+      bool solved = false;
+      for (std::size_t i = 0; i < rows.size() && !solved; ++i)
+        for (std::size_t j = i + 1; j < rows.size() && !solved; ++j) {
+          const Affine2 &r1 = rows[i], &r2 = rows[j];
+          const FT det = r1.a * r2.b - r2.a * r1.b;
+          if (CGAL::is_zero(det)) continue;
+          p = Point2E((r1.b * r2.c - r2.b * r1.c) / det, (r2.a * r1.c - r1.a * r2.c) / det);
+          solved = true;
+        }
+      if (!solved) {
+        // All defining lines parallel: a collision of parallel fronts (e.g. collinear edges
+        // merged into one front meeting an opposite front). The offsets fix the vertex only
+        // up to a line, along which every defining a is equal; keep CGAL's position along it,
+        // made exact and put exactly on the line.
+        const double x = v->point().x(), y = v->point().y();
+        p = Point2E(x, y);
+        for (const Affine2& r : rows) {
+          if (CGAL::is_zero(r.a) && CGAL::is_zero(r.b)) continue;
+          if (CGAL::abs(r.b) >= CGAL::abs(r.a))
+            p = Point2E(FT(x), -(r.a * FT(x) + r.c) / r.b);
+          else
+            p = Point2E(-(r.b * FT(y) + r.c) / r.a, FT(y));
+          solved = true;
+          break;
+        }
+        if (!solved) solved = true;  // all forms identical: any point keeps a continuous
+      }
+      const FT t = edges_[std::size_t(def[0])].a(p);
+      for (int e : def)
+        XSECT_CHECK(edges_[std::size_t(e)].a(p) == t,
+                    "degenerate skeleton vertex: exact offset forms disagree (a vertex of "
+                    "degree > 3 whose edges have unequal rounded speeds)");
+    }
+    vcache_[v->id()] = p;
+    return p;
+  }
+
+  void emit_face(const Ring2E& poly, const EdgeInfo& info) {
+    // Skeleton faces are simple (monotone along their edge); decompose into convex parts.
+    using PT = CGAL::Partition_traits_2<K>;
+    PT::Polygon_2 P(poly.begin(), poly.end());
+    if (P.size() < 3 || CGAL::is_zero(P.area())) return;
+    if (P.is_clockwise_oriented()) P.reverse_orientation();
+    std::vector<PT::Polygon_2> parts;
+    CGAL::approx_convex_partition_2(P.vertices_begin(), P.vertices_end(), std::back_inserter(parts), PT());
+    for (const auto& part : parts) {
+      Ring2E r(part.vertices_begin(), part.vertices_end());
+      r = normalize_convex(r);
+      for (std::size_t i = 0, n = domain_.size(); i < n && !r.empty(); ++i) {
+        const Point2E &a = domain_[i], &b = domain_[(i + 1) % n];
+        const FT dx = b.x() - a.x(), dy = b.y() - a.y();
+        r = clip_convex(r, {dy, -dx, dx * a.y() - dy * a.x()});
+      }
+      if (r.empty()) continue;
+      auto strips = cut_into_strips(r, *info.edge, info.a);
+      out_.insert(out_.end(), std::make_move_iterator(strips.begin()), std::make_move_iterator(strips.end()));
+    }
+  }
+
+  const Ring2E& domain_;
+  std::vector<LabelledConvex2>& out_;
+  std::vector<EdgeInfo> edges_;
+  std::map<Key, int> edge_index_;
+  std::map<std::pair<double, double>, Point2E> exact_;
+  std::map<int, Point2E> vcache_;
+};
+
+std::vector<PI> reversed_corners(const std::vector<StraightEdge>& edges) {
+  std::vector<PI> r;
+  for (auto it = edges.rbegin(); it != edges.rend(); ++it) {
+    const auto q = dbl(it->q);
+    r.emplace_back(q.first, q.second);
+  }
+  return r;
+}
+
+}  // namespace
 
 std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
-                                                   const std::vector<KnownPolygonRuns>&,
-                                                   const Ring2E&) {
-  throw InputError("", sec.id, "known",
-                   "nonconvex known regions, holes in them and several known polygons per "
-                   "section are not supported yet",
-                   "use one convex known polygon per section");
+                                                   const std::vector<KnownPolygonRuns>& boundaries,
+                                                   const Ring2E& domain) {
+  (void)sec;
+  std::vector<LabelledConvex2> out;
+  // Edges of every K ring, merged straight.
+  std::vector<std::vector<StraightEdge>> outer(boundaries.size());
+  std::vector<std::vector<std::vector<StraightEdge>>> holes(boundaries.size());
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  auto grow = [&](const Point2E& p) {
+    const auto d = dbl(p);
+    lo[0] = std::min(lo[0], d.first), lo[1] = std::min(lo[1], d.second);
+    hi[0] = std::max(hi[0], d.first), hi[1] = std::max(hi[1], d.second);
+  };
+  for (const auto& p : domain) grow(p);
+  for (std::size_t k = 0; k < boundaries.size(); ++k) {
+    outer[k] = straight_edges(boundaries[k].outer);
+    for (const auto& e : outer[k]) grow(e.p);
+    for (const auto& h : boundaries[k].holes) holes[k].push_back(straight_edges(h));
+  }
+  auto add_ring_edges = [](Builder& b, const std::vector<StraightEdge>& ring) {
+    for (const auto& e : ring) b.add_edge(e.q, e.p, offset_of_edge(e), &e);
+  };
+
+  // 1. Outside all outer rings: a frame far enough that its fronts do not reach D before
+  //    the K fronts (CGAL's outer frame margin for the largest offset needed).
+  {
+    const double diam = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+    double margin = diam;
+    for (const auto& ring : outer) {
+      std::vector<PI> pts;
+      for (const auto& e : ring) pts.emplace_back(dbl(e.p).first, dbl(e.p).second);
+      const auto m = CGAL::compute_outer_frame_margin(pts.begin(), pts.end(), 2 * diam);
+      XSECT_CHECK(m.has_value(), "no outer frame margin");
+      margin = std::max(margin, *m);
+    }
+    const double x0 = lo[0] - 2 * margin, y0 = lo[1] - 2 * margin;
+    const double x1 = hi[0] + 2 * margin, y1 = hi[1] + 2 * margin;
+    const Ring2E frame{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    Builder b(domain, out);
+    std::vector<PI> fr;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const Point2E &p = frame[i], &q = frame[(i + 1) % 4];
+      // frame edge as a skeleton contour p -> q (CCW); its offset grows inwards (left)
+      const Affine2 a = offset_of_edge(StraightEdge{q, p, {}});
+      b.add_edge(p, q, a, nullptr);
+      fr.emplace_back(dbl(p).first, dbl(p).second);
+    }
+    std::vector<std::vector<PI>> hs;
+    for (const auto& ring : outer) {
+      add_ring_edges(b, ring);
+      hs.push_back(reversed_corners(ring));
+    }
+    b.run(fr, hs);
+  }
+  // 2. Inside every hole of K, minus the K polygons nested in it.
+  for (std::size_t k = 0; k < boundaries.size(); ++k)
+    for (const auto& hole : holes[k]) {
+      Builder b(domain, out);
+      add_ring_edges(b, hole);
+      auto inside_ring = [](const std::vector<StraightEdge>& ring, const Point2E& p) {
+        Ring2E r;
+        for (const auto& e : ring) r.push_back(e.p);
+        return CGAL::bounded_side_2(r.begin(), r.end(), p, K()) == CGAL::ON_BOUNDED_SIDE;
+      };
+      std::vector<std::size_t> islands;
+      for (std::size_t j = 0; j < boundaries.size(); ++j)
+        if (j != k && !outer[j].empty() && inside_ring(hole, outer[j][0].p)) islands.push_back(j);
+      std::vector<std::vector<PI>> hs;
+      for (std::size_t j : islands) {
+        // only islands directly inside this hole, not inside a hole of another island
+        bool nested = false;
+        for (std::size_t i : islands)
+          for (const auto& ih : holes[i])
+            if (i != j && inside_ring(ih, outer[j][0].p)) nested = true;
+        if (nested) continue;
+        add_ring_edges(b, outer[j]);
+        hs.push_back(reversed_corners(outer[j]));
+      }
+      b.run(reversed_corners(hole), hs);
+    }
+  return out;
 }
 
 }  // namespace xsect::core::internal
