@@ -1,0 +1,317 @@
+// xsect::eval output validation: exact geometry (CGAL Epeck) and the public entry points.
+// Intersections are tested on the triangle soup (box_intersection_d for candidate pairs,
+// exact predicates for each pair), not through Polygon_mesh_processing: label surfaces may
+// be non-manifold at edges and vertices, which a halfedge mesh cannot hold.
+#include "xsect/eval/validate_output.h"
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <tuple>
+
+#include "validate_internal.h"
+#include "xsect/common/errors.h"
+#include "xsect/io/mesh_io.h"
+#include "xsect/sections/io.h"
+#include "xsect/sections/validate.h"
+
+namespace xsect::eval {
+
+namespace {
+
+using K = CGAL::Epeck;
+using EP = K::Point_3;
+using meshing::InterfaceMesh;
+using meshing::Label;
+using meshing::LabelSurface;
+using meshing::Tri;
+using detail::IssueSink;
+
+/// A triangle soup with exact points; vertices with equal coordinates share one id.
+struct ExactSoup {
+  std::vector<EP> points;
+  std::vector<std::array<std::size_t, 3>> tris;
+  std::vector<char> degenerate;
+
+  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t) {
+    std::map<std::tuple<double, double, double>, std::size_t> ids;
+    std::vector<std::size_t> canon(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      auto [it, inserted] = ids.emplace(std::make_tuple(v[i].x, v[i].y, v[i].z), points.size());
+      if (inserted) points.emplace_back(v[i].x, v[i].y, v[i].z);
+      canon[i] = it->second;
+    }
+    tris.reserve(t.size());
+    degenerate.resize(t.size(), 0);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      tris.push_back({canon[t[i][0]], canon[t[i][1]], canon[t[i][2]]});
+      const auto& c = tris.back();
+      degenerate[i] = c[0] == c[1] || c[1] == c[2] || c[0] == c[2] ||
+                      CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
+    }
+  }
+  K::Triangle_3 triangle(std::size_t i) const {
+    return {points[tris[i][0]], points[tris[i][1]], points[tris[i][2]]};
+  }
+};
+
+/// True when the ray from v through a and the ray from v through c overlap beyond v.
+bool same_ray(const EP& v, const EP& a, const EP& c) {
+  return CGAL::collinear(v, a, c) && (a - v) * (c - v) > 0;
+}
+
+/// Do non-degenerate triangles i and j meet other than in their shared vertices / edge?
+bool improper_intersection(const ExactSoup& s, std::size_t i, std::size_t j) {
+  const auto& ti = s.tris[i];
+  const auto& tj = s.tris[j];
+  int shared_i[3], shared_j[3], n = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (ti[a] == tj[b]) { shared_i[n] = a; shared_j[n] = b; ++n; }
+  const auto& P = s.points;
+  if (n == 3) return true;  // the same triangle twice
+  if (n == 0) return CGAL::do_intersect(s.triangle(i), s.triangle(j));
+  if (n == 2) {
+    // Non-coplanar triangles through a common edge meet only in it; coplanar ones overlap
+    // iff their third vertices lie on the same side of the edge.
+    const EP& u = P[ti[shared_i[0]]];
+    const EP& w = P[ti[shared_i[1]]];
+    const EP& a = P[ti[3 - shared_i[0] - shared_i[1]]];
+    const EP& b = P[tj[3 - shared_j[0] - shared_j[1]]];
+    return CGAL::coplanar(u, w, a, b) && CGAL::coplanar_orientation(u, w, a, b) == CGAL::POSITIVE;
+  }
+  // One shared vertex v: T1 = (v, a, b), T2 = (v, c, d) meet beyond v iff an opposite edge
+  // meets the other triangle, or an edge of T1 at v runs along an edge of T2 at v.
+  const EP& v = P[ti[shared_i[0]]];
+  const EP& a = P[ti[(shared_i[0] + 1) % 3]];
+  const EP& b = P[ti[(shared_i[0] + 2) % 3]];
+  const EP& c = P[tj[(shared_j[0] + 1) % 3]];
+  const EP& d = P[tj[(shared_j[0] + 2) % 3]];
+  if (CGAL::do_intersect(K::Segment_3(a, b), s.triangle(j))) return true;
+  if (CGAL::do_intersect(K::Segment_3(c, d), s.triangle(i))) return true;
+  return same_ray(v, a, c) || same_ray(v, a, d) || same_ray(v, b, c) || same_ray(v, b, d);
+}
+
+/// All pairs of non-degenerate triangles that intersect improperly. O(T log T + K·c).
+std::vector<std::pair<std::size_t, std::size_t>> intersecting_pairs(const ExactSoup& s) {
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
+  std::vector<Box> boxes;
+  boxes.reserve(s.tris.size());
+  for (std::size_t i = 0; i < s.tris.size(); ++i) {
+    if (s.degenerate[i]) continue;
+    const CGAL::Bbox_3 b = s.points[s.tris[i][0]].bbox() + s.points[s.tris[i][1]].bbox() +
+                           s.points[s.tris[i][2]].bbox();
+    boxes.emplace_back(b, i);
+  }
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
+    const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
+    if (improper_intersection(s, i, j)) out.emplace_back(i, j);
+  });
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// Generalised winding number of q w.r.t. the triangles of `s` in component != skip.
+double winding_number(const LabelSurface& s, const std::vector<std::size_t>& comp, std::size_t skip,
+                      const Point3& q) {
+  double total = 0;
+  for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+    if (comp[i] == skip) continue;
+    const Point3 a = s.vertices[s.triangles[i][0]] - q, b = s.vertices[s.triangles[i][1]] - q,
+                 c = s.vertices[s.triangles[i][2]] - q;
+    const double la = norm(a), lb = norm(b), lc = norm(c);
+    const double num = dot(a, cross(b, c));
+    const double den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+    total += 2 * std::atan2(num, den);
+  }
+  return total / (4 * M_PI);
+}
+
+/// Volume check of a closed, oriented surface: the total enclosed volume is positive, and
+/// every component of negative volume is a cavity wall inside another component (generalised
+/// winding number of a point on it, in doubles, >= 1/2). Zero-volume (flat) components are
+/// left to the degenerate and intersection checks.
+void check_volume(const LabelSurface& s, const ExactSoup& soup, const std::string& where,
+                  IssueSink& sink) {
+  std::vector<std::size_t> comp;
+  const std::size_t nc = detail::triangle_components(s.triangles, comp);
+  std::vector<K::FT> vol6(nc, K::FT(0));
+  K::FT total(0);
+  for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+    const auto& t = soup.tris[i];
+    const K::FT v = CGAL::determinant(soup.points[t[0]] - CGAL::ORIGIN, soup.points[t[1]] - CGAL::ORIGIN,
+                                      soup.points[t[2]] - CGAL::ORIGIN);
+    vol6[comp[i]] += v;
+    total += v;
+  }
+  if (CGAL::sign(total) != CGAL::POSITIVE) {
+    sink.add("volume", where, where,
+             std::string("enclosed volume is ") + (CGAL::sign(total) == CGAL::ZERO ? "zero" : "negative") +
+                 " (" + std::to_string(CGAL::to_double(total) / 6) + " mm^3): surface inverted or empty");
+    return;
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (CGAL::sign(vol6[c]) != CGAL::NEGATIVE) continue;  // zero: flat, see degenerate / intersections
+    std::size_t t = 0;
+    while (comp[t] != c) ++t;
+    const Tri& tri = s.triangles[t];
+    const Point3 q = (1.0 / 3.0) * (s.vertices[tri[0]] + s.vertices[tri[1]] + s.vertices[tri[2]]);
+    if (winding_number(s, comp, c, q) < 0.5)
+      sink.add("volume", where, where,
+               "component " + std::to_string(c) + " has negative volume (" +
+                   std::to_string(CGAL::to_double(vol6[c]) / 6) +
+                   " mm^3) and is not a cavity inside another component (inverted)");
+  }
+}
+
+std::string labels_of(const InterfaceMesh& m, std::size_t t) {
+  return std::to_string(m.label_back[t]) + "|" + std::to_string(m.label_front[t]);
+}
+
+void check_surface(const LabelSurface& s, const std::string& where, IssueSink& sink) {
+  const bool closed = detail::check_closed_oriented(s, where, sink);
+  const ExactSoup soup(s.vertices, s.triangles);
+  for (std::size_t i = 0; i < s.triangles.size(); ++i)
+    if (soup.degenerate[i])
+      sink.add("degenerate", where, where, "triangle " + std::to_string(i) + " has zero area");
+  for (const auto& [i, j] : intersecting_pairs(soup))
+    sink.add("self_intersection", where, where,
+             "triangles " + std::to_string(i) + " and " + std::to_string(j) + " intersect");
+  if (closed) check_volume(s, soup, where, sink);
+}
+
+}  // namespace
+
+ValidationResult validate_label_surface(const LabelSurface& s) {
+  ValidationResult r;
+  {
+    IssueSink sink(r.issues);
+    for (std::size_t t = 0; t < s.triangles.size(); ++t)
+      for (std::int32_t v : s.triangles[t])
+        if (v < 0 || static_cast<std::size_t>(v) >= s.vertices.size()) {
+          sink.add("mesh", "label", "label " + std::to_string(s.label),
+                   "triangle " + std::to_string(t) + " has vertex index " + std::to_string(v) + " out of range");
+          return r;
+        }
+    check_surface(s, "label " + std::to_string(s.label), sink);
+  }
+  return r;
+}
+
+ValidationResult validate_interface_mesh(const InterfaceMesh& m, const sections::SectionSet* secs) {
+  ValidationResult r;
+  IssueSink sink(r.issues);
+  const std::size_t nt = m.triangles.size();
+  if (m.label_front.size() != nt || m.label_back.size() != nt || (!m.owner.empty() && m.owner.size() != nt)) {
+    sink.add("labels", "mesh", "interface mesh", "label arrays do not have one entry per triangle");
+    sink.flush();
+    return r;
+  }
+  for (std::size_t t = 0; t < nt; ++t)
+    for (std::int32_t v : m.triangles[t])
+      if (v < 0 || static_cast<std::size_t>(v) >= m.vertices.size()) {
+        sink.add("mesh", "mesh", "triangle " + std::to_string(t),
+                 "vertex index " + std::to_string(v) + " out of range");
+        sink.flush();
+        return r;
+      }
+  for (std::size_t t = 0; t < nt; ++t)
+    if (m.label_front[t] == m.label_back[t])
+      sink.add("labels", "mesh", "triangle " + std::to_string(t),
+               "label " + std::to_string(m.label_front[t]) + " on both sides");
+
+  // Geometry on the whole interface mesh: degenerate triangles and intersecting pairs. A
+  // pair bordering a common label L (other than 0) is a self-intersection of L's surface;
+  // any other pair is an overlap between labels.
+  const ExactSoup soup(m.vertices, m.triangles);
+  for (std::size_t t = 0; t < nt; ++t)
+    if (soup.degenerate[t])
+      sink.add("degenerate", "mesh", "triangle " + std::to_string(t) + " (labels " + labels_of(m, t) + ")",
+               "zero-area triangle");
+  for (const auto& [i, j] : intersecting_pairs(soup)) {
+    Label common = 0;
+    for (Label a : {m.label_back[i], m.label_front[i]})
+      if (a != 0 && (a == m.label_back[j] || a == m.label_front[j])) common = a;
+    const std::string tris = "triangles " + std::to_string(i) + " (labels " + labels_of(m, i) + ") and " +
+                             std::to_string(j) + " (labels " + labels_of(m, j) + ")";
+    if (common != 0)
+      sink.add("self_intersection", "label " + std::to_string(common), "label " + std::to_string(common),
+               tris + " intersect");
+    else
+      sink.add("overlap", "mesh", tris, "intersect other than in a shared vertex or edge");
+  }
+
+  // Per label: closed, oriented, volume (intersections were covered above).
+  for (Label l : meshing::labels_in(m)) {
+    const LabelSurface s = meshing::extract_label_surface(m, l);
+    const std::string where = "label " + std::to_string(l);
+    if (detail::check_closed_oriented(s, where, sink)) check_volume(s, ExactSoup(s.vertices, s.triangles), where, sink);
+  }
+  if (secs) detail::check_interpolation(m, *secs, sink);
+  sink.flush();
+  return r;
+}
+
+ValidationResult validate_output_dir(const std::string& outdir, const std::string& sections_path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(outdir, ec))
+    throw InputError(outdir, std::nullopt, "", "no such output folder");
+  const InterfaceMesh m = io::read_interface_vtp((fs::path(outdir) / "interfaces.vtp").string());
+  std::optional<sections::SectionSet> secs;
+  if (!sections_path.empty()) {
+    secs = sections::read_sections_any(sections_path);
+    sections::validate_sections(*secs, sections_path);
+  }
+  ValidationResult r = validate_interface_mesh(m, secs ? &*secs : nullptr);
+
+  // Per-label files: each must be a valid surface of a label in the mesh with as many
+  // triangles as the interface mesh gives that label; each label needs at least one file.
+  static const std::regex name_re(R"(label_(-?[0-9]+)\.(stl|ply|obj|vtp))", std::regex::icase);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(outdir, ec))
+    if (e.is_regular_file() && std::regex_match(e.path().filename().string(), name_re)) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  const std::vector<Label> present = meshing::labels_in(m);
+  std::map<Label, std::size_t> expected;
+  for (Label l : present) expected[l] = meshing::extract_label_surface(m, l).triangles.size();
+  std::map<Label, int> seen;
+  IssueSink sink(r.issues);
+  for (const fs::path& f : files) {
+    std::smatch mt;
+    const std::string name = f.filename().string();
+    std::regex_match(name, mt, name_re);
+    const Label l = static_cast<Label>(std::stol(mt[1].str()));
+    const std::string where = "file " + name;
+    if (!expected.count(l)) {
+      sink.add("files", where, where, "label " + std::to_string(l) + " does not occur in interfaces.vtp");
+      continue;
+    }
+    ++seen[l];
+    LabelSurface s = io::read_label_surface(f.string());
+    s.label = l;
+    if (s.triangles.size() != expected[l])
+      sink.add("files", where, where,
+               std::to_string(s.triangles.size()) + " triangles, but interfaces.vtp gives label " +
+                   std::to_string(l) + " " + std::to_string(expected[l]));
+    const ValidationResult fr = validate_label_surface(s);
+    for (ValidationIssue i : fr.issues) {
+      i.where = where + ": " + i.where;
+      r.issues.push_back(i);
+    }
+  }
+  for (Label l : present)
+    if (!seen.count(l))
+      sink.add("files", "files", "label " + std::to_string(l), "no label_" + std::to_string(l) + ".<ext> file");
+  sink.flush();
+  return r;
+}
+
+}  // namespace xsect::eval
