@@ -6,7 +6,7 @@ find_package(MPI COMPONENTS C QUIET)   # VTK's config needs MPI's C target
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel FiltersCore FiltersGeneral FiltersSources
   IOXML IOPLY IOGeometry IOImage RenderingCore RenderingOpenGL2 InteractionStyle
-  RenderingFreeType)
+  RenderingFreeType RenderingAnnotation)
 find_package(CLI11 QUIET CONFIG)
 if(NOT TARGET CLI11::CLI11)
   find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)

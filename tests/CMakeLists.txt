@@ -1,9 +1,9 @@
 # One gtest binary per module: tests/<module>/*_test.cpp -> test_xsect_<module>.
 # Tests that take long get the ctest label `slow` (set_tests_properties in the module dir).
-foreach(m sections meshing io eval core ingest fairing cli)
+foreach(m sections meshing io eval render core ingest fairing cli)
   file(GLOB T CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/*_test.cpp)
   if(T)
-    set(libs xsect::sections xsect::meshing xsect::io xsect::eval nlohmann_json::nlohmann_json)
+    set(libs xsect::sections xsect::meshing xsect::io xsect::eval xsect::render nlohmann_json::nlohmann_json)
     foreach(opt core ingest fairing)
       if(TARGET xsect_${opt})
         list(APPEND libs xsect_${opt})
@@ -19,4 +19,7 @@ endforeach()
 if(TARGET test_xsect_core)
   target_include_directories(test_xsect_core PRIVATE ${CMAKE_SOURCE_DIR}/modules/core/src)
   target_link_libraries(test_xsect_core PRIVATE CGAL::CGAL Threads::Threads)
+endif()
+if(TARGET test_xsect_render)
+  target_link_libraries(test_xsect_render PRIVATE ${VTK_LIBRARIES})  # vtkPNGReader in the test
 endif()

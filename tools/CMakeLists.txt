@@ -4,7 +4,7 @@ file(GLOB XSECT_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/xsect/
 add_executable(xsect xsect/main.cpp ${XSECT_CMD_SOURCES})
 target_include_directories(xsect PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(xsect PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
-  xsect::sections xsect::meshing xsect::io xsect::eval
+  xsect::sections xsect::meshing xsect::io xsect::eval xsect::render
   $<$<TARGET_EXISTS:xsect_core>:xsect_core>
   $<$<TARGET_EXISTS:xsect_ingest>:xsect_ingest>
   $<$<TARGET_EXISTS:xsect_fairing>:xsect_fairing>)

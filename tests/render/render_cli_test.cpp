@@ -1,0 +1,98 @@
+// tests for `xsect render` (modules/render): pictures are made headless and show the labels.
+#include <gtest/gtest.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGReader.h>
+
+#include <filesystem>
+
+#include "common/run_cli.h"
+#include "xsect/io/mesh_io.h"
+#include "xsect/sections/io.h"
+
+namespace fs = std::filesystem;
+using namespace xsect;
+
+namespace {
+
+// Closed axis-aligned box surface with outward normals, as label `l` against label 0.
+void add_box(meshing::InterfaceMesh& m, Point3 lo, Point3 hi, sections::Label l) {
+  const auto base = static_cast<std::int32_t>(m.vertices.size());
+  for (int i = 0; i < 8; ++i)
+    m.vertices.push_back({i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z});
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : q) {
+    for (const auto& t : {std::array<int, 3>{f[0], f[1], f[2]}, std::array<int, 3>{f[0], f[2], f[3]}}) {
+      m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+      m.label_back.push_back(l);   // normal points out of l, into 0
+      m.label_front.push_back(0);
+    }
+  }
+}
+
+struct Rgb { int r, g, b; };
+
+Rgb pixel(vtkImageData* img, int x, int y) {
+  auto* p = static_cast<unsigned char*>(img->GetScalarPointer(x, y, 0));
+  return {p[0], p[1], p[2]};
+}
+
+}  // namespace
+
+TEST(RenderCli, DrawsEachLabelInItsColourHeadless) {
+  const fs::path dir = test::fresh_dir("render_two_boxes");
+  meshing::InterfaceMesh m;
+  add_box(m, {0, 0, 0}, {10, 10, 10}, 1);
+  add_box(m, {20, 0, 0}, {30, 10, 10}, 2);
+  sections::SectionSet s;
+  s.labels = {{1, "red", {0.9, 0.1, 0.1}}, {2, "blue", {0.1, 0.2, 0.9}}};
+  sections::Section sec;
+  sec.id = "s0";
+  sec.origin = {0, 0, 5};
+  sec.regions.push_back({1, {{{0, 0}, {10, 0}, {10, 10}, {0, 10}}, {}}});
+  s.sections.push_back(sec);
+  io::write_output_meshes(m, dir.string(), {io::MeshFormat::stl}, s.labels);
+  sections::write_sections_json(s, (dir / "sections.json").string());
+
+  const fs::path png = dir / "picture.png";
+  auto r = test::run_cli("render '" + dir.string() + "' -o '" + png.string() +
+                         "' --view coronal --width 400 --height 300 --no-legend --sections");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(png));
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(png.string().c_str());
+  reader->Update();
+  vtkImageData* img = reader->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  ASSERT_EQ(dims[0], 400);
+  ASSERT_EQ(dims[1], 300);
+  // Coronal view in LPS: patient left (+x) on the picture's right. Box 1 (x 0..10) is on the
+  // left half, box 2 (x 20..30) on the right half; count reddish / bluish pixels per half.
+  int red_left = 0, blue_right = 0, red_right = 0, blue_left = 0;
+  for (int y = 0; y < dims[1]; ++y)
+    for (int x = 0; x < dims[0]; ++x) {
+      const Rgb c = pixel(img, x, y);
+      const bool red = c.r > 2 * c.b + 20 && c.r > 2 * c.g + 20;
+      const bool blue = c.b > 2 * c.r + 20 && c.b > c.g + 20;
+      (x < dims[0] / 2 ? red_left : red_right) += red;
+      (x < dims[0] / 2 ? blue_left : blue_right) += blue;
+    }
+  EXPECT_GT(red_left, 2000);
+  EXPECT_GT(blue_right, 2000);
+  EXPECT_LT(red_right, red_left / 20);
+  EXPECT_LT(blue_left, blue_right / 20);
+}
+
+TEST(RenderCli, RejectsAFolderWithoutSurfaces) {
+  const fs::path dir = test::fresh_dir("render_empty");
+  auto r = test::run_cli("render '" + dir.string() + "' -o '" + (dir / "p.png").string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no label_"), std::string::npos) << r.err;
+}
+
+TEST(RenderCli, RejectsAnUnknownView) {
+  const fs::path dir = test::fresh_dir("render_view");
+  auto r = test::run_cli("render '" + dir.string() + "' -o p.png --view top");
+  EXPECT_EQ(r.exit_code, 2);
+}
