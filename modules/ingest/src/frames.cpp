@@ -64,7 +64,7 @@ sections::SectionSet sections_from_frames(const std::string& path, const IngestO
   json doc;
   try {
     doc = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     c.fail("", std::string("not valid JSON: ") + e.what());
   }
   if (!doc.is_object()) c.fail("", "the manifest must be a JSON object");

@@ -1,0 +1,101 @@
+// xsect ingest INPUT -o sections.json: label frames with poses (a frames manifest) or a 3D
+// label volume -> Sections JSON (docs/ingest.md). A thin binding of xsect::ingest::IngestOptions.
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "xsect/command.h"
+#include "xsect/common/errors.h"
+#include "xsect/ingest/ingest.h"
+#include "xsect/sections/io.h"
+#include "xsect/sections/validate.h"
+
+namespace {
+
+struct IngestArgs {
+  std::string input, output;
+  std::string slices = "auto";
+  std::string axis = "k";
+  xsect::ingest::IngestOptions opt;
+  std::int64_t unknown_value = 0;
+  CLI::Option* unknown_opt = nullptr;
+};
+
+std::vector<int> parse_slices(const std::string& s) {
+  std::vector<int> out;
+  if (s == "auto") return out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t pos = 0;
+    int v = 0;
+    try {
+      v = std::stoi(item, &pos);
+    } catch (const std::exception&) {
+      pos = std::string::npos;
+    }
+    if (pos != item.size() || item.empty())
+      throw CLI::ValidationError("--slices", "expected 'auto' or a list like 10,20,30, got '" + s + "'");
+    out.push_back(v);
+  }
+  if (out.empty()) throw CLI::ValidationError("--slices", "empty list");
+  return out;
+}
+
+int run(IngestArgs& a) {
+  using namespace xsect;
+  ingest::IngestOptions opt = a.opt;
+  opt.axis = a.axis[0];
+  opt.slices = parse_slices(a.slices);
+  if (a.unknown_opt->count()) opt.unknown_value = std::int32_t(a.unknown_value);
+  const bool volume = ingest::is_label_volume_path(a.input);
+  if (!volume && (!opt.slices.empty() || opt.every || a.axis != "k"))
+    throw CLI::ValidationError("--slices/--every/--axis", "only for label volumes (.nii, .nrrd, .mha, ...)");
+
+  sections::ReadNotes notes;
+  sections::SectionSet s = volume ? ingest::sections_from_label_volume(a.input, opt, &notes)
+                                  : ingest::sections_from_frames(a.input, opt, &notes);
+  sections::validate_sections(s, a.input, &notes);
+  for (const auto& m : notes.messages) cli::note(m);
+  sections::write_sections_json(s, a.output);
+  std::size_t regions = 0;
+  for (const auto& sec : s.sections) regions += sec.regions.size();
+  std::cout << "ingest: " << s.sections.size() << " sections, " << s.labels.size() << " labels, "
+            << regions << " regions, " << sections::count_vertices(s) << " vertices -> "
+            << a.output << "\n";
+  return 0;
+}
+
+xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
+  auto* sc = app.add_subcommand(
+      "ingest",
+      "label images -> sections: a frames manifest (*.frames.json: 2D label images with\n"
+      "image-to-world poses, docs/frames-json.md) or a 3D label volume (NIfTI, NRRD,\n"
+      "MetaImage) sliced along one index axis (docs/ingest.md)");
+  auto a = std::make_shared<IngestArgs>();
+  sc->add_option("input", a->input, "frames manifest (.json) or label volume")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sc->add_option("-o,--output", a->output, "sections JSON to write")->required();
+  sc->add_option("--simplify", a->opt.trace.simplify_px,
+                 "Douglas-Peucker tolerance per shared chain, pixels (0 = keep every corner)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sc->add_option("--min-island", a->opt.trace.min_island_px,
+                 "merge label components smaller than this many pixels into their neighbour "
+                 "(reported; 0 = keep all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sc->add_option("--axis", a->axis, "volume: slice axis i|j|k")
+      ->check(CLI::IsMember({"i", "j", "k"}))
+      ->capture_default_str();
+  sc->add_option("--slices", a->slices, "volume: 'auto' (slices holding a label) or a list 10,20,30")
+      ->capture_default_str();
+  sc->add_option("--every", a->opt.every, "volume: keep every N-th of the chosen slices")
+      ->check(CLI::PositiveNumber);
+  a->unknown_opt = sc->add_option("--unknown-value", a->unknown_value,
+                                  "volume: voxel value meaning 'unknown' (outside the known region)");
+  return [a] { return run(*a); };
+}};
+
+}  // namespace
