@@ -144,3 +144,29 @@ TEST(ValidateSections, ReaderErrorsNameTheJsonPath) {
     }
   }
 }
+
+TEST(ValidateSections, SplitsPinchedRingsIntoTouchingRingsAndReportsIt) {
+  SectionSet s;
+  s.labels = {{1, "a", {1, 0, 0}}};
+  Section sec;
+  sec.id = "pinch";
+  // Figure eight through (2, 0): two lobes -> two regions touching at a vertex.
+  sec.regions.push_back({1, {{{0, 0}, {2, 0}, {4, -2}, {6, 0}, {4, 2}, {2, 0}, {0, 2}}, {}}});
+  // Keyhole: a square whose ring runs in along the spike (12, 4)-(12, 2) and round a
+  // clockwise loop -> the spike is dropped, the loop becomes a hole.
+  sec.regions.push_back({1, {{{10, 0}, {14, 0}, {14, 4}, {12, 4}, {12, 2}, {11, 3}, {13, 3}, {12, 2},
+                              {12, 4}, {10, 4}},
+                             {}}});
+  s.sections.push_back(sec);
+  ReadNotes notes;
+  validate_sections(s, "mem", &notes);
+  const auto& r = s.sections[0].regions;
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_TRUE(r[0].shape.holes.empty());
+  EXPECT_TRUE(r[1].shape.holes.empty());
+  ASSERT_EQ(r[2].shape.holes.size(), 1u);
+  EXPECT_DOUBLE_EQ(signed_area(r[0].shape.outer) + signed_area(r[1].shape.outer), 8.0 + 2.0);
+  EXPECT_DOUBLE_EQ(signed_area(r[2].shape.outer) + signed_area(r[2].shape.holes[0]), 16.0 - 1.0);
+  ASSERT_EQ(notes.messages.size(), 1u);
+  EXPECT_NE(notes.messages[0].find("pinched rings split"), std::string::npos) << notes.messages[0];
+}

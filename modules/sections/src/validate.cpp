@@ -147,18 +147,11 @@ bool finite(const Point3& p) { return std::isfinite(p.x) && std::isfinite(p.y) &
 
 /// Per-section repair counters, reported as one note per section.
 struct RepairCount {
-  std::size_t duplicates = 0, closing = 0, reversed = 0;
+  std::size_t duplicates = 0, closing = 0, reversed = 0, pinches = 0, spikes = 0;
 };
 
-/// Cleans one ring (duplicates, closing vertex, orientation) and refuses degenerate or
-/// self-intersecting rings. `want_ccw`: outer rings (true) or holes (false).
-/// Cost: O(n log n) (CGAL's sweep-line simplicity test), exact.
-void check_ring(const Ctx& c, const std::string& sid, const std::string& field, Ring2& r,
-                bool want_ccw, RepairCount& rep) {
-  for (const Point2& p : r)
-    if (!std::isfinite(p.x) || !std::isfinite(p.y))
-      c.fail(sid, field, "vertex " + fmt(p) + " is not finite");
-  // Consecutive duplicates, then a repeated closing vertex.
+/// Removes consecutive duplicate vertices and repeated closing vertices.
+void clean_ring(Ring2& r, RepairCount& rep) {
   Ring2 out;
   out.reserve(r.size());
   for (const Point2& p : r) {
@@ -173,6 +166,125 @@ void check_ring(const Ctx& c, const std::string& sid, const std::string& field, 
     ++rep.closing;
   }
   r = std::move(out);
+}
+
+bool lex_less(const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+
+/// Splits a ring that passes more than once through a vertex (a pinch) into loops that
+/// do not; loops of two vertices (zero-area spikes) are dropped and counted.
+/// Cost: O(n log n).
+std::vector<Ring2> split_pinches(const Ring2& r, RepairCount& rep) {
+  std::vector<Ring2> loops;
+  Ring2 stack;
+  std::map<Point2, std::size_t, bool (*)(const Point2&, const Point2&)> at(lex_less);
+  for (const Point2& p : r) {
+    auto it = at.find(p);
+    if (it == at.end()) {
+      at.emplace(p, stack.size());
+      stack.push_back(p);
+      continue;
+    }
+    const std::size_t k = it->second;  // loop stack[k..] closes at p
+    Ring2 loop(stack.begin() + static_cast<std::ptrdiff_t>(k), stack.end());
+    for (std::size_t i = k + 1; i < stack.size(); ++i) at.erase(stack[i]);
+    stack.resize(k + 1);
+    ++rep.pinches;
+    if (loop.size() >= 3) loops.push_back(std::move(loop));
+    else ++rep.spikes;
+  }
+  if (stack.size() >= 3 || loops.empty()) loops.push_back(std::move(stack));
+  else ++rep.spikes;
+  return loops;
+}
+
+K::FT ring_area_exact(const Ring2& r) {
+  std::vector<EPoint> pts;
+  pts.reserve(r.size());
+  for (const auto& q : r) pts.push_back(to_exact(q));
+  return CGAL::polygon_area_2(pts.begin(), pts.end(), K());
+}
+
+/// Is (a part of) ring `inner` inside ring `outer`? Tests the first vertex of `inner` that
+/// is not on `outer`'s boundary (then edge midpoints). Exact.
+bool ring_inside(const Ring2& inner, const Ring2& outer) {
+  std::vector<EPoint> o;
+  for (const auto& q : outer) o.push_back(to_exact(q));
+  auto side = [&](const EPoint& p) { return CGAL::bounded_side_2(o.begin(), o.end(), p, K()); };
+  for (const auto& q : inner) {
+    const auto b = side(to_exact(q));
+    if (b != CGAL::ON_BOUNDARY) return b == CGAL::ON_BOUNDED_SIDE;
+  }
+  for (std::size_t i = 0; i < inner.size(); ++i) {
+    const auto b = side(CGAL::midpoint(to_exact(inner[i]), to_exact(inner[(i + 1) % inner.size()])));
+    if (b != CGAL::ON_BOUNDARY) return b == CGAL::ON_BOUNDED_SIDE;
+  }
+  return false;
+}
+
+/// Repairs pinched rings (a ring through the same vertex twice, as CSL files have): the
+/// outer ring's loops with the ring's own orientation become outer rings, loops of the
+/// opposite orientation become holes touching it at the pinch; a pinched hole becomes
+/// several holes. Returns one polygon per outer loop, holes assigned by containment.
+std::vector<Polygon2WithHoles> split_pinched_polygon(const Ctx& c, const std::string& sid,
+                                                    const std::string& field,
+                                                    Polygon2WithHoles p, RepairCount& rep) {
+  auto finite_ring = [&](const Ring2& r, const std::string& f) {
+    for (const Point2& q : r)
+      if (!std::isfinite(q.x) || !std::isfinite(q.y)) c.fail(sid, f, "vertex " + fmt(q) + " is not finite");
+  };
+  finite_ring(p.outer, field + ".outer");
+  for (std::size_t k = 0; k < p.holes.size(); ++k) finite_ring(p.holes[k], field + ".holes[" + std::to_string(k) + "]");
+  clean_ring(p.outer, rep);
+  for (auto& h : p.holes) clean_ring(h, rep);
+  const std::size_t before = rep.pinches;
+  std::vector<Ring2> outers = split_pinches(p.outer, rep);
+  std::vector<std::vector<Ring2>> hole_loops;
+  for (const auto& h : p.holes) hole_loops.push_back(split_pinches(h, rep));
+  if (rep.pinches == before) return {std::move(p)};
+  std::vector<Ring2> holes;
+  if (outers.size() > 1) {
+    const CGAL::Sign total = CGAL::sign(ring_area_exact(p.outer));
+    if (total == CGAL::ZERO) c.fail(sid, field + ".outer", "pinched ring has zero area");
+    std::vector<Ring2> keep;
+    for (auto& l : outers) {
+      const CGAL::Sign sg = CGAL::sign(ring_area_exact(l));
+      if (sg == CGAL::ZERO) c.fail(sid, field + ".outer", "pinched ring has a zero-area loop at " + fmt(l[0]));
+      (sg == total ? keep : holes).push_back(std::move(l));
+    }
+    outers = std::move(keep);
+  }
+  for (std::size_t k = 0; k < hole_loops.size(); ++k) {
+    const CGAL::Sign total = CGAL::sign(ring_area_exact(p.holes[k]));
+    for (auto& l : hole_loops[k]) {
+      if (hole_loops[k].size() > 1 && CGAL::sign(ring_area_exact(l)) != total)
+        c.fail(sid, field + ".holes[" + std::to_string(k) + "]",
+               "pinched hole encloses an island at " + fmt(l[0]), "make the island its own region");
+      holes.push_back(std::move(l));
+    }
+  }
+  std::vector<Polygon2WithHoles> out;
+  for (auto& o : outers) out.push_back({std::move(o), {}});
+  for (auto& h : holes) {
+    std::size_t i = 0;
+    if (out.size() > 1) {
+      while (i < out.size() && !ring_inside(h, out[i].outer)) ++i;
+      if (i == out.size())
+        c.fail(sid, field, "hole (after splitting pinched rings) at " + fmt(h[0]) + " is inside no outer ring");
+    }
+    out[i].holes.push_back(std::move(h));
+  }
+  return out;
+}
+
+/// Cleans one ring (duplicates, closing vertex, orientation) and refuses degenerate or
+/// self-intersecting rings. `want_ccw`: outer rings (true) or holes (false).
+/// Cost: O(n log n) (CGAL's sweep-line simplicity test), exact.
+void check_ring(const Ctx& c, const std::string& sid, const std::string& field, Ring2& r,
+                bool want_ccw, RepairCount& rep) {
+  for (const Point2& p : r)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      c.fail(sid, field, "vertex " + fmt(p) + " is not finite");
+  clean_ring(r, rep);
   if (r.size() < 3)
     c.fail(sid, field, "ring has " + std::to_string(r.size()) + " distinct vertices (need 3)");
   std::vector<EPoint> pts;
@@ -241,14 +353,8 @@ void check_polygon(const Ctx& c, const std::string& sid, const std::string& fiel
     c.fail(sid, field + ".holes", "holes overlap or leave the outer ring (near " + fmt(*at) + ")");
   }
   // Interior-disjoint holes inside the outer ring: the area is outer minus holes.
-  auto ring_area = [](const Ring2& r) {
-    std::vector<EPoint> pts;
-    pts.reserve(r.size());
-    for (const auto& q : r) pts.push_back(to_exact(q));
-    return CGAL::polygon_area_2(pts.begin(), pts.end(), K());
-  };
-  K::FT area = ring_area(p.outer);
-  for (const auto& h : p.holes) area += ring_area(h);  // holes are clockwise: negative
+  K::FT area = ring_area_exact(p.outer);
+  for (const auto& h : p.holes) area += ring_area_exact(h);  // holes are clockwise: negative
   if (CGAL::sign(area) != CGAL::POSITIVE)
     c.fail(sid, field, "polygon has zero area (its holes cover the outer ring)");
 }
@@ -423,6 +529,24 @@ void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes*
     if (!ids.insert(sec.id).second) c.fail(sec.id, "id", "duplicate section id");
     check_axes(c, sec, opt);
     RepairCount rep;
+    {
+      std::vector<Region> split;
+      split.reserve(sec.regions.size());
+      for (std::size_t j = 0; j < sec.regions.size(); ++j) {
+        const std::string f = "regions[" + std::to_string(j) + "]";
+        for (auto& poly : split_pinched_polygon(c, sec.id, f, std::move(sec.regions[j].shape), rep))
+          split.push_back({sec.regions[j].label, std::move(poly)});
+      }
+      sec.regions = std::move(split);
+      if (sec.known) {
+        std::vector<Polygon2WithHoles> known;
+        for (std::size_t j = 0; j < sec.known->size(); ++j)
+          for (auto& poly : split_pinched_polygon(c, sec.id, "known[" + std::to_string(j) + "]",
+                                                  std::move((*sec.known)[j]), rep))
+            known.push_back(std::move(poly));
+        sec.known = std::move(known);
+      }
+    }
     for (std::size_t j = 0; j < sec.regions.size(); ++j) {
       Region& r = sec.regions[j];
       const std::string f = "regions[" + std::to_string(j) + "]";
@@ -442,10 +566,13 @@ void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes*
     check_section_overlaps(c, sec);
     if (s.box) check_in_box(c, sec, *s.box);
     if (sec.regions.empty()) ++empty_sections;
-    if (rep.duplicates || rep.closing || rep.reversed) {
+    if (rep.duplicates || rep.closing || rep.reversed || rep.pinches) {
       std::string m = "section '" + sec.id + "': repaired";
       if (rep.duplicates) m += " " + std::to_string(rep.duplicates) + " duplicate vertices removed;";
       if (rep.closing) m += " " + std::to_string(rep.closing) + " repeated closing vertices removed;";
+      if (rep.pinches)
+        m += " " + std::to_string(rep.pinches) + " pinched rings split at a repeated vertex" +
+             (rep.spikes ? " (" + std::to_string(rep.spikes) + " zero-area spikes dropped)" : std::string()) + ";";
       if (rep.reversed)
         m += " " + std::to_string(rep.reversed) + " rings reversed (outer CCW, holes CW);";
       m.pop_back();
