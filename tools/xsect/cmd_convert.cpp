@@ -20,7 +20,7 @@ xsect::cli::Register reg{10, [](CLI::App& app) -> std::function<int()> {
       ".contour (CycleGrouping labelled edge graphs). Validates exactly (docs/sections.md):\n"
       "repairs (duplicate vertices, ring orientation, slightly non-orthonormal axes) are\n"
       "printed as notes; anything else wrong is an error (exit 1) naming file, section and\n"
-      "field. OUT is written atomically (temporary file, then rename).");
+      "field. OUT is written atomically (temporary file, then rename).\n");
   c->add_option("input", args->in, "input sections file (.json, .csl, .contour)")
       ->required()
       ->check(CLI::ExistingFile);
