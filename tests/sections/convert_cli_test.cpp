@@ -17,7 +17,9 @@ struct CliRun {
 };
 
 CliRun run_cli(const std::string& args) {
-  const std::string err_path = testing::TempDir() + "xsect_convert_stderr.txt";
+  // One stderr file per test: ctest runs the tests of this binary in parallel.
+  const std::string err_path = testing::TempDir() + "xsect_convert_stderr_" +
+                               testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
   const std::string cmd = std::string(XSECT_CLI) + " " + args + " 2> " + err_path + " > /dev/null";
   const int status = std::system(cmd.c_str());
   std::ifstream in(err_path);
