@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "internal/conform_mesh.h"
@@ -159,8 +160,61 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
     m.vertices[i] = {CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
                      CGAL::to_double(p.z().exact())};
   });
+  // Rounding to double: distinct exact vertices closer than a few units in the last place
+  // (sub-ulp features of the exact complex, e.g. an input vertex 1e-16 off a bisector) are
+  // merged, and the triangles that collapse are dropped (edge collapses: the surfaces stay
+  // closed). This is the only non-exact step; it never decides a predicate of the
+  // construction, it only picks one double per cluster of unrepresentably close vertices.
+  std::vector<int> rep(pts.size());
+  {
+    double mag = 0;
+    for (const auto& p : m.vertices)
+      mag = std::max({mag, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+    const double delta = 16 * std::numeric_limits<double>::epsilon() * (mag + extent);
+    std::vector<int> parent(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) parent[i] = static_cast<int>(i);
+    auto find = [&](int i) {
+      while (parent[i] != i) i = parent[i] = parent[parent[i]];
+      return i;
+    };
+    auto key = [&](const Point3& p, int dx, int dy, int dz) {
+      return std::array<long long, 3>{static_cast<long long>(std::floor(p.x / delta)) + dx,
+                                      static_cast<long long>(std::floor(p.y / delta)) + dy,
+                                      static_cast<long long>(std::floor(p.z / delta)) + dz};
+    };
+    std::map<std::array<long long, 3>, std::vector<int>> cells;
+    for (std::size_t i = 0; i < pts.size(); ++i) cells[key(m.vertices[i], 0, 0, 0)].push_back(int(i));
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = cells.find(key(m.vertices[i], dx, dy, dz));
+            if (it == cells.end()) continue;
+            for (int j : it->second) {
+              if (j == int(i)) continue;
+              const Point3 d = m.vertices[j] - m.vertices[i];
+              if (std::abs(d.x) <= delta && std::abs(d.y) <= delta && std::abs(d.z) <= delta) {
+                const int a = find(int(i)), b = find(j);
+                if (a != b) parent[std::max(a, b)] = std::min(a, b);
+              }
+            }
+          }
+    std::vector<int> slot(pts.size(), -1);
+    std::vector<Point3> kept;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const int root = find(int(i));
+      if (slot[root] < 0) {
+        slot[root] = static_cast<int>(kept.size());
+        kept.push_back(m.vertices[root]);
+      }
+      rep[i] = slot[root];
+    }
+    m.vertices = std::move(kept);
+  }
   for (std::size_t r = 0; r < regions.size(); ++r)
-    for (const auto& t : tris[r]) {
+    for (meshing::Tri t : tris[r]) {
+      for (auto& v : t) v = rep[v];
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
       m.triangles.push_back(t);
       m.label_front.push_back(regions[r].front);
       m.label_back.push_back(regions[r].back);

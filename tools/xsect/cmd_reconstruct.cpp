@@ -1,0 +1,143 @@
+// `xsect reconstruct INPUT -o OUTDIR`: labelled sections -> labelled meshes + report.json.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "xsect/command.h"
+#include "xsect/common/errors.h"
+#include "xsect/core/reconstruct.h"
+#include "xsect/io/mesh_io.h"
+#include "xsect/meshing/label_stats.h"
+#include "xsect/sections/io.h"
+#include "xsect/sections/validate.h"
+
+namespace xsect::cli {
+namespace {
+
+/// The command line as the kernel saw it (Linux); empty elsewhere.
+std::vector<std::string> command_line() {
+  std::vector<std::string> args;
+  std::ifstream f("/proc/self/cmdline", std::ios::binary);
+  std::string a;
+  while (std::getline(f, a, '\0')) args.push_back(a);
+  return args;
+}
+
+nlohmann::json point_json(const Point3& p) { return {p.x, p.y, p.z}; }
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  if (!f) throw InputError(path, std::nullopt, "", "cannot write the file");
+}
+
+struct ReconstructArgs {
+  std::string input, outdir, formats = "stl";
+  core::ReconstructOptions opt;
+  double margin = 0;
+};
+
+int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
+  const auto t0 = std::chrono::steady_clock::now();
+  sections::ReadNotes notes;
+  sections::SectionSet s = sections::read_sections_any(a.input, &notes);
+  sections::validate_sections(s, a.input, &notes);
+  for (const auto& m : notes.messages) note(m);
+  const std::vector<io::MeshFormat> formats = io::parse_mesh_formats(a.formats);
+
+  core::ReconstructOptions opt = a.opt;
+  if (margin_set) opt.margin_mm = a.margin;
+  const core::Reconstruction r = core::reconstruct(s, opt, stderr_progress());
+
+  std::filesystem::create_directories(a.outdir);
+  const std::vector<std::string> written =
+      io::write_output_meshes(r.interfaces, a.outdir, formats, s.labels);
+  sections::SectionSet used = s;
+  used.box = r.box.box;
+  const std::string sections_path = (std::filesystem::path(a.outdir) / "sections.json").string();
+  sections::write_sections_json(used, sections_path);
+
+  nlohmann::json rep;
+  rep["version"] = XSECT_VERSION;
+  rep["command_line"] = command_line();
+  rep["input"] = a.input;
+  rep["options"] = {{"margin_mm", opt.margin_mm ? nlohmann::json(*opt.margin_mm) : nlohmann::json()},
+                    {"extension_speed", opt.extension_speed},
+                    {"threads", opt.threads},
+                    {"formats", a.formats}};
+  rep["box"] = {{"min", point_json(r.box.box.min)},
+                {"max", point_json(r.box.box.max)},
+                {"from_input", r.box.from_input},
+                {"margin_mm", r.box.margin_mm},
+                {"spacing_mm", r.box.spacing_mm}};
+  const core::ReconstructStats& st = r.stats;
+  rep["table1"] = {{"sections", st.sections},
+                   {"input_vertices", st.input_vertices},
+                   {"pieces", st.pieces},
+                   {"arrangement_cells", st.diagram_cells},
+                   {"label_cells", st.label_cells},
+                   {"overlays", st.overlays},
+                   {"output_vertices", st.output_vertices},
+                   {"output_triangles", st.output_triangles},
+                   {"running_time_s", st.seconds_total}};
+  nlohmann::json stages = nlohmann::json::object();
+  for (const auto& sg : st.stages) stages[sg.name] = sg.seconds;
+  rep["stages_s"] = stages;
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  rep["peak_memory_mb"] = double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+  nlohmann::json labels = nlohmann::json::array();
+  for (const sections::Label l : meshing::labels_in(r.interfaces)) {
+    const meshing::LabelStats ls = meshing::label_stats(meshing::extract_label_surface(r.interfaces, l));
+    const sections::LabelInfo* info = s.find_label(l);
+    labels.push_back({{"id", l},
+                      {"name", info ? info->name : std::string()},
+                      {"vertices", ls.vertices},
+                      {"triangles", ls.triangles},
+                      {"area_mm2", ls.area_mm2},
+                      {"volume_mm3", ls.volume_mm3},
+                      {"components", ls.components}});
+  }
+  rep["labels"] = labels;
+  nlohmann::json outs = written;
+  outs.push_back(sections_path);
+  rep["outputs"] = outs;
+  rep["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_text((std::filesystem::path(a.outdir) / "report.json").string(), rep.dump(2) + "\n");
+  if (!globals().quiet)
+    std::fprintf(stderr, "xsect: %zu sections, %zu cells, %zu triangles in %.2f s -> %s\n",
+                 st.sections, st.diagram_cells, st.output_triangles, st.seconds_total,
+                 a.outdir.c_str());
+  return 0;
+}
+
+Register reg{30, [](CLI::App& app) -> std::function<int()> {
+  auto args = std::make_shared<ReconstructArgs>();
+  auto* rc = app.add_subcommand("reconstruct", "labelled sections -> labelled meshes");
+  rc->add_option("input", args->input, "sections file (.json, .csl, .contour)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  rc->add_option("-o,--output", args->outdir, "output directory (created)")->required();
+  auto* margin = rc->add_option("--margin", args->margin,
+                                "box margin in mm (default: max(section spacing, 5% of the "
+                                "data diagonal); ignored when the input gives a box)")
+                     ->check(CLI::NonNegativeNumber);
+  rc->add_option("--extension-speed", args->opt.extension_speed,
+                 "front speed beyond known regions, in (0, 1]; 1 = the paper")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  rc->add_option("--format", args->formats, "label surface formats: stl,ply,obj,vtp")
+      ->capture_default_str();
+  rc->add_option("--threads", args->opt.threads, "worker threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  rc->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
+  return [args, margin] { return run_reconstruct(*args, margin->count() > 0); };
+}};
+
+}  // namespace
+}  // namespace xsect::cli
