@@ -252,6 +252,12 @@ TEST_P(SpherePhantomFamily, LabelOfARegionInteriorPointMatchesTheTruth) {
   EXPECT_GE(checked * 10, regions * 8) << checked << " of " << regions << " regions checked";
 }
 
+TEST_P(SpherePhantomFamily, ShowsAllFifteenLabelsWithDefaults) {
+  std::set<Label> all;
+  for (Label l = 1; l <= 15; ++l) all.insert(l);
+  EXPECT_EQ(labels_of(set), all);
+}
+
 TEST_P(SpherePhantomFamily, WritesAndReadsBackBitExact) {
   const auto dir = test::fresh_dir("phantom_roundtrip_" + to_string(GetParam()));
   const std::string path = (dir / "sections.json").string();
@@ -310,20 +316,24 @@ TEST(SpherePhantom, LabelTableHasDistinctNamesAndColours) {
   EXPECT_EQ(colours.size(), 15u);
 }
 
-TEST(SpherePhantom, ParallelDefaultsShowAllFifteenLabels) {
-  const SectionSet s = make_sphere_phantom_sections(default_sphere_phantom(), {});
-  std::set<Label> all;
-  for (Label l = 1; l <= 15; ++l) all.insert(l);
-  EXPECT_EQ(labels_of(s), all);
-}
-
-TEST(SpherePhantom, ObliqueDefaultsShowAllFifteenLabels) {
+TEST(SpherePhantom, NestedSpheresGiveARegionWithAHoleAndDisjointOnesTwoRegions) {
+  SpherePhantom ph;
+  ph.spheres = {{{0, 0, 0}, 10}, {{1, 0, 0}, 3}, {{30, 0, 0}, 4}};
   SpherePhantomOptions o;
-  o.planes = PlaneFamily::oblique;
-  const SectionSet s = make_sphere_phantom_sections(default_sphere_phantom(), o);
-  std::set<Label> all;
-  for (Label l = 1; l <= 15; ++l) all.insert(l);
-  EXPECT_EQ(labels_of(s), all);
+  o.count = 1;  // the plane z = 0 (the middle of the z extent)
+  o.segments = 16;
+  const SectionSet s = make_sphere_phantom_sections(ph, o);
+  ASSERT_EQ(s.sections.size(), 1u);
+  std::map<Label, const sections::Region*> by_label;
+  for (const auto& r : s.sections[0].regions) by_label[r.label] = &r;
+  ASSERT_EQ(by_label.size(), 3u);
+  ASSERT_TRUE(by_label.count(1) && by_label.count(3) && by_label.count(4));
+  ASSERT_EQ(by_label[1]->shape.holes.size(), 1u);  // A around AB
+  EXPECT_EQ(by_label[1]->shape.holes[0].size(), 16u);
+  EXPECT_TRUE(by_label[3]->shape.holes.empty());
+  EXPECT_EQ(by_label[4]->shape.outer.size(), 16u);
+  SectionSet copy = s;
+  EXPECT_NO_THROW(sections::validate_sections(copy, "nested"));
 }
 
 TEST(SpherePhantom, FanRegionsLieInsideTheirKnownRegion) {
