@@ -7,6 +7,7 @@
 #include "xsect/command.h"
 #include "xsect/common/errors.h"
 #include "xsect/ingest/ingest.h"
+#include "xsect/ingest/plus_sequence.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
@@ -16,6 +17,7 @@ struct IngestArgs {
   std::string input, output;
   std::string slices = "auto";
   std::string axis = "k";
+  std::string plus_config;
   xsect::ingest::IngestOptions opt;
   std::int64_t unknown_value = 0;
   CLI::Option* unknown_opt = nullptr;
@@ -48,13 +50,15 @@ int run(IngestArgs& a) {
   opt.axis = a.axis[0];
   opt.slices = parse_slices(a.slices);
   if (a.unknown_opt->count()) opt.unknown_value = std::int32_t(a.unknown_value);
-  const bool volume = ingest::is_label_volume_path(a.input);
+  const bool plus = !a.plus_config.empty();
+  const bool volume = !plus && ingest::is_label_volume_path(a.input);
   if (!volume && (!opt.slices.empty() || opt.every || a.axis != "k"))
     throw CLI::ValidationError("--slices/--every/--axis", "only for label volumes (.nii, .nrrd, .mha, ...)");
 
   sections::ReadNotes notes;
-  sections::SectionSet s = volume ? ingest::sections_from_label_volume(a.input, opt, &notes)
-                                  : ingest::sections_from_frames(a.input, opt, &notes);
+  sections::SectionSet s = plus     ? ingest::sections_from_plus_sequence(a.input, a.plus_config, opt, &notes)
+                           : volume ? ingest::sections_from_label_volume(a.input, opt, &notes)
+                                    : ingest::sections_from_frames(a.input, opt, &notes);
   sections::validate_sections(s, a.input, &notes);
   for (const auto& m : notes.messages) cli::note(m);
   sections::write_sections_json(s, a.output);
@@ -93,8 +97,16 @@ xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
       ->capture_default_str();
   sc->add_option("--every", a->opt.every, "volume: keep every N-th of the chosen slices")
       ->check(CLI::PositiveNumber);
+  sc->add_option("--plus-config", a->plus_config,
+                 "INPUT is a PLUS sequence (.igs.mha) of label frames; FILE holds the ImageToProbe "
+                 "calibration (docs/ingest.md)")
+      ->check(CLI::ExistingFile);
+  sc->add_option("--pose-tolerance", a->opt.orthogonality_tolerance,
+                 "largest |cos| between pixel axes repaired (Gram-Schmidt, noted)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   a->unknown_opt = sc->add_option("--unknown-value", a->unknown_value,
-                                  "volume: voxel value meaning 'unknown' (outside the known region)");
+                                  "volume / PLUS sequence: voxel value meaning 'unknown' (outside the known region)");
   return [a] { return run(*a); };
 }};
 
