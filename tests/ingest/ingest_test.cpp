@@ -326,3 +326,30 @@ TEST_F(FramesFixture, CliIngestWritesSectionsJsonAndRejectsBadInputWithExitCode1
   r = test::run_cli("ingest '" + p.string() + "' -o '" + out + "' --axis q");
   EXPECT_EQ(r.exit_code, 2);
 }
+
+TEST(LabelVolume, CliIngestSlicesAVolumeAndRefusesFrameOnlyFlagsForManifests) {
+  const fs::path dir = test::fresh_dir("cli_volume");
+  LabelVolume v;
+  v.size = {6, 5, 4};
+  v.values.assign(6 * 5 * 4, 0);
+  for (int k = 0; k < 4; ++k)
+    for (int j = 1; j <= 3; ++j)
+      for (int i = 1; i <= 4; ++i) set(v, i, j, 1 + (k % 2), k);
+  v.spacing = {0.5, 0.5, 2.0};
+  write_label_volume(v, (dir / "vol.nrrd").string());
+  const std::string out = (dir / "s.json").string();
+  auto r = test::run_cli("ingest '" + (dir / "vol.nrrd").string() + "' --axis k --slices 1,3 -o '" + out + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto back = sections::read_sections_json(out);
+  ASSERT_EQ(back.sections.size(), 2u);
+  EXPECT_EQ(back.sections[1].id, "k003");
+  EXPECT_DOUBLE_EQ(back.sections[1].origin.z, 6.0);
+  ASSERT_EQ(back.labels.size(), 1u);
+  EXPECT_EQ(back.labels[0].id, 2);
+  r = test::run_cli("ingest '" + (dir / "vol.nrrd").string() + "' --slices 9 -o '" + out + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("vol.nrrd"), std::string::npos) << r.err;
+  std::ofstream(dir / "m.frames.json") << "{}";
+  r = test::run_cli("ingest '" + (dir / "m.frames.json").string() + "' --slices 1 -o '" + out + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}

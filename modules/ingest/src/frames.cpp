@@ -187,7 +187,7 @@ sections::SectionSet sections_from_frames(const std::string& path, const IngestO
       pf = f + ".image (header geometry)";
     }
     const internal::PlanePose pose =
-        internal::pose_from_axes(c0, c1, t, opt.orthogonality_tolerance, path, id, pf, notes);
+        internal::pose_from_axes(c0, c1, t, opt.orthogonality_tolerance, path, id, pf, notes, li.height);
     out.sections.push_back(internal::section_from_image(li, pose, id, opt.trace, path, notes));
   }
   if (!have_table)

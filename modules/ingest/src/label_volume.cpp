@@ -77,7 +77,7 @@ sections::SectionSet sections_from_label_volume(const std::string& path, const I
 
   const internal::PlanePose axes = internal::pose_from_axes(
       vol.spacing[a0] * vol.direction_column(a0), vol.spacing[a1] * vol.direction_column(a1),
-      vol.origin, opt.orthogonality_tolerance, path, std::nullopt, "direction", notes);
+      vol.origin, opt.orthogonality_tolerance, path, std::nullopt, "direction", notes, vol.size[a1]);
   // The slice normal must be orthogonal to the plane too (ITK allows any invertible matrix).
   {
     const Vector3 w = vol.direction_column(ax);

@@ -235,7 +235,7 @@ sections::SectionSet sections_from_plus_sequence(const std::string& path, const 
     const Matrix4& M = f.image_to_reference;
     const internal::PlanePose pose = internal::pose_from_axes(
         {M[0][0], M[1][0], M[2][0]}, {M[0][1], M[1][1], M[2][1]}, {M[0][3], M[1][3], M[2][3]},
-        opt.orthogonality_tolerance, path, std::string(id), "ImageToReference", notes);
+        opt.orthogonality_tolerance, path, std::string(id), "ImageToReference", notes, li.height);
     out.sections.push_back(internal::section_from_image(li, pose, id, opt.trace, path, notes));
   }
   for (sections::Label l : found)

@@ -19,7 +19,7 @@ std::string fmt(const char* f, double a, double b = 0) {
 
 PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, double tol,
                          const std::string& file, const std::optional<std::string>& frame,
-                         const std::string& field, sections::ReadNotes* notes) {
+                         const std::string& field, sections::ReadNotes* notes, int rows) {
   if (!finite(c0) || !finite(c1) || !finite(t))
     throw InputError(file, frame, field, "pose holds a non-finite number");
   const double n0 = norm(c0), n1 = norm(c1);
@@ -47,8 +47,9 @@ PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, 
   p.sv = n1;  // spacing along the row axis as given
   if (std::fabs(c) > 1e-9 && notes) {
     const std::string where = file + (frame ? ": section '" + *frame + "'" : std::string());
-    notes->messages.push_back(
-        where + ": " + field + fmt(": pixel axes made orthogonal (cos was %.3g, limit %g)", c, tol));
+    std::string msg = where + ": " + field + fmt(": pixel axes made orthogonal (cos was %.3g, limit %g)", c, tol);
+    if (rows > 1) msg += fmt("; the last row moved by %.3g mm", norm(c1 - n1 * v) * (rows - 1));
+    notes->messages.push_back(msg);
   }
   return p;
 }

@@ -21,10 +21,11 @@ struct PlanePose {
 /// Checks and normalises the pixel axis vectors `c0` (one column step) and `c1` (one row
 /// step) of a pose with origin `t`: finite, non-zero, not parallel, orthogonal up to
 /// `tol` (|cos|; repaired by Gram-Schmidt and noted when above 1e-9), else InputError
-/// naming file, frame and field.
+/// naming file, frame and field. `rows` (image height in pixels, 0 = unknown) lets the
+/// repair note state how far the last row moved.
 PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, double tol,
                          const std::string& file, const std::optional<std::string>& frame,
-                         const std::string& field, sections::ReadNotes* notes);
+                         const std::string& field, sections::ReadNotes* notes, int rows = 0);
 
 /// Traces `img` and places it on `pose` as section `id`; trace notes are prefixed with
 /// "<file>: section '<id>': " and appended to `notes`.
