@@ -147,6 +147,20 @@ TEST_F(FramesFixture, SectionVerticesLandAtTheWorldPositionsOfThePixelCorners) {
   EXPECT_TRUE(has_world_vertex(set.sections[1], set.sections[1].regions[0].shape.outer, pose.world(-0.5, -0.5)));
 }
 
+TEST_F(FramesFixture, FrameWithoutKnownPixelsIsSkippedWithANoteAndAllSkippedIsAnError) {
+  write_label_volume(image2d(8, 6, 0), (dir / "empty_mask.png").string());
+  const auto p = write_manifest(manifest(frame("a", "f1.png") + "," +
+                                         frame("b", "f1.png", ", \"mask\": \"empty_mask.png\"")));
+  sections::ReadNotes notes;
+  const auto set = sections_from_frames(p.string(), {}, &notes);
+  ASSERT_EQ(set.sections.size(), 1u);
+  EXPECT_EQ(set.sections[0].id, "a");
+  ASSERT_EQ(notes.messages.size(), 1u);
+  EXPECT_NE(notes.messages[0].find("section 'b': no known pixel; skipped"), std::string::npos) << notes.messages[0];
+  const auto q = write_manifest(manifest(frame("b", "f1.png", ", \"mask\": \"empty_mask.png\"")));
+  expect_input_error([&] { sections_from_frames(q.string()); }, {"m.frames.json", "no frame"});
+}
+
 TEST_F(FramesFixture, HeaderGeometryIsUsedWhenThePoseIsOmitted) {
   LabelVolume v = image2d(5, 4, 0);
   set(v, 2, 2, 1), set(v, 3, 2, 1), set(v, 2, 1, 1), set(v, 3, 1, 1);

@@ -188,8 +188,12 @@ sections::SectionSet sections_from_frames(const std::string& path, const IngestO
     }
     const internal::PlanePose pose =
         internal::pose_from_axes(c0, c1, t, opt.orthogonality_tolerance, path, id, pf, notes, li.height);
-    out.sections.push_back(internal::section_from_image(li, pose, id, opt.trace, path, notes));
+    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
+      out.sections.push_back(std::move(*sec));
   }
+  if (out.sections.empty())
+    throw InputError(path, std::nullopt, "", "no frame or slice has a known pixel",
+                     "check the masks and the unknown value");
   if (!have_table)
     for (sections::Label l : found)
       out.labels.push_back({l, "label_" + std::to_string(l), internal::default_color(l)});

@@ -118,8 +118,12 @@ sections::SectionSet sections_from_label_volume(const std::string& path, const I
     pose.origin = vol.index_to_world(idx[0], idx[1], idx[2]);
     char id[32];
     std::snprintf(id, sizeof id, "%c%03d", opt.axis, s);
-    out.sections.push_back(internal::section_from_image(li, pose, id, opt.trace, path, notes));
+    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
+      out.sections.push_back(std::move(*sec));
   }
+  if (out.sections.empty())
+    throw InputError(path, std::nullopt, "", "no frame or slice has a known pixel",
+                     "check the masks and the unknown value");
   for (sections::Label l : found)
     out.labels.push_back({l, "label_" + std::to_string(l), internal::default_color(l)});
   return out;

@@ -236,8 +236,12 @@ sections::SectionSet sections_from_plus_sequence(const std::string& path, const 
     const internal::PlanePose pose = internal::pose_from_axes(
         {M[0][0], M[1][0], M[2][0]}, {M[0][1], M[1][1], M[2][1]}, {M[0][3], M[1][3], M[2][3]},
         opt.orthogonality_tolerance, path, std::string(id), "ImageToReference", notes, li.height);
-    out.sections.push_back(internal::section_from_image(li, pose, id, opt.trace, path, notes));
+    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
+      out.sections.push_back(std::move(*sec));
   }
+  if (out.sections.empty())
+    throw InputError(path, std::nullopt, "", "no frame or slice has a known pixel",
+                     "check the masks and the unknown value");
   for (sections::Label l : found)
     out.labels.push_back({l, "label_" + std::to_string(l), internal::default_color(l)});
   return out;

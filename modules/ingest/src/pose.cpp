@@ -54,7 +54,7 @@ PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, 
   return p;
 }
 
-sections::Section section_from_image(const LabelImage2D& img, const PlanePose& pose,
+std::optional<sections::Section> section_from_image(const LabelImage2D& img, const PlanePose& pose,
                                      const std::string& id, const TraceOptions& opt,
                                      const std::string& file, sections::ReadNotes* notes) {
   TracedImage t;
@@ -63,6 +63,12 @@ sections::Section section_from_image(const LabelImage2D& img, const PlanePose& p
   } catch (const InputError& e) {
     throw InputError(file, id, e.field, e.problem, e.hint);
   }
+  if (notes)
+    for (auto& n : t.notes) notes->messages.push_back(file + ": section '" + id + "': " + n);
+  if (t.known.empty()) {
+    if (notes) notes->messages.push_back(file + ": section '" + id + "': no known pixel; skipped");
+    return std::nullopt;
+  }
   sections::Section s;
   s.id = id;
   s.origin = pose.origin;
@@ -70,8 +76,6 @@ sections::Section section_from_image(const LabelImage2D& img, const PlanePose& p
   s.v = pose.v;
   s.known = std::move(t.known);
   s.regions = std::move(t.regions);
-  if (notes)
-    for (auto& n : t.notes) notes->messages.push_back(file + ": section '" + id + "': " + n);
   return s;
 }
 

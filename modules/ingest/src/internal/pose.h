@@ -28,8 +28,9 @@ PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, 
                          const std::string& field, sections::ReadNotes* notes, int rows = 0);
 
 /// Traces `img` and places it on `pose` as section `id`; trace notes are prefixed with
-/// "<file>: section '<id>': " and appended to `notes`.
-sections::Section section_from_image(const LabelImage2D& img, const PlanePose& pose,
+/// "<file>: section '<id>': " and appended to `notes`. An image without a known pixel gives
+/// no section (std::nullopt) and a note saying it was skipped.
+std::optional<sections::Section> section_from_image(const LabelImage2D& img, const PlanePose& pose,
                                      const std::string& id, const TraceOptions& opt,
                                      const std::string& file, sections::ReadNotes* notes);
 
