@@ -23,3 +23,8 @@ endif()
 if(TARGET test_xsect_render)
   target_link_libraries(test_xsect_render PRIVATE ${VTK_LIBRARIES})  # vtkPNGReader in the test
 endif()
+# Slow core tests (SLOW_* skip unless XSECT_SLOW is set): `ctest -L slow`.
+if(TARGET test_xsect_core)
+  add_test(NAME core_slow COMMAND test_xsect_core --gtest_filter=*SLOW_*)
+  set_tests_properties(core_slow PROPERTIES LABELS slow ENVIRONMENT XSECT_SLOW=1 TIMEOUT 3600)
+endif()
