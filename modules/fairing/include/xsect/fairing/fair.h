@@ -1,0 +1,119 @@
+#pragma once
+/// xsect::fairing — DESIGN.md §3 step 7 (paper §6.1): the exact reconstruction is
+/// piecewise planar and jagged (spikes, flat caps, staircases between sections). Fairing
+/// smooths the interface mesh as ONE non-manifold mesh, so an interface shared by two
+/// labels moves once for both, under these constraints:
+///  - a vertex on the known region of any section stays bit-identical (every input contour
+///    is still interpolated);
+///  - junction curves (edges with != 2 incident triangles, or where the label pair or the
+///    box face changes) are smoothed as curves (1D Laplacian), their corners stay fixed;
+///  - a vertex on a box face moves within that face plane (on a box edge: along the edge);
+///  - no step may create a degenerate triangle or an improper intersection (self-
+///    intersection or overlap of two labels): offending vertices get their step halved,
+///    then undone (exact predicates on the double coordinates).
+/// Plain types only; CGAL lives in src/.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "xsect/common/progress.h"
+#include "xsect/meshing/interface_mesh.h"
+#include "xsect/sections/section_set.h"
+
+namespace xsect::fairing {
+
+/// --fair none|light|full.
+///  none:  the identity (the exact piecewise-planar reconstruction).
+///  light: Taubin λ/μ smoothing on the mesh as it is (default: no new vertices, cheap).
+///  full:  first split long edges (longer than `split_factor` × median edge length) so the
+///         long skinny triangles of the exact result can bend, then smooth.
+enum class FairLevel { none, light, full };
+
+/// "none" | "light" | "full" -> level. Throws InputError naming `field` otherwise.
+FairLevel parse_fair_level(const std::string& name, const std::string& field = "--fair");
+std::string to_string(FairLevel l);
+
+struct FairOptions {
+  FairLevel level = FairLevel::light;  ///< --fair; light by default (docs/fairing.md)
+  /// --fair-iterations N: Taubin pairs (one λ step + one μ step). 0 = level default
+  /// (light 10, full 20).
+  int iterations = 0;
+  double lambda = 0.5;   ///< Taubin shrink step (0 < λ < 1)
+  double mu = -0.53;     ///< Taubin inflate step (μ < -λ: no shrinkage of low frequencies)
+  /// full only: split edges longer than split_factor × median edge length (at most
+  /// `split_passes` passes; an edge whose two endpoints are fixed is never split).
+  double split_factor = 4.0 / 3.0;
+  int split_passes = 3;
+  /// A vertex whose step makes a triangle degenerate or intersecting is halved this many
+  /// times, then left where it was for that step.
+  int max_halvings = 4;
+};
+
+/// Per-vertex constraint, as decided by classify_vertices.
+struct VertexConstraint {
+  bool on_section = false;  ///< on the known region of a section: fixed exactly
+  bool corner = false;      ///< end or branching point of junction curves: fixed
+  bool on_curve = false;    ///< interior vertex of a junction curve: 1D Laplacian
+  /// Bit k (k = 0..5: -x, +x, -y, +y, -z, +z) set when the vertex lies on that box face
+  /// plane: the matching coordinate never changes.
+  std::uint8_t box_faces = 0;
+  bool fixed() const { return on_section || corner || box_faces_count() >= 3; }
+  int box_faces_count() const {
+    int c = 0;
+    for (int k = 0; k < 6; ++k) c += (box_faces >> k) & 1;
+    return c;
+  }
+};
+
+/// Decides the constraint of every vertex of `m`. A vertex p (a double point, rounded from
+/// an exact construction or taken from the input) is "on section Q" when the exact point
+/// it was rounded from may lie on Q's plane inside Q's closed known region: the box
+/// p ± ½ulp (per coordinate) meets the plane, and the in-plane square it projects into
+/// meets the known region — both decided with exact (Epeck) arithmetic on the double
+/// data. This is conservative: it may fix a vertex that is off the plane by < 1 ulp, never
+/// frees one that is on it. The box is `sections.box`, or the mesh's bounding box when unset.
+/// Cost: O(V·S) exact plane tests + O(E_K) per vertex that passes one (E_K = edges of the
+/// known region).
+std::vector<VertexConstraint> classify_vertices(const meshing::InterfaceMesh& m,
+                                                const sections::SectionSet& sections);
+
+struct FairingStats {
+  FairLevel level = FairLevel::none;
+  int iterations = 0;                 ///< Taubin pairs run
+  double lambda = 0, mu = 0;
+  std::size_t vertices_in = 0, triangles_in = 0, vertices_out = 0, triangles_out = 0;
+  std::size_t fixed_on_section = 0, fixed_corners = 0, curve_vertices = 0,
+              box_face_vertices = 0, free_vertices = 0;
+  std::size_t edges_split = 0;
+  std::size_t steps_halved = 0;   ///< vertex steps halved by the validity guard
+  std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
+  double max_move_mm = 0, mean_move_mm = 0;  ///< final displacement of input vertices
+  double roughness_before = 0, roughness_after = 0;  ///< see roughness()
+  double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0;
+};
+
+struct FairingResult {
+  meshing::InterfaceMesh mesh;  ///< vertices 0..V-1 are the input vertices (maybe moved)
+  FairingStats stats;
+};
+
+/// Fairs `m` (DESIGN.md §3 step 7, see the file comment).
+/// @param sections_used  the sections the mesh interpolates, with the box actually used
+///                       (the reconstruct output's sections.json)
+/// \pre `m` is valid (eval::validate_interface_mesh passes); then so is the result, and
+///      every vertex with a fixed constraint keeps its exact double coordinates.
+/// Cost: per step O(V + T) for the Laplacian plus a box_intersection_d pass of the moved
+/// triangles against all (O(T log T + pairs·exact predicate)); `iterations`×2 steps.
+/// Limitations: uniform (umbrella) weights; 'full' splits edges but does not flip or
+/// collapse; the guard undoes steps, so a tight spot can stay jagged.
+FairingResult fair_interface_mesh(const meshing::InterfaceMesh& m,
+                                  const sections::SectionSet& sections_used,
+                                  const FairOptions& opt = {}, const Progress& progress = {});
+
+/// Roughness of a mesh: mean over smooth edges (exactly two incident triangles with the
+/// same label pair) of the squared angle (rad²) between the two triangles' normals, both
+/// oriented toward the larger label. 0 for a union of flat patches meeting only at
+/// junction curves. O(T log T).
+double roughness(const meshing::InterfaceMesh& m);
+
+}  // namespace xsect::fairing

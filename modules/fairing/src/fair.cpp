@@ -1,0 +1,403 @@
+// xsect::fairing (fair.h): classification of vertices, edge splitting ('full') and
+// guarded Taubin smoothing of the non-manifold interface mesh. No CGAL here (internal.h).
+#include "xsect/fairing/fair.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "internal.h"
+#include "xsect/common/errors.h"
+
+namespace xsect::fairing {
+namespace {
+
+using meshing::InterfaceMesh;
+using meshing::Tri;
+constexpr double kPi = 3.14159265358979323846;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// One undirected edge occurrence: (lo, hi) and the triangle using it.
+struct EdgeUse {
+  std::int32_t lo, hi, tri;
+};
+
+/// All edge uses sorted by (lo, hi): runs of equal (lo, hi) are one edge.
+std::vector<EdgeUse> edge_uses(const std::vector<Tri>& t) {
+  std::vector<EdgeUse> e;
+  e.reserve(3 * t.size());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t a = t[i][k], b = t[i][(k + 1) % 3];
+      e.push_back({std::min(a, b), std::max(a, b), static_cast<std::int32_t>(i)});
+    }
+  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.tri < y.tri;
+  });
+  return e;
+}
+
+/// Calls f(begin, end) for every run of uses of one edge.
+template <class F>
+void for_each_edge(const std::vector<EdgeUse>& e, F f) {
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i + 1;
+    while (j < e.size() && e[j].lo == e[i].lo && e[j].hi == e[i].hi) ++j;
+    f(i, j);
+    i = j;
+  }
+}
+
+Box3 box_for(const InterfaceMesh& m, const sections::SectionSet& s) {
+  if (s.box) return *s.box;
+  Box3 b{m.vertices.empty() ? Point3{} : m.vertices[0], m.vertices.empty() ? Point3{} : m.vertices[0]};
+  for (const auto& p : m.vertices) {
+    b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y), std::min(b.min.z, p.z)};
+    b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y), std::max(b.max.z, p.z)};
+  }
+  return b;
+}
+
+std::uint8_t box_bits(const Point3& p, const Box3& b) {
+  std::uint8_t bits = 0;
+  if (p.x == b.min.x) bits |= 1;
+  if (p.x == b.max.x) bits |= 2;
+  if (p.y == b.min.y) bits |= 4;
+  if (p.y == b.max.y) bits |= 8;
+  if (p.z == b.min.z) bits |= 16;
+  if (p.z == b.max.z) bits |= 32;
+  return bits;
+}
+
+/// Classification with the junction-curve neighbours the smoother needs.
+struct Classified {
+  std::vector<VertexConstraint> c;
+  std::vector<std::array<std::int32_t, 2>> curve_nb;  ///< for on_curve vertices
+};
+
+Classified classify(const InterfaceMesh& m, const sections::SectionSet& s) {
+  const std::size_t V = m.vertices.size();
+  Classified out;
+  out.c.resize(V);
+  out.curve_nb.assign(V, {-1, -1});
+  const Box3 box = box_for(m, s);
+  for (std::size_t i = 0; i < V; ++i) out.c[i].box_faces = box_bits(m.vertices[i], box);
+  const std::vector<char> on = detail::on_known_regions(m.vertices, s);
+  for (std::size_t i = 0; i < V; ++i) out.c[i].on_section = on[i];
+
+  // Box face of a triangle: faces shared by its three vertices.
+  auto tri_box = [&](std::int32_t t) {
+    const Tri& q = m.triangles[t];
+    return static_cast<std::uint8_t>(out.c[q[0]].box_faces & out.c[q[1]].box_faces &
+                                     out.c[q[2]].box_faces);
+  };
+  auto pair_of = [&](std::int32_t t) {
+    return std::make_pair(std::min(m.label_front[t], m.label_back[t]),
+                          std::max(m.label_front[t], m.label_back[t]));
+  };
+  std::vector<int> degree(V, 0);
+  const std::vector<EdgeUse> e = edge_uses(m.triangles);
+  for_each_edge(e, [&](std::size_t b, std::size_t en) {
+    bool feature = en - b != 2;
+    if (!feature)
+      feature = pair_of(e[b].tri) != pair_of(e[b + 1].tri) || tri_box(e[b].tri) != tri_box(e[b + 1].tri);
+    if (!feature) return;
+    for (std::int32_t v : {e[b].lo, e[b].hi}) {
+      const std::int32_t w = v == e[b].lo ? e[b].hi : e[b].lo;
+      if (degree[v] < 2) out.curve_nb[v][degree[v]] = w;
+      ++degree[v];
+    }
+  });
+  for (std::size_t i = 0; i < V; ++i) {
+    out.c[i].on_curve = degree[i] == 2;
+    out.c[i].corner = degree[i] == 1 || degree[i] > 2;
+  }
+  return out;
+}
+
+/// Neighbours of every vertex (CSR), unique.
+void vertex_neighbours(std::size_t V, const std::vector<Tri>& t, std::vector<std::int32_t>& start,
+                       std::vector<std::int32_t>& nb) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
+  pairs.reserve(6 * t.size());
+  for (const Tri& q : t)
+    for (int k = 0; k < 3; ++k) {
+      pairs.emplace_back(q[k], q[(k + 1) % 3]);
+      pairs.emplace_back(q[(k + 1) % 3], q[k]);
+    }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  start.assign(V + 1, 0);
+  for (const auto& p : pairs) ++start[p.first + 1];
+  for (std::size_t i = 0; i < V; ++i) start[i + 1] += start[i];
+  nb.resize(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) nb[i] = pairs[i].second;
+}
+
+/// Splits long edges (fair.h, FairLevel::full). Each pass splits, longest first, edges none
+/// of whose triangles is touched by another split of the pass. Returns the edges split.
+std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, const FairOptions& opt) {
+  std::size_t total = 0;
+  for (int pass = 0; pass < opt.split_passes; ++pass) {
+    const Classified cl = classify(m, s);
+    const std::vector<EdgeUse> e = edge_uses(m.triangles);
+    struct Cand { double len2; std::size_t b, en; };
+    std::vector<Cand> cands;
+    std::vector<double> lens;
+    for_each_edge(e, [&](std::size_t b, std::size_t en) {
+      const Point3 d = m.vertices[e[b].hi] - m.vertices[e[b].lo];
+      lens.push_back(dot(d, d));
+      cands.push_back({dot(d, d), b, en});
+    });
+    if (lens.empty()) break;
+    std::nth_element(lens.begin(), lens.begin() + lens.size() / 2, lens.end());
+    const double thr2 = lens[lens.size() / 2] * opt.split_factor * opt.split_factor;
+    std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.len2 > b.len2; });
+    std::vector<char> used(m.triangles.size(), 0);
+    InterfaceMesh next = m;
+    std::vector<std::int32_t> created;
+    std::size_t splits = 0;
+    for (const Cand& c : cands) {
+      if (c.len2 <= thr2) break;
+      const std::int32_t a = e[c.b].lo, b = e[c.b].hi;
+      if (cl.c[a].fixed() && cl.c[b].fixed()) continue;
+      bool free = true;
+      for (std::size_t k = c.b; k < c.en; ++k) free = free && !used[e[k].tri];
+      if (!free) continue;
+      const Point3& pa = m.vertices[a];
+      const Point3& pb = m.vertices[b];
+      const auto mid = static_cast<std::int32_t>(next.vertices.size());
+      next.vertices.push_back({(pa.x + pb.x) / 2, (pa.y + pb.y) / 2, (pa.z + pb.z) / 2});
+      for (std::size_t k = c.b; k < c.en; ++k) {
+        const std::int32_t t = e[k].tri;
+        used[t] = 1;
+        const Tri q = m.triangles[t];
+        int i = 0;  // q[i] -> q[i+1] is the edge (either direction)
+        while (!((q[i] == a || q[i] == b) && (q[(i + 1) % 3] == a || q[(i + 1) % 3] == b))) ++i;
+        const std::int32_t x = q[i], y = q[(i + 1) % 3], z = q[(i + 2) % 3];
+        next.triangles[t] = {x, mid, z};
+        next.triangles.push_back({mid, y, z});
+        next.label_front.push_back(m.label_front[t]);
+        next.label_back.push_back(m.label_back[t]);
+        if (!m.owner.empty()) next.owner.push_back(m.owner[t]);
+        created.push_back(t);
+        created.push_back(static_cast<std::int32_t>(next.triangles.size() - 1));
+      }
+      ++splits;
+    }
+    if (splits == 0) break;
+    // The rounded midpoints are off their edges by < 1 ulp; keep the pass only if that
+    // broke nothing (exactly checked).
+    if (!detail::find_violations(next.vertices, next.triangles, created).empty()) break;
+    m = std::move(next);
+    total += splits;
+  }
+  return total;
+}
+
+}  // namespace
+
+FairLevel parse_fair_level(const std::string& name, const std::string& field) {
+  if (name == "none") return FairLevel::none;
+  if (name == "light") return FairLevel::light;
+  if (name == "full") return FairLevel::full;
+  throw InputError("", std::nullopt, field, "unknown fairing level '" + name + "'",
+                   "use none, light or full");
+}
+
+std::string to_string(FairLevel l) {
+  switch (l) {
+    case FairLevel::none: return "none";
+    case FairLevel::light: return "light";
+    case FairLevel::full: return "full";
+  }
+  return "?";
+}
+
+std::vector<VertexConstraint> classify_vertices(const InterfaceMesh& m,
+                                                const sections::SectionSet& s) {
+  return classify(m, s).c;
+}
+
+double roughness(const InterfaceMesh& m) {
+  const std::vector<EdgeUse> e = edge_uses(m.triangles);
+  auto normal = [&](std::int32_t t) {
+    const Tri& q = m.triangles[t];
+    Point3 n = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
+    if (m.label_front[t] < m.label_back[t]) n = -1.0 * n;
+    return n;
+  };
+  double sum = 0;
+  std::size_t count = 0;
+  for_each_edge(e, [&](std::size_t b, std::size_t en) {
+    if (en - b != 2) return;
+    const std::int32_t t = e[b].tri, u = e[b + 1].tri;
+    if (std::minmax(m.label_front[t], m.label_back[t]) != std::minmax(m.label_front[u], m.label_back[u]))
+      return;
+    const Point3 n1 = normal(t), n2 = normal(u);
+    const double a = std::atan2(norm(cross(n1, n2)), dot(n1, n2));
+    sum += a * a;
+    ++count;
+  });
+  return count ? sum / static_cast<double>(count) : 0.0;
+}
+
+FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::SectionSet& s,
+                                  const FairOptions& opt, const Progress& progress) {
+  XSECT_CHECK(in.label_front.size() == in.triangles.size() && in.label_back.size() == in.triangles.size(),
+              "interface mesh label arrays do not match its triangles");
+  if (opt.level != FairLevel::none)
+    XSECT_CHECK(opt.lambda > 0 && opt.lambda < 1 && opt.mu < -opt.lambda,
+                "Taubin factors need 0 < lambda < 1 and mu < -lambda");
+  FairingResult r;
+  r.mesh = in;
+  FairingStats& st = r.stats;
+  st.level = opt.level;
+  st.vertices_in = in.vertices.size();
+  st.triangles_in = in.triangles.size();
+  st.roughness_before = roughness(in);
+  InterfaceMesh& m = r.mesh;
+
+  if (opt.level != FairLevel::none) {
+    st.lambda = opt.lambda;
+    st.mu = opt.mu;
+    st.iterations = opt.iterations > 0 ? opt.iterations : opt.level == FairLevel::full ? 20 : 10;
+    if (opt.level == FairLevel::full) {
+      const auto t0 = std::chrono::steady_clock::now();
+      progress("fair-remesh", 0);
+      st.edges_split = split_long_edges(m, s, opt);
+      st.seconds_remesh = seconds_since(t0);
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    const Classified cl = classify(m, s);
+    st.seconds_classify = seconds_since(t0);
+    const std::size_t V = m.vertices.size(), S = s.sections.size();
+    std::vector<std::int8_t> side0;
+    side0.reserve(V * S);
+    for (const auto& p : m.vertices) detail::section_sides(p, s, side0);
+    std::vector<std::int32_t> start, nb;
+    vertex_neighbours(V, m.triangles, start, nb);
+    // triangles around each vertex (CSR)
+    std::vector<std::int32_t> tstart(V + 1, 0), tv(3 * m.triangles.size());
+    for (const Tri& q : m.triangles)
+      for (int k = 0; k < 3; ++k) ++tstart[q[k] + 1];
+    for (std::size_t i = 0; i < V; ++i) tstart[i + 1] += tstart[i];
+    {
+      std::vector<std::int32_t> fill(tstart.begin(), tstart.end() - 1);
+      for (std::size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) tv[fill[m.triangles[t][k]]++] = static_cast<std::int32_t>(t);
+    }
+
+    t0 = std::chrono::steady_clock::now();
+    std::vector<Point3> d(V), trial(V);
+    std::vector<double> scale(V);
+    std::vector<int> halvings(V);
+    std::vector<std::int8_t> sides;
+    const int steps = 2 * st.iterations;
+    for (int step = 0; step < steps; ++step) {
+      progress("fair-smooth", static_cast<double>(step) / steps);
+      const double f = step % 2 == 0 ? opt.lambda : opt.mu;
+      std::vector<std::int32_t> moving;
+      for (std::size_t i = 0; i < V; ++i) {
+        d[i] = {0, 0, 0};
+        const VertexConstraint& c = cl.c[i];
+        if (c.fixed()) continue;
+        Point3 target{0, 0, 0};
+        if (c.on_curve) {
+          target = 0.5 * (m.vertices[cl.curve_nb[i][0]] + m.vertices[cl.curve_nb[i][1]]);
+        } else {
+          const int n = start[i + 1] - start[i];
+          if (n == 0) continue;
+          for (int k = start[i]; k < start[i + 1]; ++k) target = target + m.vertices[nb[k]];
+          target = (1.0 / n) * target;
+        }
+        Point3 di = f * (target - m.vertices[i]);
+        if (c.box_faces & 3) di.x = 0;
+        if (c.box_faces & 12) di.y = 0;
+        if (c.box_faces & 48) di.z = 0;
+        // On a section plane (outside its known region): the side rule below lets it move
+        // only within the plane; for an axis-aligned plane that is a coordinate, otherwise
+        // the vertex stays.
+        bool stays = false;
+        for (std::size_t k = 0; k < S && !stays; ++k) {
+          if (side0[i * S + k] != 0) continue;
+          const Vector3 n = s.sections[k].normal();
+          if (n.y == 0 && n.z == 0) di.x = 0;
+          else if (n.x == 0 && n.z == 0) di.y = 0;
+          else if (n.x == 0 && n.y == 0) di.z = 0;
+          else stays = true;
+        }
+        if (stays) continue;
+        if (di.x == 0 && di.y == 0 && di.z == 0) continue;
+        d[i] = di;
+        moving.push_back(static_cast<std::int32_t>(i));
+      }
+      std::fill(scale.begin(), scale.end(), 0.0);
+      for (std::int32_t i : moving) { scale[i] = 1; halvings[i] = 0; }
+      trial = m.vertices;
+      std::vector<std::int32_t> active = moving;  // vertices whose trial position changed
+      for (;;) {
+        std::vector<std::int32_t> bad_vertices;
+        for (std::int32_t i : active) {
+          trial[i] = m.vertices[i] + scale[i] * d[i];
+          if (scale[i] == 0) continue;
+          // A vertex never changes its side of a section plane: the labels seen on every
+          // section (inside and outside its known region) stay those of the input.
+          sides.clear();
+          detail::section_sides(trial[i], s, sides);
+          if (!std::equal(sides.begin(), sides.end(), side0.begin() + static_cast<std::ptrdiff_t>(i * S)))
+            bad_vertices.push_back(i);
+        }
+        std::vector<std::int32_t> cand;
+        for (std::int32_t i : active)
+          for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
+        std::sort(cand.begin(), cand.end());
+        cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        for (const auto& [a, b] : detail::find_violations(trial, m.triangles, cand))
+          for (std::int32_t t : {a, b})
+            for (std::int32_t v : m.triangles[t])
+              if (scale[v] > 0) bad_vertices.push_back(v);
+        if (bad_vertices.empty()) break;
+        std::sort(bad_vertices.begin(), bad_vertices.end());
+        bad_vertices.erase(std::unique(bad_vertices.begin(), bad_vertices.end()), bad_vertices.end());
+        for (std::int32_t v : bad_vertices) {
+          if (++halvings[v] > opt.max_halvings) {
+            scale[v] = 0;
+            ++st.steps_undone;
+          } else {
+            scale[v] *= 0.5;
+            ++st.steps_halved;
+          }
+        }
+        active = bad_vertices;
+      }
+      m.vertices = trial;
+    }
+    st.seconds_smooth = seconds_since(t0);
+    for (const auto& c : cl.c) {
+      if (c.on_section) ++st.fixed_on_section;
+      else if (c.corner) ++st.fixed_corners;
+      else if (c.on_curve) ++st.curve_vertices;
+      else if (c.box_faces) ++st.box_face_vertices;
+      else ++st.free_vertices;
+    }
+  }
+  double sum = 0;
+  for (std::size_t i = 0; i < in.vertices.size(); ++i) {
+    const double mv = norm(m.vertices[i] - in.vertices[i]);
+    st.max_move_mm = std::max(st.max_move_mm, mv);
+    sum += mv;
+  }
+  st.mean_move_mm = in.vertices.empty() ? 0 : sum / static_cast<double>(in.vertices.size());
+  st.vertices_out = m.vertices.size();
+  st.triangles_out = m.triangles.size();
+  st.roughness_after = roughness(m);
+  progress("fair-smooth", 1);
+  return r;
+}
+
+}  // namespace xsect::fairing
