@@ -259,6 +259,39 @@ ValidationResult validate_interface_mesh(const InterfaceMesh& m, const sections:
   return r;
 }
 
+namespace {
+
+/// True when `a` and `b` have the same oriented triangles (as coordinate triples, any
+/// cyclic rotation, any order). With `float32`, `b`'s coordinates are first rounded to
+/// float, the precision of binary STL.
+bool same_triangles(const LabelSurface& a, const LabelSurface& b, bool float32) {
+  if (a.triangles.size() != b.triangles.size()) return false;
+  using Key = std::array<double, 9>;
+  auto keys = [](const LabelSurface& s, bool round) {
+    std::vector<Key> k;
+    k.reserve(s.triangles.size());
+    for (const auto& t : s.triangles) {
+      std::array<std::array<double, 3>, 3> p;
+      for (int i = 0; i < 3; ++i) {
+        const Point3& v = s.vertices[t[i]];
+        p[i] = {v.x, v.y, v.z};
+        if (round)
+          for (double& c : p[i]) c = static_cast<double>(static_cast<float>(c));
+      }
+      const int first = static_cast<int>(std::min_element(p.begin(), p.end()) - p.begin());
+      Key key;
+      for (int i = 0; i < 3; ++i)
+        for (int c = 0; c < 3; ++c) key[3 * i + c] = p[(first + i) % 3][c];
+      k.push_back(key);
+    }
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  return keys(a, false) == keys(b, float32);
+}
+
+}  // namespace
+
 ValidationResult validate_output_dir(const std::string& outdir, const std::string& sections_path) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -281,7 +314,11 @@ ValidationResult validate_output_dir(const std::string& outdir, const std::strin
   std::sort(files.begin(), files.end());
   const std::vector<Label> present = meshing::labels_in(m);
   std::map<Label, std::size_t> expected;
-  for (Label l : present) expected[l] = meshing::extract_label_surface(m, l).triangles.size();
+  std::map<Label, LabelSurface> derived;
+  for (Label l : present) {
+    derived[l] = meshing::extract_label_surface(m, l);
+    expected[l] = derived[l].triangles.size();
+  }
   std::map<Label, int> seen;
   IssueSink sink(r.issues);
   for (const fs::path& f : files) {
@@ -301,6 +338,20 @@ ValidationResult validate_output_dir(const std::string& outdir, const std::strin
       sink.add("files", where, where,
                std::to_string(s.triangles.size()) + " triangles, but interfaces.vtp gives label " +
                    std::to_string(l) + " " + std::to_string(expected[l]));
+    // A file that is exactly the surface derived from interfaces.vtp (for STL: exactly its
+    // float32 rounding, the format's precision) was validated geometrically above, on the
+    // double coordinates; it only needs its own closedness/orientation check (topology
+    // after the reader's welding). Any other file gets every check on its own coordinates.
+    std::string ext = mt[2].str();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    const bool float32 = ext == "stl";
+    if (same_triangles(s, derived.at(l), float32)) {
+      detail::check_closed_oriented(s, where + ": label " + std::to_string(l), sink);
+      continue;
+    }
+    sink.add("files", where, where,
+             std::string("triangles differ from the label's surface in interfaces.vtp") +
+                 (float32 ? " (compared at float32 precision)" : ""));
     const ValidationResult fr = validate_label_surface(s);
     for (ValidationIssue i : fr.issues) {
       i.where = where + ": " + i.where;
