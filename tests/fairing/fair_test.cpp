@@ -1,0 +1,292 @@
+// xsect::fairing (public header xsect/fairing/fair.h) and `xsect fair`: hand-built valid
+// multi-label interface meshes from labelled voxel blocks (staircases, stacked boxes),
+// checked by eval::validate_interface_mesh, exact constraints and measured roughness.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "common/run_cli.h"
+#include "xsect/common/errors.h"
+#include "xsect/eval/validate_output.h"
+#include "xsect/fairing/fair.h"
+#include "xsect/io/mesh_io.h"
+#include "xsect/meshing/label_stats.h"
+#include "xsect/sections/io.h"
+#include "xsect/sections/validate.h"
+
+namespace xsect::fairing {
+namespace {
+
+using meshing::InterfaceMesh;
+using sections::Label;
+
+/// Interface mesh of a labelled voxel block: voxel (i, j, k) is the unit cube at
+/// (i, j, k) * size with label f(i, j, k); outside the block is label 0. Every face between
+/// two different labels becomes two triangles on shared lattice vertices, oriented from the
+/// voxel on the negative side (back) to the positive side (front).
+InterfaceMesh voxel_mesh(int nx, int ny, int nz, const std::function<Label(int, int, int)>& f,
+                         double size = 1.0) {
+  InterfaceMesh m;
+  std::map<std::array<int, 3>, std::int32_t> ids;
+  auto vid = [&](int i, int j, int k) {
+    auto [it, fresh] = ids.try_emplace({i, j, k}, static_cast<std::int32_t>(m.vertices.size()));
+    if (fresh) m.vertices.push_back({i * size, j * size, k * size});
+    return it->second;
+  };
+  auto lab = [&](int i, int j, int k) -> Label {
+    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return 0;
+    return f(i, j, k);
+  };
+  auto quad = [&](std::array<std::array<int, 3>, 4> c, Label back, Label front) {
+    // c is counter-clockwise seen from the front side
+    const std::int32_t a = vid(c[0][0], c[0][1], c[0][2]), b = vid(c[1][0], c[1][1], c[1][2]),
+                       cc = vid(c[2][0], c[2][1], c[2][2]), d = vid(c[3][0], c[3][1], c[3][2]);
+    for (meshing::Tri t : {meshing::Tri{a, b, cc}, meshing::Tri{a, cc, d}}) {
+      m.triangles.push_back(t);
+      m.label_back.push_back(back);
+      m.label_front.push_back(front);
+    }
+  };
+  for (int i = -1; i < nx; ++i)
+    for (int j = -1; j < ny; ++j)
+      for (int k = -1; k < nz; ++k) {
+        const Label l = lab(i, j, k);
+        if (j >= 0 && k >= 0 && lab(i + 1, j, k) != l)  // face x = i + 1
+          quad({{{i + 1, j, k}, {i + 1, j + 1, k}, {i + 1, j + 1, k + 1}, {i + 1, j, k + 1}}}, l,
+               lab(i + 1, j, k));
+        if (i >= 0 && k >= 0 && lab(i, j + 1, k) != l)  // face y = j + 1
+          quad({{{i, j + 1, k}, {i, j + 1, k + 1}, {i + 1, j + 1, k + 1}, {i + 1, j + 1, k}}}, l,
+               lab(i, j + 1, k));
+        if (i >= 0 && j >= 0 && lab(i, j, k + 1) != l)  // face z = k + 1
+          quad({{{i, j, k + 1}, {i + 1, j, k + 1}, {i + 1, j + 1, k + 1}, {i, j + 1, k + 1}}}, l,
+               lab(i, j, k + 1));
+      }
+  return m;
+}
+
+/// A stepped ramp: label 1 where k < 1 + i / 2 (a staircase of 2-voxel treads).
+InterfaceMesh staircase() {
+  return voxel_mesh(10, 4, 7, [](int i, int, int k) { return Label(k < 1 + i / 2 ? 1 : 0); });
+}
+
+/// Two stacked 4x4x3 boxes, label 1 below label 2, inside label 0.
+InterfaceMesh stacked_boxes() {
+  return voxel_mesh(4, 4, 6, [](int, int, int k) { return Label(k < 3 ? 1 : 2); });
+}
+
+sections::SectionSet no_sections(Box3 box) {
+  sections::SectionSet s;
+  s.labels = {{1, "one", {1, 0, 0}}, {2, "two", {0, 1, 0}}};
+  s.box = box;
+  return s;
+}
+
+double volume(const InterfaceMesh& m, Label l) {
+  return meshing::label_stats(meshing::extract_label_surface(m, l)).volume_mm3;
+}
+
+void expect_valid(const InterfaceMesh& m, const sections::SectionSet* s) {
+  const eval::ValidationResult v = eval::validate_interface_mesh(m, s);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << ": " << i.where << ": " << i.message;
+}
+
+TEST(FairInterfaceMesh, HandBuiltMeshesAreValidBeforeFairing) {
+  expect_valid(staircase(), nullptr);
+  expect_valid(stacked_boxes(), nullptr);
+}
+
+TEST(FairInterfaceMesh, NoneIsTheIdentity) {
+  const InterfaceMesh m = staircase();
+  FairOptions o;
+  o.level = FairLevel::none;
+  const FairingResult r = fair_interface_mesh(m, no_sections({{-2, -2, -2}, {12, 6, 9}}), o);
+  EXPECT_EQ(r.mesh.vertices, m.vertices);
+  EXPECT_EQ(r.mesh.triangles, m.triangles);
+  EXPECT_EQ(r.mesh.label_front, m.label_front);
+  EXPECT_EQ(r.mesh.label_back, m.label_back);
+  EXPECT_EQ(r.stats.max_move_mm, 0.0);
+}
+
+TEST(FairInterfaceMesh, LightSmoothsAStaircaseKeepingValidityAndVolume) {
+  const InterfaceMesh m = staircase();
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {12, 6, 9}});
+  const FairingResult r = fair_interface_mesh(m, s);
+  expect_valid(r.mesh, nullptr);
+  EXPECT_GT(r.stats.max_move_mm, 0.05);
+  EXPECT_LT(r.stats.roughness_after, 0.5 * r.stats.roughness_before)
+      << r.stats.roughness_before << " -> " << r.stats.roughness_after;
+  EXPECT_DOUBLE_EQ(r.stats.roughness_before, roughness(m));
+  const double v0 = volume(m, 1), v1 = volume(r.mesh, 1);
+  EXPECT_NEAR(v1 / v0, 1.0, 0.05) << v0 << " -> " << v1;
+}
+
+TEST(FairInterfaceMesh, JunctionCurveStaysSharedAndPlanarWhileItsCornersRound) {
+  const InterfaceMesh m = stacked_boxes();
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
+  const std::vector<VertexConstraint> c = classify_vertices(m, s);
+  std::size_t rim = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const bool on_rim = m.vertices[i].z == 3 &&
+                        (m.vertices[i].x == 0 || m.vertices[i].x == 4 || m.vertices[i].y == 0 ||
+                         m.vertices[i].y == 4);
+    EXPECT_EQ(c[i].on_curve, on_rim) << i;
+    rim += on_rim;
+  }
+  EXPECT_EQ(rim, 16u);
+  const FairingResult r = fair_interface_mesh(m, s);
+  expect_valid(r.mesh, nullptr);
+  EXPECT_EQ(r.mesh.triangles, m.triangles);  // light: connectivity unchanged
+  bool rim_moved = false;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (c[i].on_curve) {
+      EXPECT_EQ(r.mesh.vertices[i].z, 3.0) << "the 1D Laplacian keeps the planar curve planar";
+      rim_moved = rim_moved || r.mesh.vertices[i] != m.vertices[i];
+    }
+  EXPECT_TRUE(rim_moved);
+  // the one shared interface moved once for both labels: both surfaces use the same vertices
+  const auto s1 = meshing::extract_label_surface(r.mesh, 1), s2 = meshing::extract_label_surface(r.mesh, 2);
+  std::size_t shared = 0;
+  for (const auto& p : s1.vertices) shared += std::count(s2.vertices.begin(), s2.vertices.end(), p);
+  EXPECT_EQ(shared, 25u);  // the 5x5 lattice of the 1|2 interface
+  EXPECT_NEAR(volume(r.mesh, 1) / volume(m, 1), 1.0, 0.08);
+  EXPECT_NEAR(volume(r.mesh, 2) / volume(m, 2), 1.0, 0.08);
+}
+
+/// Stacked boxes with a section z = 2 through label 1 (known on [-1, 5]^2) and a section
+/// z = 4 known only beside the blocks (x in [4.5, 5.5]: all label 0 there).
+sections::SectionSet sections_through_boxes() {
+  sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
+  sections::Section q;
+  q.id = "z2";
+  q.origin = {0, 0, 2};
+  q.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
+  q.regions.push_back({1, {{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}});
+  s.sections.push_back(q);
+  sections::Section b;
+  b.id = "z4_beside";
+  b.origin = {0, 0, 4};
+  b.known = std::vector<Polygon2WithHoles>{{{{4.5, -1}, {5.5, -1}, {5.5, 5}, {4.5, 5}}, {}}};
+  s.sections.push_back(b);
+  sections::validate_sections(s, "test");
+  return s;
+}
+
+TEST(FairInterfaceMesh, VerticesOnKnownRegionsStayBitIdenticalAndContoursAreInterpolated) {
+  const InterfaceMesh m = stacked_boxes();
+  const sections::SectionSet s = sections_through_boxes();
+  expect_valid(m, &s);
+  const std::vector<VertexConstraint> c = classify_vertices(m, s);
+  std::size_t fixed = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    EXPECT_EQ(c[i].on_section, m.vertices[i].z == 2) << i;
+    fixed += c[i].on_section;
+  }
+  EXPECT_EQ(fixed, 16u);  // the contour square's lattice vertices
+  const FairingResult r = fair_interface_mesh(m, s);
+  expect_valid(r.mesh, &s);
+  EXPECT_EQ(r.stats.fixed_on_section, 16u);
+  bool moved_in_z4 = false;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Point3 &a = m.vertices[i], &b = r.mesh.vertices[i];
+    if (c[i].on_section) EXPECT_EQ(b, a) << i;
+    // every vertex keeps its side of every section plane; on the z = 4 plane outside its
+    // known region vertices are free but stay in the plane
+    if (a.z < 2) EXPECT_LT(b.z, 2.0) << i;
+    if (a.z > 2 && a.z < 4) EXPECT_TRUE(b.z > 2 && b.z < 4) << i;
+    if (a.z == 4) {
+      EXPECT_EQ(b.z, 4.0) << i;
+      moved_in_z4 = moved_in_z4 || b != a;
+    }
+    if (a.z > 4) EXPECT_GT(b.z, 4.0) << i;
+  }
+  EXPECT_TRUE(moved_in_z4);
+  EXPECT_GT(r.stats.max_move_mm, 0.05);
+}
+
+TEST(FairInterfaceMesh, BoxFaceVerticesMoveWithinTheFacePlane) {
+  const InterfaceMesh m = stacked_boxes();
+  // The box is the blocks' own bounding box: every outer face lies on it.
+  const sections::SectionSet s = no_sections({{0, 0, 0}, {4, 4, 6}});
+  const FairingResult r = fair_interface_mesh(m, s);
+  expect_valid(r.mesh, nullptr);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Point3 &a = m.vertices[i], &b = r.mesh.vertices[i];
+    if (a.x == 0 || a.x == 4) EXPECT_EQ(a.x, b.x) << i;
+    if (a.y == 0 || a.y == 4) EXPECT_EQ(a.y, b.y) << i;
+    if (a.z == 0 || a.z == 6) EXPECT_EQ(a.z, b.z) << i;
+  }
+  EXPECT_GE(r.stats.box_face_vertices, 1u);
+}
+
+TEST(FairInterfaceMesh, FullSplitsLongEdgesAndStaysValid) {
+  const InterfaceMesh m = staircase();
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {12, 6, 9}});
+  FairOptions o;
+  o.level = FairLevel::full;
+  const FairingResult r = fair_interface_mesh(m, s, o);
+  EXPECT_GT(r.stats.edges_split, 0u);
+  EXPECT_EQ(r.mesh.vertices.size(), m.vertices.size() + r.stats.edges_split);
+  expect_valid(r.mesh, nullptr);
+  EXPECT_NEAR(volume(r.mesh, 1) / volume(m, 1), 1.0, 0.05);
+}
+
+TEST(FairInterfaceMesh, GuardUndoesStepsThatWouldMakeLabelsOverlap) {
+  // Two labels separated by a one-voxel gap of label 0 along a thin slab: smoothing the
+  // thin slab hard would collapse it; the guard keeps every step valid.
+  const InterfaceMesh m = voxel_mesh(6, 3, 3, [](int i, int, int k) {
+    return Label(k == 1 && i > 0 && i < 5 ? 0 : (k == 0 ? 1 : 2));
+  });
+  expect_valid(m, nullptr);
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {8, 5, 5}});
+  FairOptions o;
+  o.iterations = 60;
+  o.lambda = 0.9;
+  o.mu = -0.95;
+  const FairingResult r = fair_interface_mesh(m, s, o);
+  expect_valid(r.mesh, nullptr);
+}
+
+TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
+  EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
+  EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
+  EXPECT_EQ(parse_fair_level("full"), FairLevel::full);
+  try {
+    parse_fair_level("medium");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field, "--fair");
+    EXPECT_NE(std::string(e.what()).find("medium"), std::string::npos);
+  }
+}
+
+TEST(FairCli, FairsAFolderAndTheResultValidatesWithItsSections) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("xsect_fair_cli_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  const sections::SectionSet s = sections_through_boxes();
+  io::write_output_meshes(stacked_boxes(), (d / "in").string(), {io::MeshFormat::ply}, s.labels);
+  sections::write_sections_json(s, (d / "in" / "sections.json").string());
+  const auto r = test::run_cli("fair '" + (d / "in").string() + "' -o '" + (d / "out").string() +
+                               "' --fair light -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "out" / "label_1.ply"));
+  EXPECT_TRUE(fs::exists(d / "out" / "label_2.ply"));
+  const auto rep = nlohmann::json::parse(test::slurp(d / "out" / "fairing.json"));
+  EXPECT_EQ(rep["options"]["fair"], "light");
+  EXPECT_EQ(rep["vertices"]["fixed_on_section"], 16);
+  EXPECT_GT(rep["moves"]["max_mm"].get<double>(), 0.05);
+  EXPECT_LT(rep["roughness"]["after"].get<double>(), rep["roughness"]["before"].get<double>());
+  const auto v = test::run_cli("validate '" + (d / "out").string() + "' --sections '" +
+                               (d / "out" / "sections.json").string() + "'");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  const auto bad = test::run_cli("fair '" + (d / "in").string() + "' --fair medium");
+  EXPECT_EQ(bad.exit_code, 2);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace xsect::fairing

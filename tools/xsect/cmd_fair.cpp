@@ -1,0 +1,138 @@
+// `xsect fair OUTDIR [-o OUTDIR2] [--fair light|full] [--sections FILE]`: fairs a
+// reconstruction folder (DESIGN.md §3 step 7, docs/fairing.md) and writes the faired
+// meshes plus fairing.json.
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "xsect/command.h"
+#include "xsect/common/errors.h"
+#include "xsect/fairing/fair.h"
+#include "xsect/io/mesh_io.h"
+#include "xsect/meshing/label_stats.h"
+#include "xsect/sections/io.h"
+
+namespace xsect::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct FairArgs {
+  std::string indir, outdir, sections, level = "light", formats;
+  fairing::FairOptions opt;
+};
+
+/// Formats of the label files already in `dir` (label_<id>.<ext>); "stl" if none.
+std::string formats_in(const fs::path& dir) {
+  std::vector<std::string> found;
+  for (const char* ext : {"stl", "ply", "obj", "vtp"})
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("label_", 0) == 0 && e.path().extension() == std::string(".") + ext) {
+        found.push_back(ext);
+        break;
+      }
+    }
+  std::string csv;
+  for (const auto& f : found) csv += (csv.empty() ? "" : ",") + f;
+  return csv.empty() ? "stl" : csv;
+}
+
+int run_fair(FairArgs a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path in(a.indir);
+  const std::string sections_path = a.sections.empty() ? (in / "sections.json").string() : a.sections;
+  if (!fs::exists(sections_path))
+    throw InputError(sections_path, std::nullopt, "", "no sections file",
+                     "fair a folder written by `xsect reconstruct`, or pass --sections FILE");
+  a.opt.level = fairing::parse_fair_level(a.level);
+  const std::string formats_csv = a.formats.empty() ? formats_in(in) : a.formats;
+  const std::vector<io::MeshFormat> formats = io::parse_mesh_formats(formats_csv);
+  const sections::SectionSet s = sections::read_sections_any(sections_path);
+  const meshing::InterfaceMesh m = io::read_interface_vtp((in / "interfaces.vtp").string());
+
+  const fairing::FairingResult r = fairing::fair_interface_mesh(m, s, a.opt, stderr_progress());
+  const fs::path out(a.outdir.empty() ? a.indir : a.outdir);
+  fs::create_directories(out);
+  const std::vector<std::string> written = io::write_output_meshes(r.mesh, out.string(), formats, s.labels);
+  if (fs::weakly_canonical(out) != fs::weakly_canonical(fs::path(sections_path).parent_path()) ||
+      fs::path(sections_path).filename() != "sections.json")
+    sections::write_sections_json(s, (out / "sections.json").string());
+
+  const fairing::FairingStats& st = r.stats;
+  nlohmann::json rep;
+  rep["version"] = XSECT_VERSION;
+  rep["input"] = a.indir;
+  rep["sections"] = sections_path;
+  rep["options"] = {{"fair", fairing::to_string(st.level)},
+                    {"iterations", st.iterations},
+                    {"lambda", st.lambda},
+                    {"mu", st.mu},
+                    {"split_factor", a.opt.split_factor},
+                    {"split_passes", a.opt.split_passes},
+                    {"max_halvings", a.opt.max_halvings},
+                    {"formats", formats_csv}};
+  rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
+                 {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
+                 {"edges_split", st.edges_split}};
+  rep["vertices"] = {{"fixed_on_section", st.fixed_on_section}, {"fixed_corners", st.fixed_corners},
+                     {"curve", st.curve_vertices}, {"box_face", st.box_face_vertices},
+                     {"free", st.free_vertices}};
+  rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
+                  {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone}};
+  rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
+  rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
+                     {"smooth", st.seconds_smooth}};
+  nlohmann::json labels = nlohmann::json::array();
+  for (const sections::Label l : meshing::labels_in(r.mesh)) {
+    const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));
+    const auto after = meshing::label_stats(meshing::extract_label_surface(r.mesh, l));
+    labels.push_back({{"id", l}, {"volume_before_mm3", before.volume_mm3},
+                      {"volume_after_mm3", after.volume_mm3}, {"area_before_mm2", before.area_mm2},
+                      {"area_after_mm2", after.area_mm2}});
+  }
+  rep["labels"] = labels;
+  rep["outputs"] = written;
+  rep["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string rep_path = (out / "fairing.json").string();
+  std::ofstream f(rep_path, std::ios::binary);
+  f << rep.dump(2) << "\n";
+  if (!f) throw InputError(rep_path, std::nullopt, "", "cannot write the file");
+  if (!globals().quiet)
+    std::fprintf(stderr, "xsect: fair %s: %zu vertices moved up to %.3g mm, roughness %.4g -> %.4g -> %s\n",
+                 fairing::to_string(st.level).c_str(), st.vertices_in, st.max_move_mm,
+                 st.roughness_before, st.roughness_after, out.string().c_str());
+  return 0;
+}
+
+Register reg{35, [](CLI::App& app) -> std::function<int()> {
+  auto args = std::make_shared<FairArgs>();
+  auto* c = app.add_subcommand("fair", "smooth a reconstruction (interface mesh) keeping "
+                                       "contours, junctions and validity");
+  c->footer(
+      "Reads OUTDIR/interfaces.vtp and OUTDIR/sections.json (or --sections), fairs the\n"
+      "interface mesh as one non-manifold mesh (vertices on known section regions fixed,\n"
+      "junction curves smoothed as curves, box faces kept planar, every step checked for\n"
+      "self-intersection and overlap) and writes interfaces.vtp, label_<id>.<ext> and\n"
+      "fairing.json to -o OUTDIR2 (default: OUTDIR, in place). Details: docs/fairing.md.");
+  c->add_option("outdir", args->indir, "folder written by `xsect reconstruct`")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  c->add_option("-o,--output", args->outdir, "output folder (default: OUTDIR)");
+  c->add_option("--fair", args->level, "none|light|full")
+      ->check(CLI::IsMember({"none", "light", "full"}))
+      ->capture_default_str();
+  c->add_option("--sections", args->sections, "the sections the mesh interpolates (with its box)")
+      ->check(CLI::ExistingFile);
+  c->add_option("--fair-iterations", args->opt.iterations,
+                "Taubin lambda/mu pairs (0: light 10, full 20)")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+  c->add_option("--format", args->formats, "label surface formats (default: those in OUTDIR)");
+  c->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
+  return [args] { return run_fair(*args); };
+}};
+
+}  // namespace
+}  // namespace xsect::cli
