@@ -192,34 +192,53 @@ TEST(FairInterfaceMesh, VerticesOnKnownRegionsStayBitIdenticalAndContoursAreInte
   bool moved_in_z4 = false;
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
     const Point3 &a = m.vertices[i], &b = r.mesh.vertices[i];
-    if (c[i].on_section) EXPECT_EQ(b, a) << i;
+    if (c[i].on_section) {
+      EXPECT_EQ(b, a) << i;
+    }
     // every vertex keeps its side of every section plane; on the z = 4 plane outside its
     // known region vertices are free but stay in the plane
-    if (a.z < 2) EXPECT_LT(b.z, 2.0) << i;
-    if (a.z > 2 && a.z < 4) EXPECT_TRUE(b.z > 2 && b.z < 4) << i;
+    if (a.z < 2) {
+      EXPECT_LT(b.z, 2.0) << i;
+    }
+    if (a.z > 2 && a.z < 4) {
+      EXPECT_TRUE(b.z > 2 && b.z < 4) << i;
+    }
     if (a.z == 4) {
       EXPECT_EQ(b.z, 4.0) << i;
       moved_in_z4 = moved_in_z4 || b != a;
     }
-    if (a.z > 4) EXPECT_GT(b.z, 4.0) << i;
+    if (a.z > 4) {
+      EXPECT_GT(b.z, 4.0) << i;
+    }
   }
   EXPECT_TRUE(moved_in_z4);
   EXPECT_GT(r.stats.max_move_mm, 0.05);
 }
 
 TEST(FairInterfaceMesh, BoxFaceVerticesMoveWithinTheFacePlane) {
-  const InterfaceMesh m = stacked_boxes();
-  // The box is the blocks' own bounding box: every outer face lies on it.
-  const sections::SectionSet s = no_sections({{0, 0, 0}, {4, 4, 6}});
+  const InterfaceMesh m = staircase();
+  // The staircase stands on the box floor and touches its x = 0, y = 0 and y = 4 faces:
+  // its stepped side profiles lie on the box and are smoothed within those planes.
+  const sections::SectionSet s = no_sections({{0, 0, 0}, {12, 4, 9}});
   const FairingResult r = fair_interface_mesh(m, s);
   expect_valid(r.mesh, nullptr);
+  EXPECT_GT(r.stats.box_face_vertices, 0u);
+  bool moved_on_face = false;
   for (std::size_t i = 0; i < m.vertices.size(); ++i) {
     const Point3 &a = m.vertices[i], &b = r.mesh.vertices[i];
-    if (a.x == 0 || a.x == 4) EXPECT_EQ(a.x, b.x) << i;
-    if (a.y == 0 || a.y == 4) EXPECT_EQ(a.y, b.y) << i;
-    if (a.z == 0 || a.z == 6) EXPECT_EQ(a.z, b.z) << i;
+    if (a.x == 0) {
+      EXPECT_EQ(b.x, 0.0) << i;
+    }
+    if (a.y == 0 || a.y == 4) {
+      EXPECT_EQ(a.y, b.y) << i;
+      moved_on_face = moved_on_face || b != a;
+    }
+    if (a.z == 0) {
+      EXPECT_EQ(b.z, 0.0) << i;
+    }
   }
-  EXPECT_GE(r.stats.box_face_vertices, 1u);
+  EXPECT_TRUE(moved_on_face);
+  EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before);
 }
 
 TEST(FairInterfaceMesh, FullSplitsLongEdgesAndStaysValid) {

@@ -142,6 +142,7 @@ void vertex_neighbours(std::size_t V, const std::vector<Tri>& t, std::vector<std
 /// of whose triangles is touched by another split of the pass. Returns the edges split.
 std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, const FairOptions& opt) {
   std::size_t total = 0;
+  double thr2 = -1;  // from the input's median edge length, fixed over the passes
   for (int pass = 0; pass < opt.split_passes; ++pass) {
     const Classified cl = classify(m, s);
     const std::vector<EdgeUse> e = edge_uses(m.triangles);
@@ -154,8 +155,10 @@ std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, co
       cands.push_back({dot(d, d), b, en});
     });
     if (lens.empty()) break;
-    std::nth_element(lens.begin(), lens.begin() + lens.size() / 2, lens.end());
-    const double thr2 = lens[lens.size() / 2] * opt.split_factor * opt.split_factor;
+    if (thr2 < 0) {
+      std::nth_element(lens.begin(), lens.begin() + lens.size() / 2, lens.end());
+      thr2 = lens[lens.size() / 2] * opt.split_factor * opt.split_factor;
+    }
     std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.len2 > b.len2; });
     std::vector<char> used(m.triangles.size(), 0);
     InterfaceMesh next = m;

@@ -39,8 +39,8 @@ struct FairOptions {
   /// (light 10, full 20).
   int iterations = 0;
   double lambda = 0.5;   ///< Taubin shrink step (0 < λ < 1)
-  double mu = -0.53;     ///< Taubin inflate step (μ < -λ: no shrinkage of low frequencies)
-  /// full only: split edges longer than split_factor × median edge length (at most
+  double mu = -0.51;     ///< Taubin inflate step (μ < -λ; -0.51: volume within 5% on the test blocks)
+  /// full only: split edges longer than split_factor × the input's median edge length (at most
   /// `split_passes` passes; an edge whose two endpoints are fixed is never split).
   double split_factor = 4.0 / 3.0;
   int split_passes = 3;
