@@ -634,13 +634,26 @@ TracedImage trace_label_image(const LabelImage2D& img, const PixelGrid2D& grid,
         if ((a > 0) != (rs[i].orig_area2 > 0) || a == 0) bads.push_back(std::int32_t(i));
       }
       if (!bads.empty()) return;
+      struct Box { i64 x0, y0, x1, y1; };
+      std::vector<Box> box(rs.size());
+      for (std::size_t i = 0; i < rs.size(); ++i) {
+        Box b{geo[i][0].x, geo[i][0].y, geo[i][0].x, geo[i][0].y};
+        for (const P& q : geo[i])
+          b.x0 = std::min(b.x0, q.x), b.y0 = std::min(b.y0, q.y), b.x1 = std::max(b.x1, q.x),
+          b.y1 = std::max(b.y1, q.y);
+        box[i] = b;
+      }
+      auto in_box = [&](std::int32_t r, const P& q) {
+        return box[r].x0 <= q.x && q.x <= box[r].x1 && box[r].y0 <= q.y && q.y <= box[r].y1;
+      };
       for (const auto& [c, p] : ps) {
         for (std::size_t x = 0; x < p.holes.size(); ++x) {
           const std::int32_t h = p.holes[x];
-          if (p.outer >= 0 && point_in_ring(geo[p.outer], geo[h][0]) != 1)
+          const P& q = geo[h][0];
+          if (p.outer >= 0 && (!in_box(p.outer, q) || point_in_ring(geo[p.outer], q) != 1))
             bads.push_back(h), bads.push_back(p.outer);
           for (std::size_t y = 0; y < p.holes.size(); ++y)
-            if (x != y && point_in_ring(geo[p.holes[y]], geo[h][0]) != -1)
+            if (x != y && in_box(p.holes[y], q) && point_in_ring(geo[p.holes[y]], q) != -1)
               bads.push_back(h), bads.push_back(p.holes[y]);
         }
       }
