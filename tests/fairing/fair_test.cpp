@@ -253,20 +253,25 @@ TEST(FairInterfaceMesh, FullSplitsLongEdgesAndStaysValid) {
   EXPECT_NEAR(volume(r.mesh, 1) / volume(m, 1), 1.0, 0.05);
 }
 
-TEST(FairInterfaceMesh, GuardUndoesStepsThatWouldMakeLabelsOverlap) {
-  // Two labels separated by a one-voxel gap of label 0 along a thin slab: smoothing the
-  // thin slab hard would collapse it; the guard keeps every step valid.
-  const InterfaceMesh m = voxel_mesh(6, 3, 3, [](int i, int, int k) {
+TEST(FairInterfaceMesh, GuardHalvesOrUndoesStepsThatWouldBreakValidity) {
+  // Aggressive factors on thin slabs of two labels separated by a one-voxel gap, and on a
+  // staircase pressed against the box: unguarded, steps would fold triangles flat or
+  // through each other; the guard halves or undoes them and every state stays valid.
+  const InterfaceMesh gap = voxel_mesh(6, 3, 3, [](int i, int, int k) {
     return Label(k == 1 && i > 0 && i < 5 ? 0 : (k == 0 ? 1 : 2));
   });
-  expect_valid(m, nullptr);
-  const sections::SectionSet s = no_sections({{-2, -2, -2}, {8, 5, 5}});
+  expect_valid(gap, nullptr);
   FairOptions o;
-  o.iterations = 60;
+  o.iterations = 30;
   o.lambda = 0.9;
   o.mu = -0.95;
-  const FairingResult r = fair_interface_mesh(m, s, o);
-  expect_valid(r.mesh, nullptr);
+  const FairingResult r1 = fair_interface_mesh(gap, no_sections({{-2, -2, -2}, {8, 5, 5}}), o);
+  expect_valid(r1.mesh, nullptr);
+  const FairingResult r2 = fair_interface_mesh(staircase(), no_sections({{0, 0, 0}, {12, 4, 9}}), o);
+  expect_valid(r2.mesh, nullptr);
+  EXPECT_GT(r1.stats.steps_halved + r1.stats.steps_undone + r2.stats.steps_halved +
+                r2.stats.steps_undone,
+            0u);
 }
 
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
