@@ -155,7 +155,10 @@ PlusSequencePoses read_plus_sequence_poses(const std::string& path, const PlusCo
       throw InputError(path, std::nullopt, "DimSize", "expected 3 sizes (columns rows frames)");
   }
   const std::string orient = head.count("UltrasoundImageOrientation") ? head["UltrasoundImageOrientation"] : "MF";
-  if (orient != "MF" && orient != "MFA")
+  // A poses-only sequence (DimSize 0 0 N, orientation "XX": a tracking recording) has no
+  // pixels to be mis-oriented; the calibration then defines the MF image it would hold.
+  const bool has_pixels = out.size[0] > 0 && out.size[1] > 0;
+  if (has_pixels && orient != "MF" && orient != "MFA")
     throw InputError(path, std::nullopt, "UltrasoundImageOrientation",
                      "images stored '" + orient + "'; only MF/MFA are supported",
                      "re-save the sequence in MF orientation with PLUS");
