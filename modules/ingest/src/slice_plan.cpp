@@ -49,16 +49,13 @@ FramePose frame_on_plane(const std::string& id, const Box3& box, const Point3& p
   f.id = id;
   f.col_step = h * u;
   f.row_step = h * v;
-  if (opt.width > 0 && opt.height > 0) {
-    f.width = opt.width, f.height = opt.height;
-    const double uc = 0.5 * (u0 + u1) - 0.5 * h * (opt.width - 1);
-    const double vc = 0.5 * (v0 + v1) - 0.5 * h * (opt.height - 1);
-    f.origin = p + uc * u + vc * v;
-  } else {
-    f.width = int(std::ceil((u1 - u0) / h)) + 1;
-    f.height = int(std::ceil((v1 - v0) / h)) + 1;
-    f.origin = p + u0 * u + v0 * v;
-  }
+  // Pixels are squares of side h; w x h of them cover the projection [u0, u1] x [v0, v1],
+  // centred on it (so a volume sliced at its own spacing puts pixel centres on voxel centres).
+  f.width = opt.width > 0 ? opt.width : std::max(1, int(std::ceil((u1 - u0) / h)));
+  f.height = opt.height > 0 ? opt.height : std::max(1, int(std::ceil((v1 - v0) / h)));
+  const double uc = 0.5 * (u0 + u1) - 0.5 * h * (f.width - 1);
+  const double vc = 0.5 * (v0 + v1) - 0.5 * h * (f.height - 1);
+  f.origin = p + uc * u + vc * v;
   return f;
 }
 

@@ -58,8 +58,10 @@ struct SliceOptions {
 };
 
 /// Plans the frames for `bounds` (the object's world box). Spacing: opt.spacing_mm, else
-/// `default_spacing`. Frame size: opt.width x opt.height (centred on the object), else the
-/// projection of the box onto the plane (every box point that lies on the plane is covered).
+/// `default_spacing`. Frame size: opt.width x opt.height, else the fewest square pixels of
+/// side h covering the projection of the box onto the plane; either way centred on that
+/// projection (a volume sliced at its own spacing along an index axis gets pixel centres
+/// on voxel centres).
 ///  - parallel: opt.count planes normal to opt.axis at the centres of count equal slabs.
 ///  - orthogonal: three planes through the box centre, normals x, y, z.
 ///  - oblique: opt.count planes, uniformly random normals, offset from the centre by up to
