@@ -67,6 +67,13 @@ void plane_axes(const Vector3& n, Vector3& u, Vector3& v) {
   v = cross(n, u);
 }
 
+/// In-plane axes of the world plane normal to `axis`: z -> (x, y), x -> (y, z), y -> (x, z)
+/// (index order, so a volume with identity direction maps columns to i and rows to j).
+void world_plane_axes(char axis, Vector3& u, Vector3& v) {
+  u = axis == 'x' ? Vector3{0, 1, 0} : Vector3{1, 0, 0};
+  v = axis == 'z' ? Vector3{0, 1, 0} : Vector3{0, 0, 1};
+}
+
 /// Uniform double in [0, 1) from the raw 64-bit engine output (std distributions are
 /// implementation-defined; this keeps --seed reproducible across standard libraries).
 double uniform01(std::mt19937_64& g) { return double(g() >> 11) * (1.0 / 9007199254740992.0); }
@@ -103,7 +110,7 @@ std::vector<FramePose> plan_frames(const Box3& box, double default_spacing, cons
     case PlaneFamily::parallel: {
       const Vector3 n = axis_vector(opt.axis);
       Vector3 u, v;
-      plane_axes(n, u, v);
+      world_plane_axes(opt.axis, u, v);
       const double lo = dot(box.min, n), len = dot(ext, n);
       for (int k = 0; k < opt.count; ++k) {
         const Point3 p = c + (lo + (k + 0.5) / opt.count * len - dot(c, n)) * n;
@@ -115,7 +122,7 @@ std::vector<FramePose> plan_frames(const Box3& box, double default_spacing, cons
       const char* names[3] = {"x", "y", "z"};
       for (int a = 0; a < 3; ++a) {
         Vector3 u, v;
-        plane_axes(axis_vector(names[a][0]), u, v);
+        world_plane_axes(names[a][0], u, v);
         out.push_back(frame_on_plane(std::string("o") + names[a], box, c, u, v, h, opt));
       }
       break;

@@ -175,13 +175,22 @@ LabelImage2D sample_meshes(const std::vector<LabelledMesh>& meshes, const FrameP
       const auto& cand = by_row[std::size_t(r)];
       if (cand.empty()) continue;
       const Point3 P = f.origin + double(r) * rs;
-      // Side of the row line (P, direction cs) w.r.t. the undirected edge {a, b}, evaluated
-      // in canonical order (a < b) so both triangles of an edge see the same value; zero
-      // counts as positive (a fixed tie rule, no epsilon).
+      // Side of the row line (P, direction cs) w.r.t. the undirected edge {a, b}: the sign
+      // of the Plücker product, evaluated in canonical order (a < b) so both triangles of an
+      // edge see the same value. A zero (the line meets the edge) is broken by simulation of
+      // simplicity: the line is shifted by eps*rs + eps^2*n, which changes the product by
+      // -dot(shift, (B - A) x cs); a single shift for all edges keeps the signs those of one
+      // real line, so a row through an edge or a vertex crosses each sheet exactly once.
       auto side = [&](int a, int b) {
         const bool swap = a > b;
         if (swap) std::swap(a, b);
-        const double s = dot(cs, cross(m.vertices[a] - P, m.vertices[b] - P));
+        const Point3 &A = m.vertices[std::size_t(a)], &B = m.vertices[std::size_t(b)];
+        double s = dot(cs, cross(A - P, B - P));
+        if (s == 0) {
+          const Vector3 e = cross(B - A, cs);
+          s = -dot(rs, e);
+          if (s == 0) s = -dot(n, e);  // still 0: the edge lies on the row (limitation)
+        }
         const int sg = s >= 0 ? 1 : -1;
         return swap ? -sg : sg;
       };

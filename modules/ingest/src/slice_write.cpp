@@ -44,14 +44,16 @@ SliceWriteResult write_frames(const std::vector<FramePose>& frames, const std::v
     LabelVolume v;
     v.size = {im.width, im.height, 1};
     v.values = im.labels;
-    v.has_header_geometry = ext != "png";
-    v.origin = f.origin;
     const double su = norm(f.col_step), sv = norm(f.row_step);
-    v.spacing = {su, sv, 1};
     const Vector3 n = cross((1 / su) * f.col_step, (1 / sv) * f.row_step);
-    v.direction = {{{f.col_step.x / su, f.row_step.x / sv, n.x},
-                    {f.col_step.y / su, f.row_step.y / sv, n.y},
-                    {f.col_step.z / su, f.row_step.z / sv, n.z}}};
+    v.has_header_geometry = ext != "png";
+    if (v.has_header_geometry) {  // NRRD: header geometry = the pose (the manifest's wins anyway)
+      v.origin = f.origin;
+      v.spacing = {su, sv, 1};
+      v.direction = {{{f.col_step.x / su, f.row_step.x / sv, n.x},
+                      {f.col_step.y / su, f.row_step.y / sv, n.y},
+                      {f.col_step.z / su, f.row_step.z / sv, n.z}}};
+    }  // PNG has no geometry: identity header, the pose is in the manifest only
     const std::string image = f.id + "." + ext;
     write_label_volume(v, (fs::path(dir) / image).string());
     json e = {{"id", f.id}, {"image", image}};

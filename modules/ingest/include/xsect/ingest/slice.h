@@ -62,8 +62,9 @@ struct SliceOptions {
 /// side h covering the projection of the box onto the plane; either way centred on that
 /// projection (a volume sliced at its own spacing along an index axis gets pixel centres
 /// on voxel centres).
-///  - parallel: opt.count planes normal to opt.axis at the centres of count equal slabs.
-///  - orthogonal: three planes through the box centre, normals x, y, z.
+///  - parallel: opt.count planes normal to opt.axis at the centres of count equal slabs;
+///    pixel axes (columns, rows): z -> (x, y), x -> (y, z), y -> (x, z).
+///  - orthogonal: three planes through the box centre, normals x, y, z (same axes).
 ///  - oblique: opt.count planes, uniformly random normals, offset from the centre by up to
 ///    1/4 of the box's extent along the normal; reproducible from opt.seed.
 ///  - fan: a probe at 5% of the diagonal below the box (along -axis) tilts through
@@ -103,10 +104,13 @@ Box3 meshes_bounds(const std::vector<LabelledMesh>& meshes);
 /// contains it, 0 if none; every pixel is known unless outside the fan. Containment:
 /// parity of the crossings of the frame row (a line through the pixel centres) with the
 /// mesh triangles right of the pixel, by a watertight test: the side of the line with
-/// respect to each edge is evaluated once per undirected edge (canonical vertex order,
-/// zero counted as positive), so a row through an edge or a vertex is counted exactly once
-/// per sheet of a closed surface. Doubles, no epsilon; a pixel centre within rounding of
-/// the surface may fall on either side. Meshes must be closed (each edge used an even
+/// respect to each edge is evaluated once per undirected edge (canonical vertex order) and
+/// a zero is broken by simulation of simplicity (the row shifted by eps·row_step +
+/// eps²·normal), so a row through an edge or a vertex crosses each sheet exactly once.
+/// Doubles, no epsilon: exact when the Plücker products are (e.g. small dyadic
+/// coordinates); otherwise a pixel centre within rounding of the surface may fall on either
+/// side. Limitation: a row containing a mesh edge is not disambiguated. Meshes must be
+/// closed (each edge used an even
 /// number of times): else InputError naming the mesh and an open edge.
 /// Cost: O(T + H·k + W·H) per frame, k = triangles crossing a row.
 LabelImage2D sample_meshes(const std::vector<LabelledMesh>& meshes, const FramePose& f);
