@@ -92,8 +92,11 @@ std::vector<std::int32_t> rasterize_labels(const meshing::InterfaceMesh& m, cons
       const double ylo = std::min({a.y, b.y, c.y}), yhi = std::max({a.y, b.y, c.y});
       const double zlo = std::min({a.z, b.z, c.z}), zhi = std::max({a.z, b.z, c.z});
       if (yhi < 0 || zhi < 0 || ylo > ny - 1 || zlo > nz - 1) continue;
-      const int j0 = std::max(0, int(std::ceil(ylo))), j1 = std::min(ny - 1, int(std::floor(yhi)));
-      const int k0 = std::max(0, int(std::ceil(zlo))), k1 = std::min(nz - 1, int(std::floor(zhi)));
+      // Rows inside the bounding box (clamped before converting, so no overflow).
+      const int j0 = ylo <= 0 ? 0 : int(std::ceil(ylo));
+      const int j1 = yhi >= ny - 1 ? ny - 1 : int(std::floor(yhi));
+      const int k0 = zlo <= 0 ? 0 : int(std::ceil(zlo));
+      const int k1 = zhi >= nz - 1 ? nz - 1 : int(std::floor(zhi));
       const K::Point_3 a3(a.x, a.y, a.z), b3(b.x, b.y, b.z), c3(c.x, c.y, c.z);
       const Vector3 n = cross(b - a, c - a);
       for (int k = k0; k <= k1; ++k)
