@@ -333,3 +333,49 @@ TEST(Slice, CliBadInputsGiveExitCodesAndClearMessages) {
   r = test::run_cli("slice " + vol + " --planes parallel --size 12by4" + out);
   EXPECT_EQ(r.exit_code, 2);
 }
+
+TEST(Slice, TrackedFramesFollowThePlusPosesAndSeeTheVesselInTheGelBlock) {
+  // Real data: 85 tracked poses (no images) + the simulator's ImageToProbe calibration.
+  const fs::path us = fs::path(XSECT_SHARED_DATA) / "ultrasound_plus";
+  if (!fs::exists(us / "SlidingProbeTrackingData.igs.mha")) GTEST_SKIP() << "no shared data";
+  const fs::path dir = fresh("tracked");
+  std::ofstream(dir / "cfg.json") << R"({"format": "xsect-plus-config", "version": 1,
+    "image_to_probe": [[-0.00228039, 0.0860508, -0.00121134, 52.5973],
+                       [-0.0860501, -0.00229763, -0.00122624, 35.9178],
+                       [-0.00125802, 0.0011783, 0.0860722, 16.3705], [0, 0, 0, 1]]})";
+  SliceOptions opt;
+  opt.family = PlaneFamily::tracked;
+  opt.tracked_sequence = (us / "SlidingProbeTrackingData.igs.mha").string();
+  opt.plus_config = (dir / "cfg.json").string();
+  expect_input_error([&] { plan_frames({{0, 0, 0}, {1, 1, 1}}, 1, opt); }, "--size");
+  opt.width = 820, opt.height = 616;  // the scan converter's OutputImageSizePixel
+  const auto frames = plan_frames({{0, 0, 0}, {1, 1, 1}}, 1, opt);
+  ASSERT_EQ(frames.size(), 85u);
+  // Frame 0: ImageToReference = ProbeToTracker · ImageToProbe (ReferenceToTracker = I); origin
+  // = ProbeToTracker applied to the calibration's translation.
+  const double P[3][4] = {{-0.2124741673469544, -0.9769757390022278, -0.01931597664952278, 91.98129272460938},
+                          {0.971855640411377, -0.20921990275383, -0.1082755774259567, -50.49953842163086},
+                          {0.1017413288354874, -0.04177810624241829, 0.9939332604408264, -10.98241710662842}};
+  const double t[3] = {52.5973, 35.9178, 16.3705};
+  for (int r = 0; r < 3; ++r) {
+    const double o = P[r][0] * t[0] + P[r][1] * t[1] + P[r][2] * t[2] + P[r][3];
+    EXPECT_NEAR((r == 0 ? frames[0].origin.x : r == 1 ? frames[0].origin.y : frames[0].origin.z), o, 1e-9);
+  }
+  EXPECT_NEAR(norm(frames[0].col_step), 0.0861, 1e-4);
+  std::vector<LabelledMesh> meshes;
+  int label = 1;
+  for (const char* f : {"SimulatedUltrasound_GelBlockModel_Reference.stl", "SimulatedUltrasound_VesselModel_Reference.stl"}) {
+    const auto s = io::read_label_surface((us / f).string());
+    LabelledMesh m;
+    m.label = label++;
+    m.name = f;
+    m.vertices = s.vertices;
+    for (const auto& tr : s.triangles) m.triangles.push_back({tr[0], tr[1], tr[2]});
+    meshes.push_back(m);
+  }
+  const auto img = sample_meshes(meshes, frames[40]);
+  std::size_t n[3] = {0, 0, 0};
+  for (auto v : img.labels) ++n[v];
+  EXPECT_GT(n[1], n[2]);      // gel block around
+  EXPECT_GT(n[2], 1000u);     // the vessel cross-section, thousands of 0.086 mm pixels
+}
