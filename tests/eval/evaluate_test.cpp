@@ -306,7 +306,7 @@ constexpr double kSpheresOrthogonalDiceFloor = 0.70;
 
 TEST(EvaluateCli, SpherePhantomReconstructionScoresAboveTheMeasuredFloor) {
   // Orthogonal family at 16 segments: the fastest reconstruction of the phantom
-  // (docs/evaluation.md lists the measured numbers of every family).
+  // (measured numbers and commands: docs/evaluation.md "Measured").
   const fs::path d = test::fresh_dir("eval_cli_spheres");
   const std::string D = (d / "ph").string(), R = (d / "rec").string();
   auto r = test::run_cli("phantom spheres --planes orthogonal --segments 16 -o '" + D + "'");
