@@ -46,7 +46,9 @@ TEST(FairReconstruction, TwoParallelDisksStayValidInterpolatedAndGetSmoother) {
     const eval::ValidationResult v = eval::validate_interface_mesh(r.mesh, &s);
     for (const auto& i : v.issues) ADD_FAILURE() << to_string(lv) << ": " << i.check << ": " << i.message;
     for (std::size_t i = 0; i < m.vertices.size(); ++i)
-      if (c[i].on_section) EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << i;
+      if (c[i].on_section) {
+        EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << i;
+      }
     EXPECT_GT(r.stats.max_move_mm, 0.0);
     EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before) << to_string(lv);
     const double v0 = meshing::label_stats(meshing::extract_label_surface(m, 1)).volume_mm3;
