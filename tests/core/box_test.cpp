@@ -61,6 +61,19 @@ TEST(ResolveBox, PlanesThroughTheCentroidDoNotCountAndTheFivePercentFloorApplies
   EXPECT_NEAR(r.box.max.z, 1 + 0.05 * 2 * std::sqrt(3.0), 1e-15);
 }
 
+TEST(ResolveBox, PlanesCuttingASectionsDataDoNotCountEvenOffItsCentroid) {
+  // Three orthogonal disks through one centre, one rounded so that the other planes miss its
+  // vertex centroid by ~1e-16: they still cut its data, so d stays undefined (was 5e-16).
+  sections::SectionSet set;
+  set.sections.push_back(square_at({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 1));
+  set.sections.push_back(square_at({0, 0, 0}, {1, 0, 0}, {0, 0, 1}, 1));
+  auto off = square_at({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 1);
+  off.regions[0].shape.outer[0].x = std::nextafter(-1.0, 0.0);  // centroid off by ~3e-17
+  set.sections.push_back(off);
+  const ResolvedBox r = resolve_box(set);
+  EXPECT_EQ(r.spacing_mm, 0);
+}
+
 TEST(ResolveBox, CoplanarSectionsAreNotEachOthersNeighbours) {
   // Two sections on z = 0 and one on z = 4: the coplanar pair ignore each other.
   sections::SectionSet set = z_stack({0, 0, 4});

@@ -81,10 +81,10 @@ struct Hit {
   int closed = 0, open = 0;  ///< pieces containing y (closed / strictly inside)
 };
 
-Hit evaluate(const std::vector<Piece>& pieces, int section, const K::Point_3& y) {
+Hit evaluate(const FrontPieces& fp, int section, const K::Point_3& y) {
   Hit hit;
   bool first = true;
-  for (const auto& p : pieces) {
+  for (const auto& p : fp.pieces) {
     if (p.section != section) continue;
     bool in = true, strict = true;
     for (const auto& pl : p.bounds) {
@@ -96,9 +96,11 @@ Hit evaluate(const std::vector<Piece>& pieces, int section, const K::Point_3& y)
     ++hit.closed;
     hit.open += strict;
     const FT tau = p.tau_grad * (y - CGAL::ORIGIN) + p.tau_const;
-    if (first || tau < hit.tau) hit.tau = tau, hit.label = p.label;
+    if (first || tau < hit.tau) hit.tau = tau;
     first = false;
   }
+  // Pieces carry no labels: the label is the extended image at the foot (DESIGN §2).
+  if (!first) hit.label = fp.images[std::size_t(section)].label_at(y);
   return hit;
 }
 
@@ -236,7 +238,7 @@ TEST(BuildPieces, BoxFacesComeFirstWithDistanceToTheFace) {
   sections::SectionSet set;
   set.sections.push_back(plane_z0());
   const auto box = cube(10);
-  const auto pieces = build_pieces(set, box, {});
+  const auto pieces = build_pieces(set, box, {}).pieces;
   ASSERT_GE(pieces.size(), 6u);
   const K::Point_3 y(1, -3, 7);
   const double want[6] = {11, 9, 7, 13, 17, 3};
@@ -249,6 +251,25 @@ TEST(BuildPieces, BoxFacesComeFirstWithDistanceToTheFace) {
   }
   // An empty full section is label 0 everywhere: one convex part (the square), two pieces.
   EXPECT_EQ(pieces.size(), 8u);
+}
+
+TEST(BuildPieces, FullSectionWithManyLabelsGivesTwoPiecesAndALabelledExtendedImage) {
+  auto s = plane_z0();
+  for (int i = 0; i < 15; ++i) s.regions.push_back({i + 1, {ngon({-8.0 + i, 0}, 0.4, 12), {}}});
+  sections::SectionSet set;
+  set.sections.push_back(s);
+  const FrontPieces fp = build_pieces(set, cube(10), {});
+  EXPECT_EQ(fp.pieces.size(), 6u + 2u);
+  ASSERT_EQ(fp.images.size(), 1u);
+  EXPECT_GE(fp.images[0].polygons.size(), 15u * 2u);
+  EXPECT_EQ(fp.images[0].label_at(K::Point_3(-8 + 3, 0, 4)), 4);
+  EXPECT_EQ(fp.images[0].label_at(K::Point_3(-8 + 3.5, 0, -2)), 0);
+  // The index returns every polygon whose box meets the query, exactly those.
+  const double lo[2] = {-8.1, -0.1}, hi[2] = {-7.9, 0.1};
+  for (int k : fp.images[0].candidates(lo, hi)) {
+    const auto& p = fp.images[0].polygons[std::size_t(k)];
+    EXPECT_TRUE(p.lo[0] <= hi[0] && lo[0] <= p.hi[0] && p.lo[1] <= hi[1] && lo[1] <= p.hi[1]);
+  }
 }
 
 TEST(BuildPieces, FullSectionWithOneDiskMatchesTheDirectEvaluator) {
@@ -355,13 +376,15 @@ TEST(BuildPieces, ConvexPartialSectionPieceCountIsLinearInEdgesAndStrips) {
   s.regions.push_back({1, {ngon({5, 0}, 2, 16), {}}});
   sections::SectionSet set;
   set.sections.push_back(s);
-  const auto pieces = build_pieces(set, cube(10), {});
+  const auto fp = build_pieces(set, cube(10), {});
   const Image2 im = image_2d(s, square_e(10));
   std::size_t inside = 0, outside = 0;
   for (const auto& p : im.parts) (p.offset ? outside : inside)++;
   std::cout << "[counts] 40-gon K + crossing disk: " << inside << " image parts, " << outside
-            << " exterior parts, " << pieces.size() - 6 << " pieces\n";
-  EXPECT_EQ(pieces.size() - 6, 2 * inside + 3 * outside);
+            << " exterior parts, " << fp.pieces.size() - 6 << " pieces\n";
+  // Pieces ignore labels: convex K is one part (2 pieces), one exterior face per edge (3 each).
+  EXPECT_EQ(fp.pieces.size() - 6, 2u + 3u * 40u);
+  EXPECT_EQ(fp.images[0].polygons.size(), inside + outside);
   EXPECT_LE(outside, 40u + 2u);
   EXPECT_GE(outside, 40u);  // every edge's face meets D here
 }
@@ -481,7 +504,7 @@ TEST(BuildPieces, AbdomenSectionsTakeWellUnderASecondEach) {
     sections::SectionSet one;
     one.sections.push_back(set.sections[i]);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto pieces = build_pieces(one, box, {});
+    const auto pieces = build_pieces(one, box, {}).pieces;
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     total += pieces.size() - 6;
     if (sec > worst) worst = sec, worst_v = sections::count_vertices(set.sections[i]);

@@ -60,17 +60,12 @@ double ring_perimeter(const Ring2& r) {
   return p;
 }
 
-/// `geometric_ok`: tolerate rounding artefacts (self-intersections, overlaps, zero-area
-/// triangles of the double output; the exact complex is valid). Known limitation, see
-/// docs/core.md "Degeneracies and guarantees".
-void expect_valid(const Reconstruction& r, const SectionSet& s, bool geometric_ok = false) {
+/// Every reconstruction must pass all checks of eval on its double output, and the rounding
+/// must not have left a defect.
+void expect_valid(const Reconstruction& r, const SectionSet& s) {
   const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
-  for (const auto& i : v.issues) {
-    if (geometric_ok && (i.check == "self_intersection" || i.check == "overlap" ||
-                         i.check == "degenerate"))
-      continue;
-    ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
-  }
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  for (const auto& d : r.stats.rounding_defects) ADD_FAILURE() << "rounding: " << d;
 }
 
 meshing::LabelStats stats(const Reconstruction& r, Label l) {
@@ -176,9 +171,7 @@ TEST(Reconstruct, ThreeOrthogonalDisksThroughASphereCentreMatchTheEarliestFrontO
   ReconstructOptions opt;
   opt.threads = 2;
   const Reconstruction r = reconstruct(s, opt);
-  // Closed, oriented, interpolating; rounding slivers on the bisectors |x| = |y| remain
-  // (DISABLED_ test below).
-  expect_valid(r, s, /*geometric_ok=*/true);
+  expect_valid(r, s);
   const auto s1 = meshing::extract_label_surface(r.interfaces, 1);
   const auto s2 = meshing::extract_label_surface(r.interfaces, 2);
   EXPECT_GT(meshing::label_stats(s1).volume_mm3, 0);
@@ -199,9 +192,7 @@ TEST(Reconstruct, ThreeOrthogonalDisksThroughASphereCentreMatchTheEarliestFrontO
   EXPECT_GT(compared, n * n * n * 9 / 10);
 }
 
-// Known limitation: exact vertices ~1e-17 off an exact edge flip orientation when rounded to
-// double (needs snap rounding). Enable when the conversion repairs them.
-TEST(Reconstruct, DISABLED_ThreeOrthogonalDisksGiveAFullyValidDoubleMesh) {
+TEST(Reconstruct, ThreeOrthogonalDisksGiveAFullyValidDoubleMesh) {
   const Box3 box{{-1.4, -1.4, -1.4}, {1.4, 1.4, 1.4}};
   const SectionSet s = make_set({full_section("xy", {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 1.0, 1),
                                  full_section("yz", {0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 1.0, 1),
@@ -255,8 +246,8 @@ TEST(ReconstructCli, WritesMeshesSectionsAndReportIntoOutdir) {
   ASSERT_TRUE(used.box.has_value());
   EXPECT_EQ(used.box->min.x, rep["box"]["min"][0].get<double>());
   for (const auto& i : eval::validate_output_dir(out.string(), (out / "sections.json").string()).issues)
-    if (i.check != "self_intersection" && i.check != "overlap" && i.check != "degenerate")
-      ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+    ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  EXPECT_TRUE(rep["rounding"]["defects"].empty());
 
   // Bad usage: a missing input is a usage error (2); a bad margin too.
   EXPECT_EQ(test::run_cli("reconstruct '" + (dir / "missing.json").string() + "' -o '" +

@@ -83,6 +83,10 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
                    {"output_vertices", st.output_vertices},
                    {"output_triangles", st.output_triangles},
                    {"running_time_s", st.seconds_total}};
+  rep["rounding"] = {{"merged_vertices", st.rounding_merged_vertices},
+                     {"repairs", st.rounding_repairs},
+                     {"defects", st.rounding_defects}};
+  for (const auto& d : st.rounding_defects) std::fprintf(stderr, "xsect: warning: %s\n", d.c_str());
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& sg : st.stages) stages[sg.name] = sg.seconds;
   rep["stages_s"] = stages;
@@ -109,9 +113,11 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_text((std::filesystem::path(a.outdir) / "report.json").string(), rep.dump(2) + "\n");
   if (!globals().quiet)
-    std::fprintf(stderr, "xsect: %zu sections, %zu cells, %zu triangles in %.2f s -> %s\n",
-                 st.sections, st.diagram_cells, st.output_triangles, st.seconds_total,
-                 a.outdir.c_str());
+    std::fprintf(stderr,
+                 "xsect: %zu sections, %zu pieces, %zu cells, %zu label cells, %zu triangles in "
+                 "%.2f s -> %s\n",
+                 st.sections, st.pieces, st.diagram_cells, st.label_cells, st.output_triangles,
+                 st.seconds_total, a.outdir.c_str());
   return 0;
 }
 

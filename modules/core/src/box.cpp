@@ -2,6 +2,7 @@
 // The only exact work here is the "plane passes exactly through the centroid" test, done
 // with CGAL's exact rational type (no kernel instantiation: cheap to compile).
 #include <CGAL/Exact_rational.h>
+#include <CGAL/Interval_nt.h>
 
 #include <algorithm>
 #include <array>
@@ -65,24 +66,53 @@ void check_finite_margin(double m) {
 }
 
 /// Typical section spacing d (DESIGN §2): median over sections of the distance from the
-/// section's vertex centroid to the nearest other section plane not exactly through it.
-/// 0 if undefined (no section has such a plane). Cost O(S^2 + V) with exact sign tests.
+/// section's vertex centroid to the nearest other section plane that does not cut the
+/// section's data: all of its vertices strictly on one side (exact test in rationals from
+/// the input doubles; coplanar and crossing planes never count). 0 if undefined.
+/// Cost O(S^2 · V_i) exact sign tests (filtered by a first-vertex early exit).
 double typical_section_spacing_mm(const sections::SectionSet& s) {
   const std::size_t ns = s.sections.size();
   std::vector<Vector3> normals(ns);
   for (std::size_t j = 0; j < ns; ++j) normals[j] = unit_normal(s.sections[j]);
   std::vector<double> dists;
   for (std::size_t i = 0; i < ns; ++i) {
-    const auto c = exact_centroid(s.sections[i]);
+    const sections::Section& si = s.sections[i];
+    const auto c = exact_centroid(si);
     if (!c) continue;
     std::optional<double> best;
     for (std::size_t j = 0; j < ns; ++j) {
       if (j == i) continue;
       const auto& o = s.sections[j].origin;
       const Vector3& n = normals[j];
+      // h_j at the world point of an in-plane vertex of section i, exactly.
+      auto height = [&](const Point2& p) -> Q {  // Q, not an expression template
+        const Q wx = Q(si.origin.x) + Q(p.x) * Q(si.u.x) + Q(p.y) * Q(si.v.x);
+        const Q wy = Q(si.origin.y) + Q(p.x) * Q(si.u.y) + Q(p.y) * Q(si.v.y);
+        const Q wz = Q(si.origin.z) + Q(p.x) * Q(si.u.z) + Q(p.y) * Q(si.v.z);
+        return Q(n.x) * (wx - Q(o.x)) + Q(n.y) * (wy - Q(o.y)) + Q(n.z) * (wz - Q(o.z));
+      };
+      // Interval filter first (rigorous), exact rationals only when it cannot decide.
+      using IA = CGAL::Interval_nt<true>;  // protected: sets the rounding mode itself
+      auto height_sign = [&](const Point2& p) {
+        const IA wx = IA(si.origin.x) + IA(p.x) * IA(si.u.x) + IA(p.y) * IA(si.v.x);
+        const IA wy = IA(si.origin.y) + IA(p.x) * IA(si.u.y) + IA(p.y) * IA(si.v.y);
+        const IA wz = IA(si.origin.z) + IA(p.x) * IA(si.u.z) + IA(p.y) * IA(si.v.z);
+        const IA h = IA(n.x) * (wx - IA(o.x)) + IA(n.y) * (wy - IA(o.y)) + IA(n.z) * (wz - IA(o.z));
+        if (h.inf() > 0) return CGAL::POSITIVE;
+        if (h.sup() < 0) return CGAL::NEGATIVE;
+        return CGAL::sign(height(p));
+      };
+      CGAL::Sign side = CGAL::ZERO;
+      bool cuts = false;
+      for_each_vertex(si, [&](const Point2& p) {
+        if (cuts) return;
+        const CGAL::Sign sg = height_sign(p);
+        if (sg == CGAL::ZERO || (side != CGAL::ZERO && sg != side)) cuts = true;
+        side = sg;
+      });
+      if (cuts) continue;  // the plane cuts (or touches) the section's data
       const Q h = Q(n.x) * ((*c)[0] - Q(o.x)) + Q(n.y) * ((*c)[1] - Q(o.y)) +
                   Q(n.z) * ((*c)[2] - Q(o.z));
-      if (CGAL::is_zero(h)) continue;  // plane exactly through the centroid
       const double d = std::abs(CGAL::to_double(h));
       if (!best || d < *best) best = d;
     }

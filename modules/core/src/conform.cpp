@@ -1,11 +1,16 @@
 // Conforming, welded, triangulated interface mesh (internal/conform_mesh.h).
-#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <limits>
+#include <deque>
 #include <map>
+#include <set>
+#include <sstream>
+#include <tuple>
 
 #include "internal/conform_mesh.h"
 #include "internal/diagram_parallel.h"
@@ -15,8 +20,106 @@ namespace xsect::core::internal {
 namespace {
 
 using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
-using Tds = CGAL::Triangulation_data_structure_2<Vb>;
-using Delaunay = CGAL::Delaunay_triangulation_2<K, Tds>;
+using Fbi = CGAL::Triangulation_face_base_with_info_2<int, K>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbi>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+
+/// Projection of a plane onto the coordinate plane of its dominant normal axis: a bijection
+/// of the plane, exact. `ccw`: projected counter-clockwise = counter-clockwise around the
+/// plane's normal.
+struct Projection {
+  int drop = 2;
+  bool ccw = true;
+  explicit Projection(const K::Plane_3& pl) {
+    const FT n[3] = {pl.a(), pl.b(), pl.c()};
+    drop = 0;
+    for (int ax = 1; ax < 3; ++ax)
+      if (CGAL::compare(CGAL::abs(n[ax]), CGAL::abs(n[drop])) == CGAL::LARGER) drop = ax;
+    ccw = CGAL::is_positive(n[drop]);
+  }
+  K::Point_2 operator()(const K::Point_3& p) const {
+    if (drop == 0) return {p.y(), p.z()};
+    if (drop == 1) return {p.z(), p.x()};
+    return {p.x(), p.y()};
+  }
+};
+
+struct LineLess {
+  bool operator()(const std::array<FT, 3>& a, const std::array<FT, 3>& b) const {
+    for (int i = 0; i < 3; ++i) {
+      const CGAL::Comparison_result c = CGAL::compare(a[std::size_t(i)], b[std::size_t(i)]);
+      if (c != CGAL::EQUAL) return c == CGAL::SMALLER;
+    }
+    return false;
+  }
+};
+
+/// The boundary of the union of a group's convex regions (same oriented plane, same labels):
+/// every region edge adds its direction (+1/-1 along its line) to the elementary intervals
+/// it covers; edges shared by two regions of the group cancel (also across T-junctions).
+/// Maximal runs of equal nonzero coverage are returned as segments (their interior
+/// vertices dropped: the T-junction pass re-inserts those other surfaces need).
+std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
+    const std::vector<const InterfaceRegion*>& group, const Projection& pr,
+    const K::Plane_3* keep_plane, std::vector<std::pair<K::Point_3, K::Point_3>>* kept) {
+  struct Event {
+    FT t;
+    int d;  // +1 / -1 added from t on
+    const K::Point_3* p;
+  };
+  std::map<std::array<FT, 3>, std::vector<Event>, LineLess> lines;
+  for (const InterfaceRegion* r : group) {
+    const std::size_t n = r->loop.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const K::Point_3 &P3 = r->loop[k], &Q3 = r->loop[(k + 1) % n];
+      if (keep_plane && keep_plane->has_on(P3) && keep_plane->has_on(Q3)) kept->emplace_back(P3, Q3);
+      const K::Point_2 P = pr(P3), Q = pr(Q3);
+      // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
+      FT a = P.y() - Q.y(), b = Q.x() - P.x();
+      const bool use_y = !CGAL::is_zero(a);  // not horizontal: parametrise by y
+      const FT s = use_y ? a : b;
+      a /= s;
+      b /= s;
+      const FT c = -(a * P.x() + b * P.y());
+      const FT tp = use_y ? P.y() : P.x(), tq = use_y ? Q.y() : Q.x();
+      const int dir = tp < tq ? 1 : -1;
+      auto& ev = lines[{a, b, c}];
+      if (dir > 0) {
+        ev.push_back({tp, +1, &P3});
+        ev.push_back({tq, -1, &Q3});
+      } else {
+        ev.push_back({tq, -1, &Q3});
+        ev.push_back({tp, +1, &P3});
+      }
+    }
+  }
+  std::vector<std::pair<K::Point_3, K::Point_3>> out;
+  for (auto& [key, ev] : lines) {
+    std::sort(ev.begin(), ev.end(), [](const Event& x, const Event& y) { return x.t < y.t; });
+    // Coverage at an elementary interval: sum over edges covering it of their direction.
+    // Events of an edge: it covers [min, max]; direction +1 contributes at min (+1) and max
+    // (-1); direction -1 contributes -1 at min and +1 at max.
+    int cov = 0, run = 0;
+    const K::Point_3* run_start = nullptr;
+    for (std::size_t i = 0; i < ev.size();) {
+      std::size_t j = i;
+      int delta = 0;
+      while (j < ev.size() && ev[j].t == ev[i].t) delta += ev[j++].d;
+      // (the sign convention above makes delta the coverage change at this parameter)
+      const int next = cov + delta;
+      if (next != run) {
+        if (run != 0) out.emplace_back(run > 0 ? *run_start : *ev[i].p, run > 0 ? *ev[i].p : *run_start);
+        run = next;
+        run_start = ev[i].p;
+      }
+      cov = next;
+      i = j;
+    }
+    XSECT_CHECK(cov == 0 && run == 0, "interface region edges do not close up");
+  }
+  return out;
+}
 
 /// Uniform grid over approximate vertex positions, for the T-junction search.
 struct Grid {
@@ -35,31 +138,66 @@ struct Grid {
 
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
-                                    const Progress& progress) {
-  // 1. Weld on exact coordinates.
+                                    const Progress& progress, RoundingReport* report,
+                                    const std::vector<std::optional<K::Plane_3>>& section_planes) {
+  // 1. Groups: same oriented plane, same (front, back) labels, same owner.
+  std::map<std::tuple<int, bool, std::int32_t, std::int32_t, std::int32_t>, std::vector<const InterfaceRegion*>> by_key;
+  for (const auto& r : regions) by_key[{r.plane.id, r.plane.flip, r.front, r.back, r.owner}].push_back(&r);
+  std::vector<std::vector<const InterfaceRegion*>> groups;
+  groups.reserve(by_key.size());
+  for (auto& [k, g] : by_key) groups.push_back(std::move(g));
+  by_key.clear();
+
+  // 2. Boundary of each group's union (internal fragment edges cancel).
+  std::vector<std::vector<std::pair<K::Point_3, K::Point_3>>> bnd(groups.size()), kept(groups.size());
+  parallel_for(groups.size(), threads, [&](std::size_t gi) {
+    const Projection pr(planes.oriented(groups[gi][0]->plane));
+    const int owner = groups[gi][0]->owner;
+    const K::Plane_3* keep = owner >= 0 && std::size_t(owner) < section_planes.size() && section_planes[std::size_t(owner)]
+                                 ? &*section_planes[std::size_t(owner)]
+                                 : nullptr;
+    // A group on the section plane itself keeps nothing extra (its edges are all on it).
+    if (keep && CGAL::parallel(*keep, planes.canonical(groups[gi][0]->plane.id)) &&
+        keep->has_on(groups[gi][0]->loop[0]))
+      keep = nullptr;
+    bnd[gi] = union_boundary(groups[gi], pr, keep, &kept[gi]);
+  });
+  progress("conform", 0.2);
+
+  // 3. Weld the segment end points on exact coordinates.
   std::map<K::Point_3, int, K::Less_xyz_3> index;
   std::vector<K::Point_3> pts;
-  std::vector<std::vector<int>> loops(regions.size());
-  for (std::size_t r = 0; r < regions.size(); ++r)
-    for (const auto& p : regions[r].loop) {
-      auto [it, fresh] = index.emplace(p, static_cast<int>(pts.size()));
-      if (fresh) pts.push_back(p);
-      loops[r].push_back(it->second);
+  std::vector<std::vector<std::pair<int, int>>> segs(groups.size());
+  std::vector<std::size_t> n_boundary(groups.size());  // segs[gi][0 .. n) are boundary
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    n_boundary[gi] = bnd[gi].size();
+    bnd[gi].insert(bnd[gi].end(), kept[gi].begin(), kept[gi].end());
+  }
+  kept.clear();
+  for (std::size_t gi = 0; gi < groups.size(); ++gi)
+    for (const auto& [a, b] : bnd[gi]) {
+      int ids[2];
+      const K::Point_3* ab[2] = {&a, &b};
+      for (int e = 0; e < 2; ++e) {
+        auto [it, fresh] = index.emplace(*ab[e], static_cast<int>(pts.size()));
+        if (fresh) pts.push_back(*ab[e]);
+        ids[e] = it->second;
+      }
+      segs[gi].emplace_back(ids[0], ids[1]);
     }
   index.clear();
-  progress("conform", 0.1);
+  bnd.clear();
   meshing::InterfaceMesh m;
   if (pts.empty()) {
     progress("conform", 1.0);
     return m;
   }
 
-  // 2. T-junctions: vertices strictly inside region edges.
+  // 4. T-junctions: welded points strictly inside a segment split it.
   std::vector<std::array<double, 3>> approx(pts.size());
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    approx[i] = {CGAL::to_double(pts[i].x()), CGAL::to_double(pts[i].y()),
-                 CGAL::to_double(pts[i].z())};
+    approx[i] = {CGAL::to_double(pts[i].x()), CGAL::to_double(pts[i].y()), CGAL::to_double(pts[i].z())};
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], approx[i][a]);
       hi[a] = std::max(hi[a], approx[i][a]);
@@ -69,6 +207,8 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
   const int per_axis = std::clamp(static_cast<int>(std::cbrt(double(pts.size()))), 1, 128);
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
+  // The grid only selects candidates; the search box is padded generously (approximate
+  // coordinates) and every candidate is decided by exact predicates.
   const double pad = 1e-9 * (extent + 1.0);
   for (int a = 0; a < 3; ++a) {
     g.lo[a] = lo[a];
@@ -77,38 +217,28 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
   }
   g.bins.resize(std::size_t(g.n[0]) * g.n[1] * g.n[2]);
   for (std::size_t i = 0; i < pts.size(); ++i)
-    g.bins[(g.coord(approx[i][2], 2) * g.n[1] + g.coord(approx[i][1], 1)) * g.n[0] +
-           g.coord(approx[i][0], 0)]
+    g.bins[(g.coord(approx[i][2], 2) * g.n[1] + g.coord(approx[i][1], 1)) * g.n[0] + g.coord(approx[i][0], 0)]
         .push_back(static_cast<int>(i));
-
-  std::vector<std::vector<int>> full(regions.size());
-  parallel_for(regions.size(), threads, [&](std::size_t r) {
-    const auto& l = loops[r];
-    auto& f = full[r];
-    for (std::size_t k = 0; k < l.size(); ++k) {
-      const int a = l[k], b = l[(k + 1) % l.size()];
-      f.push_back(a);
+  std::vector<std::vector<std::vector<int>>> chains(groups.size());
+  parallel_for(groups.size(), threads, [&](std::size_t gi) {
+    for (const auto& [a, b] : segs[gi]) {
+      std::vector<int> on;
       int i0[3], i1[3];
       for (int ax = 0; ax < 3; ++ax) {
         i0[ax] = g.coord(std::min(approx[a][ax], approx[b][ax]) - pad, ax);
         i1[ax] = g.coord(std::max(approx[a][ax], approx[b][ax]) + pad, ax);
       }
-      // Approximate distance filter, then the exact test.
-      const double d[3] = {approx[b][0] - approx[a][0], approx[b][1] - approx[a][1],
-                           approx[b][2] - approx[a][2]};
+      const double d[3] = {approx[b][0] - approx[a][0], approx[b][1] - approx[a][1], approx[b][2] - approx[a][2]};
       const double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      std::vector<int> on;
       for (int z = i0[2]; z <= i1[2]; ++z)
         for (int y = i0[1]; y <= i1[1]; ++y)
           for (int x = i0[0]; x <= i1[0]; ++x)
             for (int p : g.bin(x, y, z)) {
               if (p == a || p == b) continue;
-              const double w[3] = {approx[p][0] - approx[a][0], approx[p][1] - approx[a][1],
-                                   approx[p][2] - approx[a][2]};
-              const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2],
-                                   d[0] * w[1] - d[1] * w[0]};
+              const double w[3] = {approx[p][0] - approx[a][0], approx[p][1] - approx[a][1], approx[p][2] - approx[a][2]};
+              const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2], d[0] * w[1] - d[1] * w[0]};
               const double c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-              if (c2 > len2 * 1e4 * pad * pad) continue;  // clearly off the line
+              if (c2 > len2 * 1e4 * pad * pad) continue;  // candidate filter only (see above)
               if (CGAL::collinear(pts[a], pts[b], pts[p]) &&
                   CGAL::collinear_are_strictly_ordered_along_line(pts[a], pts[p], pts[b]))
                 on.push_back(p);
@@ -116,110 +246,182 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
       std::sort(on.begin(), on.end(), [&](int p, int q) {
         return CGAL::has_smaller_distance_to_point(pts[a], pts[p], pts[q]);
       });
-      f.insert(f.end(), on.begin(), on.end());
+      std::vector<int> ch{a};
+      ch.insert(ch.end(), on.begin(), on.end());
+      ch.push_back(b);
+      chains[gi].push_back(std::move(ch));
     }
   });
   progress("conform", 0.4);
 
-  // 3. Triangulate each region.
-  std::vector<std::vector<meshing::Tri>> tris(regions.size());
-  parallel_for(regions.size(), threads, [&](std::size_t r) {
-    const auto& f = full[r];
-    const K::Plane_3& pl = planes.oriented(regions[r].plane);
-    const FT n[3] = {pl.a(), pl.b(), pl.c()};
-    int drop = 0;
-    for (int ax = 1; ax < 3; ++ax)
-      if (CGAL::compare(CGAL::abs(n[ax]), CGAL::abs(n[drop])) == CGAL::LARGER) drop = ax;
-    const bool ccw = CGAL::is_positive(n[drop]);
-    auto add = [&](int i, int j, int k) {
-      tris[r].push_back(ccw ? meshing::Tri{i, j, k} : meshing::Tri{i, k, j});
+  // 5. Constrained Delaunay triangulation of each group's polygons with holes; inside =
+  //    odd nesting level (flood fill from the infinite face across constrained edges).
+  std::vector<std::vector<meshing::Tri>> tris(groups.size());
+  parallel_for(groups.size(), threads, [&](std::size_t gi) {
+    const Projection pr(planes.oriented(groups[gi][0]->plane));
+    Cdt cdt;
+    std::map<int, Cdt::Vertex_handle> vh;
+    auto vertex = [&](int id) {
+      auto it = vh.find(id);
+      if (it != vh.end()) return it->second;
+      Cdt::Vertex_handle v = cdt.insert(pr(pts[std::size_t(id)]));
+      v->info() = id;
+      vh.emplace(id, v);
+      return v;
     };
-    if (f.size() == 3) {
-      tris[r].push_back({f[0], f[1], f[2]});
-      return;
+    // Sub-segments of the union boundary toggle the nesting level; kept contour edges
+    // inside the union are constraints that do not.
+    std::set<std::pair<int, int>> boundary;
+    for (std::size_t c = 0; c < chains[gi].size(); ++c) {
+      const auto& ch = chains[gi][c];
+      for (std::size_t k = 0; k + 1 < ch.size(); ++k) {
+        Cdt::Vertex_handle va = vertex(ch[k]), vb = vertex(ch[k + 1]);
+        cdt.insert_constraint(va, vb);
+        if (c < n_boundary[gi]) boundary.emplace(std::min(ch[k], ch[k + 1]), std::max(ch[k], ch[k + 1]));
+      }
     }
-    std::vector<std::pair<K::Point_2, int>> in;
-    in.reserve(f.size());
-    for (int v : f) {
-      const K::Point_3& p = pts[v];
-      if (drop == 0) in.emplace_back(K::Point_2(p.y(), p.z()), v);
-      else if (drop == 1) in.emplace_back(K::Point_2(p.z(), p.x()), v);
-      else in.emplace_back(K::Point_2(p.x(), p.y()), v);
+    auto toggles = [&](Cdt::Face_handle f, int i) {
+      const int a = f->vertex(Cdt::ccw(i))->info(), b = f->vertex(Cdt::cw(i))->info();
+      return boundary.count({std::min(a, b), std::max(a, b)}) > 0;
+    };
+    XSECT_CHECK(cdt.number_of_vertices() == vh.size(),
+                "interface boundaries of one group cross (Steiner points in the CDT)");
+    for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info() = -1;
+    std::deque<Cdt::Face_handle> border{cdt.infinite_face()};
+    cdt.infinite_face()->info() = 0;
+    std::deque<Cdt::Face_handle> level_q;
+    // Breadth-first by level: fill level L without crossing constraints, queue the faces
+    // across constraints for level L + 1.
+    while (!border.empty()) {
+      Cdt::Face_handle s = border.front();
+      border.pop_front();
+      const int lvl = s->info();
+      std::deque<Cdt::Face_handle> q{s};
+      while (!q.empty()) {
+        Cdt::Face_handle f = q.front();
+        q.pop_front();
+        for (int i = 0; i < 3; ++i) {
+          Cdt::Face_handle nb = f->neighbor(i);
+          if (nb->info() != -1) continue;
+          if (cdt.is_constrained({f, i}) && toggles(f, i)) continue;
+          nb->info() = lvl;
+          q.push_back(nb);
+        }
+      }
+      // faces across constraints from this component
+      if (border.empty()) {
+        for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) {
+          if (f->info() != -1) continue;
+          for (int i = 0; i < 3; ++i) {
+            Cdt::Face_handle nb = f->neighbor(i);
+            if (nb->info() >= 0 && cdt.is_constrained({f, i}) && toggles(f, i)) {
+              f->info() = nb->info() + 1;
+              border.push_back(f);
+              break;
+            }
+          }
+        }
+      }
     }
-    Delaunay dt(in.begin(), in.end());
-    XSECT_CHECK(dt.number_of_vertices() == f.size(), "region vertices coincide in projection");
-    for (auto fh = dt.finite_faces_begin(); fh != dt.finite_faces_end(); ++fh)
-      add(fh->vertex(0)->info(), fh->vertex(1)->info(), fh->vertex(2)->info());
+    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+      XSECT_CHECK(f->info() >= 0, "interface triangle not reached by the nesting fill");
+      if (f->info() % 2 == 0) continue;
+      const int i = f->vertex(0)->info(), j = f->vertex(1)->info(), k = f->vertex(2)->info();
+      tris[gi].push_back(pr.ccw ? meshing::Tri{i, j, k} : meshing::Tri{i, k, j});
+    }
   });
   progress("conform", 0.8);
 
-  // 4. Doubles, only now.
-  m.vertices.resize(pts.size());
-  parallel_for(pts.size(), threads, [&](std::size_t i) {
-    const K::Point_3& p = pts[i];
-    m.vertices[i] = {CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
-                     CGAL::to_double(p.z().exact())};
-  });
-  // Rounding to double: distinct exact vertices closer than a few units in the last place
-  // (sub-ulp features of the exact complex, e.g. an input vertex 1e-16 off a bisector) are
-  // merged, and the triangles that collapse are dropped (edge collapses: the surfaces stay
-  // closed). This is the only non-exact step; it never decides a predicate of the
-  // construction, it only picks one double per cluster of unrepresentably close vertices.
+  // 6. Doubles, only now. Exact vertices whose nearest doubles coincide are one vertex of
+  //    the output (output precision; no tolerance). Then every triangle is checked exactly
+  //    on its double coordinates against its exact plane.
+  std::map<std::array<double, 3>, int> by_double;
   std::vector<int> rep(pts.size());
-  {
-    double mag = 0;
-    for (const auto& p : m.vertices)
-      mag = std::max({mag, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-    const double delta = 16 * std::numeric_limits<double>::epsilon() * (mag + extent);
-    std::vector<int> parent(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) parent[i] = static_cast<int>(i);
-    auto find = [&](int i) {
-      while (parent[i] != i) i = parent[i] = parent[parent[i]];
-      return i;
-    };
-    auto key = [&](const Point3& p, int dx, int dy, int dz) {
-      return std::array<long long, 3>{static_cast<long long>(std::floor(p.x / delta)) + dx,
-                                      static_cast<long long>(std::floor(p.y / delta)) + dy,
-                                      static_cast<long long>(std::floor(p.z / delta)) + dz};
-    };
-    std::map<std::array<long long, 3>, std::vector<int>> cells;
-    for (std::size_t i = 0; i < pts.size(); ++i) cells[key(m.vertices[i], 0, 0, 0)].push_back(int(i));
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            auto it = cells.find(key(m.vertices[i], dx, dy, dz));
-            if (it == cells.end()) continue;
-            for (int j : it->second) {
-              if (j == int(i)) continue;
-              const Point3 d = m.vertices[j] - m.vertices[i];
-              if (std::abs(d.x) <= delta && std::abs(d.y) <= delta && std::abs(d.z) <= delta) {
-                const int a = find(int(i)), b = find(j);
-                if (a != b) parent[std::max(a, b)] = std::min(a, b);
-              }
-            }
-          }
-    std::vector<int> slot(pts.size(), -1);
-    std::vector<Point3> kept;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const int root = find(int(i));
-      if (slot[root] < 0) {
-        slot[root] = static_cast<int>(kept.size());
-        kept.push_back(m.vertices[root]);
-      }
-      rep[i] = slot[root];
-    }
-    m.vertices = std::move(kept);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const std::array<double, 3> d{CGAL::to_double(pts[i].x().exact()), CGAL::to_double(pts[i].y().exact()),
+                                  CGAL::to_double(pts[i].z().exact())};
+    auto [it, fresh] = by_double.emplace(d, static_cast<int>(m.vertices.size()));
+    if (fresh) m.vertices.push_back({d[0], d[1], d[2]});
+    rep[i] = it->second;
   }
-  for (std::size_t r = 0; r < regions.size(); ++r)
-    for (meshing::Tri t : tris[r]) {
-      for (auto& v : t) v = rep[v];
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-      m.triangles.push_back(t);
-      m.label_front.push_back(regions[r].front);
-      m.label_back.push_back(regions[r].back);
-      m.owner.push_back(regions[r].owner);
+  RoundingReport local;
+  RoundingReport& rr = report ? *report : local;
+  rr.merged_vertices = pts.size() - m.vertices.size();
+  auto dpt = [&](int v) {
+    const Point3& p = m.vertices[std::size_t(v)];
+    return K::Point_3(p.x, p.y, p.z);
+  };
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    const InterfaceRegion& r0 = *groups[gi][0];
+    const K::Vector_3 nrm = planes.oriented(r0.plane).orthogonal_vector();
+    // Exact orientation of a triangle's doubles against the group's exact plane.
+    auto sign_of = [&](const meshing::Tri& t) {
+      return CGAL::sign(CGAL::cross_product(dpt(t[1]) - dpt(t[0]), dpt(t[2]) - dpt(t[0])) * nrm);
+    };
+    std::vector<meshing::Tri> ts;
+    for (meshing::Tri t : tris[gi]) {
+      for (auto& v : t) v = rep[std::size_t(v)];
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;  // collapsed by the merge
+      ts.push_back(t);
     }
+    // Local repair by edge flips inside the planar group (the group boundary is kept): a
+    // triangle that is degenerate or flipped on its doubles exchanges an interior edge with
+    // its neighbour when both new triangles are strictly positive (exact on the doubles).
+    auto bad = [&](const meshing::Tri& t) { return sign_of(t) != CGAL::POSITIVE; };
+    bool any_bad = false;
+    for (const auto& t : ts) any_bad |= bad(t);
+    for (int pass = 0; any_bad && pass < 8; ++pass) {
+      std::map<std::pair<int, int>, int> edge_tri;  // directed edge -> triangle
+      for (std::size_t k = 0; k < ts.size(); ++k)
+        for (int e = 0; e < 3; ++e) edge_tri[{ts[k][std::size_t(e)], ts[k][std::size_t((e + 1) % 3)]}] = int(k);
+      bool changed = false;
+      for (std::size_t k = 0; k < ts.size(); ++k) {
+        if (!bad(ts[k])) continue;
+        for (int e = 0; e < 3; ++e) {
+          const int a = ts[k][std::size_t(e)], b = ts[k][std::size_t((e + 1) % 3)], c = ts[k][std::size_t((e + 2) % 3)];
+          auto it = edge_tri.find({b, a});
+          if (it == edge_tri.end()) continue;  // group boundary: not flippable here
+          meshing::Tri& o = ts[std::size_t(it->second)];
+          int d = -1;
+          for (int x : o)
+            if (x != a && x != b) d = x;
+          if (d < 0 || d == c || edge_tri.count({c, d}) || edge_tri.count({d, c})) continue;
+          const meshing::Tri t1{c, a, d}, t2{d, b, c};
+          if (bad(t1) || bad(t2)) continue;
+          for (const auto& [x, y] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) edge_tri.erase({x, y});
+          for (int q = 0; q < 3; ++q) edge_tri.erase({o[std::size_t(q)], o[std::size_t((q + 1) % 3)]});
+          const int ko = it->second;
+          ts[k] = t1;
+          ts[std::size_t(ko)] = t2;
+          for (int q = 0; q < 3; ++q) {
+            edge_tri[{t1[std::size_t(q)], t1[std::size_t((q + 1) % 3)]}] = int(k);
+            edge_tri[{t2[std::size_t(q)], t2[std::size_t((q + 1) % 3)]}] = ko;
+          }
+          ++rr.repairs;
+          changed = true;
+          break;
+        }
+      }
+      if (!changed) break;
+      any_bad = false;
+      for (const auto& t : ts) any_bad |= bad(t);
+    }
+    for (const meshing::Tri& t : ts) {
+      const CGAL::Sign sg = sign_of(t);
+      if (sg != CGAL::POSITIVE) {
+        std::ostringstream msg;
+        msg.precision(17);
+        const Point3& p = m.vertices[std::size_t(t[0])];
+        msg << (sg == CGAL::ZERO ? "degenerate" : "flipped") << " triangle after rounding between labels "
+            << r0.back << " and " << r0.front << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
+        rr.defects.push_back(msg.str());
+      }
+      m.triangles.push_back(t);
+      m.label_front.push_back(r0.front);
+      m.label_back.push_back(r0.back);
+      m.owner.push_back(r0.owner);
+    }
+  }
   progress("conform", 1.0);
   return m;
 }

@@ -88,7 +88,7 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
         edge_face.emplace((std::uint64_t(l[k]) << 32) | std::uint32_t(l[(k + 1) % l.size()]),
                           static_cast<int>(fi));
     }
-    const std::int32_t label = pieces[d.cells[ci].owner].label;
+    const std::int32_t label = d.cells[ci].label;
     for (const auto& f : c.faces) {
       FacePolygon p;
       p.cell = static_cast<int>(ci);

@@ -7,10 +7,12 @@
 // { (a u + b v)·y + c - (a u + b v)·o <= 0 }: the prism over it along ker(s, t).
 #include <CGAL/Interval_nt.h>
 #include <CGAL/convex_hull_2.h>
+#include <CGAL/Polygon_2_algorithms.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "internal/pieces.h"
 #include "internal/pieces_2d.h"
@@ -136,16 +138,45 @@ struct Assembler {
     out.push_back(std::move(p));
   }
 
-  void add_section(int index, const sections::Section& sec, const ReconstructOptions& opt) {
+  void add_section(int index, const sections::Section& sec, const ReconstructOptions& opt,
+                   ExtendedImage& image) {
     const Frame f = make_frame(sec);
     const Ring2E D = box_cross_section(f, box);
     if (D.empty()) return;  // the plane misses the box: it constrains nothing inside
     KnownImage2 img = label_known_region(sec, D);
-    std::vector<LabelledConvex2> parts = std::move(img.inside);
+    // E_Q: labelled convex polygons (image on K, label strips outside K).
+    std::vector<LabelledConvex2> labelled = std::move(img.inside);
+    std::vector<LabelledConvex2> faces;  // affine-tau parts outside K
     if (sec.known) {
-      auto ext = extend_image(sec, img.boundaries, D);
-      parts.insert(parts.end(), std::make_move_iterator(ext.begin()), std::make_move_iterator(ext.end()));
+      auto ext = extend_image(sec, img.boundaries, D, &faces);
+      labelled.insert(labelled.end(), std::make_move_iterator(ext.begin()), std::make_move_iterator(ext.end()));
     }
+    image.section = index;
+    image.s_grad = f.u;
+    image.s_const = -(f.u * (f.o - CGAL::ORIGIN));
+    image.t_grad = f.v;
+    image.t_const = -(f.v * (f.o - CGAL::ORIGIN));
+    image.plane = K::Plane_3(f.n.x(), f.n.y(), f.n.z(), -(f.n * (f.o - CGAL::ORIGIN)));
+    image.polygons.reserve(labelled.size());
+    for (auto& part : labelled) {
+      ImagePolygon ip;
+      ip.label = part.label;
+      const std::size_t m = part.ring.size();
+      for (std::size_t i = 0; i < m; ++i)
+        ip.prism.push_back(plane_le0(lift(f, left_of(part.ring[i], part.ring[(i + 1) % m]))));
+      for (int k = 0; k < 2; ++k) ip.lo[k] = HUGE_VAL, ip.hi[k] = -HUGE_VAL;
+      for (const auto& p : part.ring) {
+        const auto sx = CGAL::to_interval(p.x()), sy = CGAL::to_interval(p.y());
+        ip.lo[0] = std::min(ip.lo[0], sx.first);
+        ip.hi[0] = std::max(ip.hi[0], sx.second);
+        ip.lo[1] = std::min(ip.lo[1], sy.first);
+        ip.hi[1] = std::max(ip.hi[1], sy.second);
+      }
+      ip.ring = std::move(part.ring);
+      image.polygons.push_back(std::move(ip));
+    }
+    image.build_index();
+
     // h range over the box, rigorous.
     IA hlo(0), hhi(0);
     {
@@ -162,24 +193,51 @@ struct Assembler {
     }
     const Affine3 H{f.n, -(f.n * (f.o - CGAL::ORIGIN))};  // h(y)
     const FT w(opt.extension_speed);
-    for (const auto& part : parts) {
+    auto prism_of = [&](const Ring2E& ring) {
       std::vector<Affine3> prism;
-      const std::size_t m = part.ring.size();
+      const std::size_t m = ring.size();
       prism.reserve(m);
-      for (std::size_t i = 0; i < m; ++i) prism.push_back(lift(f, left_of(part.ring[i], part.ring[(i + 1) % m])));
-      if (!part.offset) {
-        emit(index, part.label, prism, {neg(H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
-        emit(index, part.label, prism, {H}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
-        continue;
+      for (std::size_t i = 0; i < m; ++i) prism.push_back(lift(f, left_of(ring[i], ring[(i + 1) % m])));
+      return prism;
+    };
+    auto emit_known = [&](const Ring2E& ring) {
+      const auto prism = prism_of(ring);
+      emit(index, 0, prism, {neg(H)}, H, prism_bbox(f, ring, IA(0), hhi));
+      emit(index, 0, prism, {H}, neg(H), prism_bbox(f, ring, hlo, IA(0)));
+    };
+    if (!sec.known) {
+      emit_known(D);  // a full section: two pieces over all of D
+      return;
+    }
+    // Convex K: one piece pair over K ∩ D (the labels-ignoring Hertel–Mehlhorn parts still
+    // follow the region vertices); otherwise those parts.
+    std::vector<Ring2E> known_parts = std::move(img.known_parts);
+    if (sec.known->size() == 1 && (*sec.known)[0].holes.empty()) {
+      Ring2E k;
+      for (const auto& p : (*sec.known)[0].outer) k.emplace_back(p.x, p.y);
+      if (CGAL::orientation_2(k.begin(), k.end(), K()) == CGAL::CLOCKWISE) std::reverse(k.begin(), k.end());
+      k = normalize_convex(k);
+      bool convex = k.size() >= 3;
+      for (std::size_t i = 0; convex && i < k.size(); ++i)
+        convex = CGAL::orientation(k[i], k[(i + 1) % k.size()], k[(i + 2) % k.size()]) == CGAL::LEFT_TURN;
+      if (convex) {
+        for (std::size_t i = 0, n = D.size(); i < n && !k.empty(); ++i)
+          k = clip_convex(k, left_of(D[i], D[(i + 1) % n]));
+        known_parts.clear();
+        if (!k.empty()) known_parts.push_back(std::move(k));
       }
+    }
+    for (const auto& ring : known_parts) emit_known(ring);
+    for (const auto& part : faces) {
+      const auto prism = prism_of(part.ring);
       const Affine2& a = *part.offset;
       const Affine3 A = lift(f, Affine2{a.a / w, a.b / w, a.c / w});  // a/w
       double amax = 0;
       for (const auto& p : part.ring) amax = std::max(amax, IA(CGAL::to_interval(a(p))).sup());
       const IA aw = IA(amax) / IA(opt.extension_speed);
-      emit(index, part.label, prism, {sub(A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
-      emit(index, part.label, prism, {add(A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
-      emit(index, part.label, prism, {sub(H, A), sub(neg(H), A)}, A,
+      emit(index, 0, prism, {sub(A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
+      emit(index, 0, prism, {add(A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
+      emit(index, 0, prism, {sub(H, A), sub(neg(H), A)}, A,
            prism_bbox(f, part.ring, IA(-aw.sup()), IA(aw.sup())));
     }
   }
@@ -187,8 +245,64 @@ struct Assembler {
 
 }  // namespace
 
-std::vector<Piece> build_pieces(const sections::SectionSet& s, const ResolvedBox& rb,
-                                const ReconstructOptions& opt) {
+void ExtendedImage::build_index() {
+  bins.clear();
+  gn[0] = gn[1] = 0;
+  if (polygons.empty()) return;
+  double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+  for (const auto& p : polygons)
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], p.lo[k]), hi[k] = std::max(hi[k], p.hi[k]);
+  const int n = std::clamp(static_cast<int>(std::sqrt(double(polygons.size()))), 1, 256);
+  for (int k = 0; k < 2; ++k) {
+    glo[k] = lo[k];
+    gn[k] = n;
+    gcell[k] = std::max((hi[k] - lo[k]) / n, std::numeric_limits<double>::min());
+  }
+  bins.assign(std::size_t(n) * std::size_t(n), {});
+  for (std::size_t i = 0; i < polygons.size(); ++i) {
+    int a[2], b[2];
+    for (int k = 0; k < 2; ++k) {
+      a[k] = std::clamp(static_cast<int>(std::floor((polygons[i].lo[k] - glo[k]) / gcell[k])), 0, n - 1);
+      b[k] = std::clamp(static_cast<int>(std::floor((polygons[i].hi[k] - glo[k]) / gcell[k])), 0, n - 1);
+    }
+    for (int y = a[1]; y <= b[1]; ++y)
+      for (int x = a[0]; x <= b[0]; ++x) bins[std::size_t(y) * std::size_t(n) + std::size_t(x)].push_back(int(i));
+  }
+}
+
+std::vector<int> ExtendedImage::candidates(const double lo[2], const double hi[2]) const {
+  std::vector<int> out;
+  if (bins.empty()) return out;
+  int a[2], b[2];
+  for (int k = 0; k < 2; ++k) {
+    a[k] = std::clamp(static_cast<int>(std::floor((lo[k] - glo[k]) / gcell[k])), 0, gn[k] - 1);
+    b[k] = std::clamp(static_cast<int>(std::floor((hi[k] - glo[k]) / gcell[k])), 0, gn[k] - 1);
+  }
+  for (int y = a[1]; y <= b[1]; ++y)
+    for (int x = a[0]; x <= b[0]; ++x)
+      for (int i : bins[std::size_t(y) * std::size_t(gn[0]) + std::size_t(x)]) {
+        const ImagePolygon& p = polygons[std::size_t(i)];
+        if (p.lo[0] <= hi[0] && lo[0] <= p.hi[0] && p.lo[1] <= hi[1] && lo[1] <= p.hi[1]) out.push_back(i);
+      }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::int32_t ExtendedImage::label_at(const K::Point_3& y) const {
+  const FT s = s_grad * (y - CGAL::ORIGIN) + s_const, t = t_grad * (y - CGAL::ORIGIN) + t_const;
+  const K::Point_2 p(s, t);
+  for (const auto& poly : polygons) {
+    bool in = true;
+    for (std::size_t i = 0, m = poly.ring.size(); i < m && in; ++i)
+      in = CGAL::orientation(poly.ring[i], poly.ring[(i + 1) % m], p) != CGAL::RIGHT_TURN;
+    if (in) return poly.label;
+  }
+  return -1;
+}
+
+FrontPieces build_pieces(const sections::SectionSet& s, const ResolvedBox& rb,
+                         const ReconstructOptions& opt) {
   if (!(opt.extension_speed > 0) || !std::isfinite(opt.extension_speed))
     throw InputError("", std::nullopt, "extension_speed",
                      "must be a finite number > 0 (got " + std::to_string(opt.extension_speed) + ")",
@@ -210,9 +324,13 @@ std::vector<Piece> build_pieces(const sections::SectionSet& s, const ResolvedBox
       out.push_back(std::move(p));
     }
   }
+  FrontPieces fp;
+  fp.images.resize(s.sections.size());
   Assembler as{b, out};
-  for (std::size_t i = 0; i < s.sections.size(); ++i) as.add_section(int(i), s.sections[i], opt);
-  return out;
+  for (std::size_t i = 0; i < s.sections.size(); ++i)
+    as.add_section(int(i), s.sections[i], opt, fp.images[i]);
+  fp.pieces = std::move(out);
+  return fp;
 }
 
 }  // namespace xsect::core::internal

@@ -81,7 +81,8 @@ bool is_convex_ring(const std::vector<StraightEdge>& edges) {
 }  // namespace
 
 std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>& edges,
-                                                 const Ring2E& domain) {
+                                                 const Ring2E& domain,
+                                                 std::vector<LabelledConvex2>* faces) {
   const std::size_t m = edges.size();
   std::vector<Affine2> a(m);
   for (std::size_t i = 0; i < m; ++i) a[i] = offset_of_edge(edges[i]);
@@ -96,6 +97,7 @@ std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>
     cut((e + m - 1) % m);
     for (std::size_t k = 2; k + 1 < m && !r.empty(); ++k) cut((e + k) % m);
     if (r.empty()) continue;
+    if (faces) faces->push_back({r, 0, a[e]});
     auto strips = cut_into_strips(r, edges[e], a[e]);
     out.insert(out.end(), std::make_move_iterator(strips.begin()), std::make_move_iterator(strips.end()));
   }
@@ -104,12 +106,13 @@ std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>
 
 std::vector<LabelledConvex2> extend_image(const sections::Section& sec,
                                           const std::vector<KnownPolygonRuns>& boundaries,
-                                          const Ring2E& domain) {
+                                          const Ring2E& domain,
+                                          std::vector<LabelledConvex2>* faces) {
   if (boundaries.size() == 1 && boundaries[0].holes.empty()) {
     const auto edges = straight_edges(boundaries[0].outer);
-    if (is_convex_ring(edges)) return extend_image_convex(edges, domain);
+    if (is_convex_ring(edges)) return extend_image_convex(edges, domain, faces);
   }
-  return extend_image_skeleton(sec, boundaries, domain);
+  return extend_image_skeleton(sec, boundaries, domain, faces);
 }
 
 }  // namespace xsect::core::internal

@@ -212,57 +212,65 @@ KnownImage2 label_known_region(const sections::Section& sec, const Ring2E& domai
     }
   }
 
-  // Hertel–Mehlhorn: merge same-label kept triangles while the union stays convex.
+  // Hertel–Mehlhorn: merge kept triangles (of the same label if `by_label`) while the
+  // union stays convex.
   auto kept = [&](FH f) { return !cdt.is_infinite(f) && f->info().in_k && f->info().in_d; };
-  std::vector<std::vector<VH>> polys;
-  std::vector<int> parent;
-  for (FH f : cdt.finite_face_handles()) {
-    if (!kept(f)) continue;
-    f->info().poly = int(polys.size());
-    polys.push_back({f->vertex(0), f->vertex(1), f->vertex(2)});
-    parent.push_back(int(parent.size()));
-  }
-  auto find = [&](int x) {
-    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
-    return x;
+  auto merge_convex = [&](bool by_label) {
+    std::vector<std::vector<VH>> polys;
+    std::vector<int> parent;
+    for (FH f : cdt.finite_face_handles()) {
+      if (!kept(f)) continue;
+      f->info().poly = int(polys.size());
+      polys.push_back({f->vertex(0), f->vertex(1), f->vertex(2)});
+      parent.push_back(int(parent.size()));
+    }
+    auto find = [&](int x) {
+      while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+      return x;
+    };
+    for (auto e : cdt.finite_edges()) {
+      FH f = e.first;
+      const int i = e.second;
+      FH g = f->neighbor(i);
+      if (!kept(f) || !kept(g)) continue;
+      if (by_label && f->info().label != g->info().label) continue;
+      const int A = find(f->info().poly), B = find(g->info().poly);
+      if (A == B) continue;
+      VH a = f->vertex(Cdt::ccw(i)), b = f->vertex(Cdt::cw(i));
+      auto& PA = polys[std::size_t(A)];
+      auto& PB = polys[std::size_t(B)];
+      const std::size_t na = PA.size(), nb = PB.size();
+      const std::size_t ia = find_edge(PA, a, b), ib = find_edge(PB, b, a);
+      const VH a_prev = PA[(ia + na - 1) % na], a_next = PB[(ib + 2) % nb];
+      const VH b_prev = PB[(ib + nb - 1) % nb], b_next = PA[(ia + 2) % na];
+      if (!is_convex_corner(a_prev->point(), a->point(), a_next->point()) ||
+          !is_convex_corner(b_prev->point(), b->point(), b_next->point()))
+        continue;
+      std::vector<VH> merged;
+      merged.reserve(na + nb - 2);
+      for (std::size_t k = 0; k < na; ++k) merged.push_back(PA[(ia + 1 + k) % na]);  // b .. a
+      for (std::size_t k = 2; k < nb; ++k) merged.push_back(PB[(ib + k) % nb]);      // after a .. before b
+      PA = std::move(merged);
+      PB.clear();
+      parent[std::size_t(B)] = A;
+    }
+    std::vector<std::pair<Ring2E, sections::Label>> res;
+    for (FH f : cdt.finite_face_handles()) {
+      if (!kept(f)) continue;
+      const int p = f->info().poly;
+      if (find(p) != p || polys[std::size_t(p)].empty()) continue;
+      Ring2E r;
+      for (VH v : polys[std::size_t(p)]) r.push_back(v->point());
+      r = normalize_convex(r);
+      XSECT_CHECK(!r.empty(), "degenerate convex image part");
+      res.emplace_back(std::move(r), f->info().label);
+    }
+    return res;
   };
-  for (auto e : cdt.finite_edges()) {
-    FH f = e.first;
-    const int i = e.second;
-    FH g = f->neighbor(i);
-    if (!kept(f) || !kept(g) || f->info().label != g->info().label) continue;
-    const int A = find(f->info().poly), B = find(g->info().poly);
-    if (A == B) continue;
-    VH a = f->vertex(Cdt::ccw(i)), b = f->vertex(Cdt::cw(i));
-    auto& PA = polys[std::size_t(A)];
-    auto& PB = polys[std::size_t(B)];
-    const std::size_t na = PA.size(), nb = PB.size();
-    const std::size_t ia = find_edge(PA, a, b), ib = find_edge(PB, b, a);
-    const VH a_prev = PA[(ia + na - 1) % na], a_next = PB[(ib + 2) % nb];
-    const VH b_prev = PB[(ib + nb - 1) % nb], b_next = PA[(ia + 2) % na];
-    if (!is_convex_corner(a_prev->point(), a->point(), a_next->point()) ||
-        !is_convex_corner(b_prev->point(), b->point(), b_next->point()))
-      continue;
-    std::vector<VH> merged;
-    merged.reserve(na + nb - 2);
-    for (std::size_t k = 0; k < na; ++k) merged.push_back(PA[(ia + 1 + k) % na]);  // b .. a
-    for (std::size_t k = 2; k < nb; ++k) merged.push_back(PB[(ib + k) % nb]);      // after a .. before b
-    PA = std::move(merged);
-    PB.clear();
-    parent[std::size_t(B)] = A;
-  }
 
   KnownImage2 out;
-  for (FH f : cdt.finite_face_handles()) {
-    if (!kept(f)) continue;
-    const int p = f->info().poly;
-    if (find(p) != p || polys[std::size_t(p)].empty()) continue;
-    Ring2E r;
-    for (VH v : polys[std::size_t(p)]) r.push_back(v->point());
-    r = normalize_convex(r);
-    XSECT_CHECK(!r.empty(), "degenerate convex image part");
-    out.inside.push_back({std::move(r), f->info().label, std::nullopt});
-  }
+  for (auto& [r, l] : merge_convex(true)) out.inside.push_back({std::move(r), l, std::nullopt});
+  for (auto& rl : merge_convex(false)) out.known_parts.push_back(std::move(rl.first));
 
   // Labels along the boundary of K (partial sections), from the face left of each sub-edge.
   if (!full) {

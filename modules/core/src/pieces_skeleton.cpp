@@ -42,7 +42,9 @@ struct SkeletonInput {
 
 class Builder {
  public:
-  Builder(const Ring2E& domain, std::vector<LabelledConvex2>& out) : domain_(domain), out_(out) {}
+  Builder(const Ring2E& domain, std::vector<LabelledConvex2>& out,
+          std::vector<LabelledConvex2>* faces)
+      : domain_(domain), out_(out), faces_(faces) {}
 
   /// `outer` and `holes` are point rings in skeleton orientation (outer CCW, holes CW);
   /// `edges` gives, for each directed ring edge, its offset form and K edge (if any).
@@ -163,6 +165,7 @@ class Builder {
         r = clip_convex(r, {dy, -dx, dx * a.y() - dy * a.x()});
       }
       if (r.empty()) continue;
+      if (faces_) faces_->push_back({r, 0, info.a});
       auto strips = cut_into_strips(r, *info.edge, info.a);
       out_.insert(out_.end(), std::make_move_iterator(strips.begin()), std::make_move_iterator(strips.end()));
     }
@@ -170,6 +173,7 @@ class Builder {
 
   const Ring2E& domain_;
   std::vector<LabelledConvex2>& out_;
+  std::vector<LabelledConvex2>* faces_;
   std::vector<EdgeInfo> edges_;
   std::map<Key, int> edge_index_;
   std::map<std::pair<double, double>, Point2E> exact_;
@@ -189,7 +193,8 @@ std::vector<PI> reversed_corners(const std::vector<StraightEdge>& edges) {
 
 std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
                                                    const std::vector<KnownPolygonRuns>& boundaries,
-                                                   const Ring2E& domain) {
+                                                   const Ring2E& domain,
+                                                   std::vector<LabelledConvex2>* faces) {
   (void)sec;
   std::vector<LabelledConvex2> out;
   // Edges of every K ring, merged straight.
@@ -226,7 +231,7 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
     const double x0 = lo[0] - 2 * margin, y0 = lo[1] - 2 * margin;
     const double x1 = hi[0] + 2 * margin, y1 = hi[1] + 2 * margin;
     const Ring2E frame{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-    Builder b(domain, out);
+    Builder b(domain, out, faces);
     std::vector<PI> fr;
     for (std::size_t i = 0; i < 4; ++i) {
       const Point2E &p = frame[i], &q = frame[(i + 1) % 4];
@@ -245,7 +250,7 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
   // 2. Inside every hole of K, minus the K polygons nested in it.
   for (std::size_t k = 0; k < boundaries.size(); ++k)
     for (const auto& hole : holes[k]) {
-      Builder b(domain, out);
+      Builder b(domain, out, faces);
       add_ring_edges(b, hole);
       auto inside_ring = [](const std::vector<StraightEdge>& ring, const Point2E& p) {
         Ring2E r;

@@ -7,6 +7,7 @@
 #include "internal/diagram_build.h"
 #include "internal/diagram_reconstruct.h"
 #include "internal/interfaces_overlay.h"
+#include "internal/label_cells.h"
 #include "internal/pieces.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
@@ -31,7 +32,8 @@ class StageClock {
 
 }  // namespace
 
-void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
+void reconstruct_from_pieces(const std::vector<Piece>& pieces,
+                             const std::vector<ExtendedImage>& images, const Box3& box,
                              const ReconstructOptions& opt, const Progress& progress,
                              Reconstruction& out) {
   StageClock clock(out.stats);
@@ -39,12 +41,21 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
   Diagram d = build_diagram(pieces, box, threads, progress);
   out.stats.pieces = d.pieces_used;
   out.stats.diagram_cells = d.cells.size();
-  out.stats.label_cells = d.cells.size();  // pieces are label-uniform (pieces.h)
   clock.lap("diagram");
+  split_label_cells(d, pieces, images, threads);
+  out.stats.label_cells = d.cells.size();
+  clock.lap("labels");
   std::vector<InterfaceRegion> regions =
       compute_interfaces(d, pieces, threads, &out.stats.overlays, progress);
   clock.lap("interfaces");
-  out.interfaces = conform_mesh(regions, d.planes, threads, progress);
+  RoundingReport rounding;
+  std::vector<std::optional<K::Plane_3>> section_planes(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i)
+    if (!images[i].empty()) section_planes[i] = images[i].plane;
+  out.interfaces = conform_mesh(regions, d.planes, threads, progress, &rounding, section_planes);
+  out.stats.rounding_merged_vertices = rounding.merged_vertices;
+  out.stats.rounding_repairs = rounding.repairs;
+  out.stats.rounding_defects = std::move(rounding.defects);
   out.stats.output_vertices = out.interfaces.vertices.size();
   out.stats.output_triangles = out.interfaces.triangles.size();
   clock.lap("conform");
@@ -65,11 +76,11 @@ Reconstruction reconstruct(const sections::SectionSet& s, const ReconstructOptio
   out.box = resolve_box(s, opt);
   progress("pieces", 0.0);
   const auto tp = std::chrono::steady_clock::now();
-  const std::vector<internal::Piece> pieces = internal::build_pieces(s, out.box, opt);
+  const internal::FrontPieces fp = internal::build_pieces(s, out.box, opt);
   out.stats.stages.push_back(
       {"pieces", std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count()});
   progress("pieces", 1.0);
-  internal::reconstruct_from_pieces(pieces, out.box.box, opt, progress, out);
+  internal::reconstruct_from_pieces(fp.pieces, fp.images, out.box.box, opt, progress, out);
   out.stats.seconds_total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

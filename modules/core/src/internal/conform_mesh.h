@@ -1,5 +1,8 @@
 #pragma once
 // PRIVATE to xsect::core. The conforming interface mesh (DESIGN.md §3 step 5).
+#include <cstddef>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "internal/interfaces_overlay.h"
@@ -7,15 +10,32 @@
 
 namespace xsect::core::internal {
 
-/// Welds the region vertices on exact coordinates, inserts every vertex that lies in the
-/// interior of a region edge into that edge (no T-junctions), triangulates every region
-/// (Delaunay of its boundary vertices in the projection along the dominant normal axis;
-/// exact, no Steiner points) and only then converts to double.
+/// What the rounding to double did (no tolerance anywhere).
+struct RoundingReport {
+  std::size_t merged_vertices = 0;   ///< exact vertices sharing their nearest doubles
+  std::size_t repairs = 0;           ///< local exact repairs on the doubles
+  std::vector<std::string> defects;  ///< triangles left degenerate/flipped (one line each)
+};
+
+/// Groups the regions by (oriented plane, front, back, owner) and merges each group into
+/// polygons with holes (edges between regions of a group cancel, also across T-junctions),
+/// welds the boundary end points on exact coordinates, inserts every welded point that lies
+/// strictly inside a boundary segment into it (no T-junctions), triangulates each group
+/// with an exact constrained Delaunay triangulation in the plane's projection (inside by
+/// nesting level), and only then converts to double: vertices whose nearest doubles coincide
+/// are merged, collapsed triangles dropped, and every remaining triangle is checked exactly
+/// on its doubles (degenerate / flipped against its exact plane -> `report->defects`).
+/// Edges of a group lying on its owner section's plane (`section_planes[owner]`: the input
+/// contours live there) are kept as constraints even where they separate two regions of the
+/// group, so every contour edge and vertex stays in the mesh.
 /// Triangles are oriented back -> front (InterfaceMesh convention).
-/// Cost: O(V log V) welding, a uniform grid for the T-junction search (exact collinearity
-/// tests only on candidates near the edge), O(n log n) per region of n vertices.
+/// Cost: O(E log E) per group for the union (E region edges), O(V log V) welding, a uniform
+/// grid for the T-junction search (exact tests on candidates), O(n log n) CDT per group.
+/// Limitation: a group whose boundaries cross (never for a valid overlay) is an
+/// InternalError. Vertices of other surfaces touching a group's interior are not inserted.
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
-                                    const Progress& progress);
+                                    const Progress& progress, RoundingReport* report = nullptr,
+                                    const std::vector<std::optional<K::Plane_3>>& section_planes = {});
 
 }  // namespace xsect::core::internal

@@ -3,6 +3,7 @@
 // (DESIGN.md §3 step 2): a complex of convex cells covering the box, each owned by the
 // piece whose arrival time is smallest there (earlier pieces win ties).
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "internal/pieces.h"
@@ -14,6 +15,7 @@ namespace xsect::core::internal {
 struct DiagramCell {
   ConvexPolyhedron poly;
   int owner = 0;  ///< index into the pieces
+  std::int32_t label = 0;  ///< set by split_label_cells (the owner piece's label before)
 };
 
 struct Diagram {

@@ -8,12 +8,20 @@
 
 namespace xsect::core::internal {
 
-/// Diagram -> interfaces -> conforming mesh. Fills `out.interfaces` and the stats
-/// pieces, diagram_cells, label_cells, overlays, output_vertices/triangles and the stage
-/// timings "diagram", "interfaces", "conform" (appended to out.stats.stages).
-/// \pre pieces as build_pieces() returns them: pieces[0] covers the box.
-void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
+/// Diagram -> label cells -> interfaces -> conforming mesh. Fills `out.interfaces` and the
+/// stats pieces, diagram_cells, label_cells, overlays, output_vertices/triangles,
+/// rounding_repairs/rounding_defects and the stage timings "diagram", "labels",
+/// "interfaces", "conform" (appended to out.stats.stages).
+/// \pre pieces as build_pieces() returns them: pieces[0] covers the box. `images` indexed
+/// by section (may be empty: then every piece carries its own `label`).
+void reconstruct_from_pieces(const std::vector<Piece>& pieces,
+                             const std::vector<ExtendedImage>& images, const Box3& box,
                              const ReconstructOptions& opt, const Progress& progress,
                              Reconstruction& out);
+inline void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
+                                    const ReconstructOptions& opt, const Progress& progress,
+                                    Reconstruction& out) {
+  reconstruct_from_pieces(pieces, {}, box, opt, progress, out);
+}
 
 }  // namespace xsect::core::internal

@@ -43,6 +43,7 @@ struct KnownPolygonRuns {
 /// Result of labelling the image inside the known region.
 struct KnownImage2 {
   std::vector<LabelledConvex2> inside;       ///< convex parts of K ∩ D, one label each
+  std::vector<Ring2E> known_parts;           ///< convex parts of K ∩ D ignoring labels
   std::vector<KnownPolygonRuns> boundaries;  ///< empty for a full section
 };
 
@@ -68,8 +69,11 @@ Ring2E normalize_convex(const Ring2E& poly);
 /// Convex K (one polygon, no holes, convex): a = max_j a_j over edge lines, each face is
 /// { a_e >= a_j for all j }, cut into strips perpendicular to e through its label changes.
 /// Otherwise: exterior straight skeleton of K, recomputed exactly (docs/core-fronts.md).
+/// `faces` (optional) receives the convex parts before the cut into label strips (offset set,
+/// label meaningless): the affine-tau pieces outside K.
 std::vector<LabelledConvex2> extend_image(const sections::Section& sec,
                                           const std::vector<KnownPolygonRuns>& boundaries,
-                                          const Ring2E& domain);
+                                          const Ring2E& domain,
+                                          std::vector<LabelledConvex2>* faces = nullptr);
 
 }  // namespace xsect::core::internal

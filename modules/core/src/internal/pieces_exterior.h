@@ -37,12 +37,14 @@ std::vector<LabelledConvex2> cut_into_strips(const Ring2E& face, const StraightE
 /// { a_e >= 0 } ∩ { a_e >= a_j, all j }, i.e. the argmax of a = max_j a_j. O(m^2) clips,
 /// most of which are rejected by a sign test of the polygon's vertices.
 std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>& edges,
-                                                 const Ring2E& domain);
+                                                 const Ring2E& domain,
+                                                 std::vector<LabelledConvex2>* faces = nullptr);
 
 /// General K (nonconvex, holes, several polygons): exterior straight skeleton faces made
 /// exact (pieces_skeleton.cpp, docs/core-fronts.md).
 std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
                                                    const std::vector<KnownPolygonRuns>& boundaries,
-                                                   const Ring2E& domain);
+                                                   const Ring2E& domain,
+                                                   std::vector<LabelledConvex2>* faces = nullptr);
 
 }  // namespace xsect::core::internal

@@ -47,9 +47,16 @@ struct ReconstructStats {
   std::size_t input_vertices = 0;
   std::size_t pieces = 0;          ///< affine front pieces inserted (box faces included)
   std::size_t diagram_cells = 0;   ///< cells of the minimization diagram
-  std::size_t label_cells = 0;
+  std::size_t label_cells = 0;     ///< diagram cells split by the extended images (step 3)
   std::size_t overlays = 0;        ///< planes on which an overlay was computed
   std::size_t output_vertices = 0, output_triangles = 0;
+  /// Rounding to double (no tolerance): vertices whose doubles coincide are merged; then each
+  /// triangle is checked exactly on its doubles (degenerate, or flipped against its exact
+  /// plane). `rounding_repairs` counts local repairs; what could not be repaired is listed
+  /// in `rounding_defects` (one line each; also in report.json and on stderr).
+  std::size_t rounding_merged_vertices = 0;
+  std::size_t rounding_repairs = 0;
+  std::vector<std::string> rounding_defects;
   double seconds_total = 0;
   std::vector<StageTiming> stages;
 };
