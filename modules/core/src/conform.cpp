@@ -276,7 +276,14 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
       const auto& ch = chains[gi][c];
       for (std::size_t k = 0; k + 1 < ch.size(); ++k) {
         Cdt::Vertex_handle va = vertex(ch[k]), vb = vertex(ch[k + 1]);
-        cdt.insert_constraint(va, vb);
+        try {
+          cdt.insert_constraint(va, vb);
+        } catch (const std::exception& e) {  // CGAL: two boundary segments of one group cross
+          const InterfaceRegion& r0 = *groups[gi][0];
+          throw InternalError("internal error: interface group (labels " + std::to_string(r0.back) + "|" +
+                              std::to_string(r0.front) + ", section " + std::to_string(r0.owner) +
+                              "): boundary segments cross in the CDT (" + e.what() + ")");
+        }
         if (c < n_boundary[gi]) boundary.emplace(std::min(ch[k], ch[k + 1]), std::max(ch[k], ch[k + 1]));
       }
     }
