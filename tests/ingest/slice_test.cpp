@@ -348,6 +348,9 @@ TEST(Slice, TrackedFramesFollowThePlusPosesAndSeeTheVesselInTheGelBlock) {
   opt.tracked_sequence = (us / "SlidingProbeTrackingData.igs.mha").string();
   opt.plus_config = (dir / "cfg.json").string();
   expect_input_error([&] { plan_frames({{0, 0, 0}, {1, 1, 1}}, 1, opt); }, "--size");
+  opt.spacing_mm = 0.5;
+  expect_input_error([&] { plan_frames({{0, 0, 0}, {1, 1, 1}}, 1, opt); }, "--spacing");
+  opt.spacing_mm = 0;
   opt.width = 820, opt.height = 616;  // the scan converter's OutputImageSizePixel
   const auto frames = plan_frames({{0, 0, 0}, {1, 1, 1}}, 1, opt);
   ASSERT_EQ(frames.size(), 85u);

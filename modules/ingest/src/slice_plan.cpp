@@ -179,6 +179,10 @@ std::vector<FramePose> plan_frames(const Box3& box, double default_spacing, cons
       if (opt.tracked_sequence.empty() || opt.plus_config.empty())
         throw InputError("", std::nullopt, "--plus-config",
                          "tracked planes need the sequence (tracked:FILE) and --plus-config CFG.json");
+      if (opt.spacing_mm > 0)
+        throw InputError(opt.plus_config, std::nullopt, "--spacing",
+                         "tracked frames take their pixel spacing from the calibration (image_to_probe)",
+                         "drop --spacing, or scale image_to_probe's first two columns");
       const PlusConfig cfg = read_plus_config(opt.plus_config);
       const PlusSequencePoses seq = read_plus_sequence_poses(opt.tracked_sequence, cfg, notes);
       const int w = opt.width > 0 ? opt.width : seq.size[0], ht = opt.height > 0 ? opt.height : seq.size[1];

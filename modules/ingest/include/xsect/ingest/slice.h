@@ -72,7 +72,8 @@ struct SliceOptions {
 ///    (apex excluded up to the probe distance, so fans never meet).
 ///  - tracked: the valid frames of opt.tracked_sequence with opt.plus_config (image to
 ///    reference = image_to_world; spacing from the calibration); size from --size or the
-///    sequence's DimSize.
+///    sequence's DimSize; --spacing is refused (the calibration fixes it). --count is
+///    used by parallel, oblique and fan only.
 /// Throws InputError: count < 1, empty box, spacing <= 0, no tracked frame, size missing.
 /// Cost: O(frames).
 std::vector<FramePose> plan_frames(const Box3& bounds, double default_spacing, const SliceOptions& opt,
