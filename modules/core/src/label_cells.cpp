@@ -10,7 +10,7 @@
 namespace xsect::core::internal {
 namespace {
 
-using IA = CGAL::Interval_nt<false>;
+using IA = CGAL::Interval_nt<true>;  // protected: sets the rounding mode itself
 
 IA eval(const K::Vector_3& g, const FT& c, const K::Point_3& p) {
   return IA(CGAL::to_interval(g.x())) * IA(CGAL::to_interval(p.x())) +
