@@ -132,6 +132,17 @@ void render_png(const std::vector<SceneSurface>& surfaces, const sections::Secti
   ren->GradientBackgroundOn();
   vtkNew<vtkLegendBoxActor> legend;
   int nlegend = 0;
+  // A filled square as the legend symbol (a null symbol makes VTK warn once per entry).
+  vtkNew<vtkPolyData> square;
+  {
+    vtkNew<vtkPoints> sp;
+    for (const auto& xy : {std::array<double, 2>{0, 0}, {1, 0}, {1, 1}, {0, 1}}) sp->InsertNextPoint(xy[0], xy[1], 0);
+    vtkNew<vtkCellArray> sq;
+    const vtkIdType ids[4] = {0, 1, 2, 3};
+    sq->InsertNextCell(4, ids);
+    square->SetPoints(sp);
+    square->SetPolys(sq);
+  }
   legend->SetNumberOfEntries(static_cast<int>(surfaces.size()));
   for (const auto& s : surfaces) {
     if (s.surface.triangles.empty()) continue;
@@ -151,7 +162,7 @@ void render_png(const std::vector<SceneSurface>& surfaces, const sections::Secti
     actor->GetProperty()->SetSpecularPower(20);
     ren->AddActor(actor);
     double c[3] = {s.color[0], s.color[1], s.color[2]};
-    legend->SetEntry(nlegend++, static_cast<vtkPolyData*>(nullptr), s.name.c_str(), c);
+    legend->SetEntry(nlegend++, square.Get(), s.name.c_str(), c);
   }
   if (sections) {
     for (bool known : {false, true}) {
