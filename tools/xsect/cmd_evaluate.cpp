@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "xsect/command.h"
+#include "xsect/labelmap.h"
 #include "xsect/common/errors.h"
 #include "xsect/eval/evaluate.h"
 #include "xsect/eval/sphere_phantom.h"
@@ -85,26 +86,39 @@ int run_evaluate(const EvaluateArgs& a) {
   return 0;
 }
 
+}  // namespace
+
+namespace xsect::cli {
+
+void write_labelmap_on_reference(const meshing::InterfaceMesh& m, const std::string& reference,
+                                 const std::string& output) {
+  xsect::ingest::LabelVolume v = xsect::ingest::read_label_volume(reference);
+  const xsect::eval::VoxelGrid grid = grid_of_volume(v, reference, "reference");
+  xsect::eval::RasterizeStats st;
+  v.values = xsect::eval::rasterize_labels(m, grid, &st);
+  xsect::ingest::write_label_volume(v, output);
+  std::size_t labelled = 0;
+  for (std::int32_t l : v.values) labelled += l != 0;
+  if (!globals().quiet)
+    std::cout << "rasterized " << st.surfaces << " label surfaces on " << grid.size[0] << " x "
+              << grid.size[1] << " x " << grid.size[2] << " voxels (" << labelled
+              << " labelled) in " << st.seconds << " s\n  labels: " << output << "\n";
+  if (st.overlap_voxels || st.bad_winding_voxels)
+    note("reconstruction not a valid partition: " + std::to_string(st.overlap_voxels) +
+         " voxels in several surfaces, " + std::to_string(st.bad_winding_voxels) +
+         " with winding other than 0/1");
+}
+
+}  // namespace xsect::cli
+
+namespace {
+
 struct RasterizeArgs {
   std::string outdir, reference, output;
 };
 
 int run_rasterize(const RasterizeArgs& a) {
-  xsect::ingest::LabelVolume v = xsect::ingest::read_label_volume(a.reference);
-  const xsect::eval::VoxelGrid grid = grid_of_volume(v, a.reference, "reference");
-  const xsect::meshing::InterfaceMesh m = read_outdir_mesh(a.outdir);
-  xsect::eval::RasterizeStats st;
-  v.values = xsect::eval::rasterize_labels(m, grid, &st);
-  xsect::ingest::write_label_volume(v, a.output);
-  std::size_t labelled = 0;
-  for (std::int32_t l : v.values) labelled += l != 0;
-  std::cout << "rasterized " << st.surfaces << " label surfaces on " << grid.size[0] << " x "
-            << grid.size[1] << " x " << grid.size[2] << " voxels (" << labelled
-            << " labelled) in " << st.seconds << " s\n  labels: " << a.output << "\n";
-  if (st.overlap_voxels || st.bad_winding_voxels)
-    xsect::cli::note("reconstruction not a valid partition: " +
-                     std::to_string(st.overlap_voxels) + " voxels in several surfaces, " +
-                     std::to_string(st.bad_winding_voxels) + " with winding other than 0/1");
+  xsect::cli::write_labelmap_on_reference(read_outdir_mesh(a.outdir), a.reference, a.output);
   return 0;
 }
 

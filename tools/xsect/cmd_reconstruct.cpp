@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "xsect/command.h"
+#include "xsect/labelmap.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
 #include "xsect/io/mesh_io.h"
@@ -36,6 +37,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 struct ReconstructArgs {
   std::string input, outdir, formats = "stl";
+  std::string labelmap;  ///< --labelmap REF (empty: none)
   core::ReconstructOptions opt;
   double margin = 0;
 };
@@ -59,6 +61,9 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   used.box = r.box.box;
   const std::string sections_path = (std::filesystem::path(a.outdir) / "sections.json").string();
   sections::write_sections_json(used, sections_path);
+  if (!a.labelmap.empty())
+    write_labelmap_on_reference(r.interfaces, a.labelmap,
+                                (std::filesystem::path(a.outdir) / "labelmap.nrrd").string());
 
   nlohmann::json rep;
   rep["version"] = XSECT_VERSION;
@@ -108,6 +113,10 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   rep["labels"] = labels;
   nlohmann::json outs = written;
   outs.push_back(sections_path);
+  if (!a.labelmap.empty()) {
+    outs.push_back((std::filesystem::path(a.outdir) / "labelmap.nrrd").string());
+    rep["labelmap_reference"] = a.labelmap;
+  }
   rep["outputs"] = outs;
   rep["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -141,6 +150,10 @@ Register reg{30, [](CLI::App& app) -> std::function<int()> {
   rc->add_option("--threads", args->opt.threads, "worker threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  rc->add_option("--labelmap", args->labelmap,
+                 "also write OUTDIR/labelmap.nrrd: the labels on the grid of this 3D reference "
+                 "volume (NIfTI, NRRD, MetaImage), e.g. for 3D Slicer")
+      ->check(CLI::ExistingFile);
   rc->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
   return [args, margin] { return run_reconstruct(*args, margin->count() > 0); };
 }};
