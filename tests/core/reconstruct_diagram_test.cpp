@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "common/point_in_surface.h"
 #include "internal/diagram_build.h"
 #include "internal/diagram_reconstruct.h"
 #include "internal/pieces.h"
@@ -117,25 +118,7 @@ bool is_closed_and_oriented(const meshing::LabelSurface& s) {
   return true;
 }
 
-/// Parity of ray crossings (generic direction): inside the closed surface?
-bool is_inside(const meshing::LabelSurface& s, const Point3& y) {
-  const Point3 d{0.5773502691896258, 0.3141592653589793, 0.7539822368615503};
-  int hits = 0;
-  for (const auto& t : s.triangles) {
-    const Point3 a = s.vertices[t[0]], b = s.vertices[t[1]], c = s.vertices[t[2]];
-    const Point3 e1 = b - a, e2 = c - a, p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0) continue;
-    const Point3 tv = y - a;
-    const double uu = dot(tv, p) / det;
-    if (uu < 0 || uu > 1) continue;
-    const Point3 q = cross(tv, e1);
-    const double vv = dot(d, q) / det;
-    if (vv < 0 || uu + vv > 1) continue;
-    if (dot(e2, q) / det > 0) ++hits;
-  }
-  return hits % 2 == 1;
-}
+using xsect::test::is_inside;
 
 Reconstruction run(const std::vector<Piece>& pieces, const Box3& box, int threads = 1) {
   Reconstruction r;

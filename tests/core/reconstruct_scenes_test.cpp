@@ -14,6 +14,7 @@
 #include <iostream>
 #include <random>
 
+#include "common/point_in_surface.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
 #include "xsect/eval/sphere_phantom.h"
@@ -134,24 +135,7 @@ std::pair<Label, double> reference_label(const SectionSet& s, const Box3& b, con
   return {arr[best].second, gap};
 }
 
-bool is_inside(const meshing::LabelSurface& s, const Point3& y) {
-  const Point3 d{0.5773502691896258, 0.3141592653589793, 0.7539822368615503};
-  int hits = 0;
-  for (const auto& t : s.triangles) {
-    const Point3 a = s.vertices[t[0]], b = s.vertices[t[1]], c = s.vertices[t[2]];
-    const Point3 e1 = b - a, e2 = c - a, p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0) continue;
-    const Point3 tv = y - a;
-    const double uu = dot(tv, p) / det;
-    if (uu < 0 || uu > 1) continue;
-    const Point3 q = cross(tv, e1);
-    const double vv = dot(d, q) / det;
-    if (vv < 0 || uu + vv > 1) continue;
-    if (dot(e2, q) / det > 0) ++hits;
-  }
-  return hits % 2 == 1;
-}
+using xsect::test::is_inside;
 
 /// Compares the mesh with the reference at n^3 grid points at least `min_gap` from any
 /// differently-labelled front; returns the number of points compared.

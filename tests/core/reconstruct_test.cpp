@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "common/point_in_surface.h"
 #include "common/run_cli.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
@@ -143,24 +144,7 @@ std::pair<Label, double> reference_label(const SectionSet& s, const Box3& b, con
   return {arrivals[best].second, gap};
 }
 
-bool is_inside(const meshing::LabelSurface& s, const Point3& y) {
-  const Point3 d{0.5773502691896258, 0.3141592653589793, 0.7539822368615503};
-  int hits = 0;
-  for (const auto& t : s.triangles) {
-    const Point3 a = s.vertices[t[0]], b = s.vertices[t[1]], c = s.vertices[t[2]];
-    const Point3 e1 = b - a, e2 = c - a, p = cross(d, e2);
-    const double det = dot(e1, p);
-    if (det == 0) continue;
-    const Point3 tv = y - a;
-    const double uu = dot(tv, p) / det;
-    if (uu < 0 || uu > 1) continue;
-    const Point3 q = cross(tv, e1);
-    const double vv = dot(d, q) / det;
-    if (vv < 0 || uu + vv > 1) continue;
-    if (dot(e2, q) / det > 0) ++hits;
-  }
-  return hits % 2 == 1;
-}
+using xsect::test::is_inside;
 
 TEST(Reconstruct, ThreeOrthogonalDisksThroughASphereCentreMatchTheEarliestFrontOnAGrid) {
   const Box3 box{{-1.4, -1.4, -1.4}, {1.4, 1.4, 1.4}};
