@@ -3,8 +3,11 @@
 /// share. The public entry points (mesh_io.h) dispatch here by extension. Only
 /// vtp_io.cpp includes VTK; STL, PLY and OBJ are written and parsed here directly, so
 /// every byte is under our control (vtkPLYWriter drops label arrays, LIBRARY-NOTES.md).
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstring>
+#include <ostream>
 #include <string>
 
 #include "xsect/common/errors.h"
@@ -43,6 +46,32 @@ inline std::uint8_t to_byte(double c) {
   if (!(c > 0)) return 0;
   if (c >= 1) return 255;
   return static_cast<std::uint8_t>(c * 255.0 + 0.5);
+}
+
+/// Byte order of binary STL and binary-little-endian PLY, independent of the host's.
+inline bool host_is_little_endian() {
+  const std::uint16_t one = 1;
+  unsigned char b;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+template <class T>
+void put_le(std::ostream& out, T v) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  if (!host_is_little_endian()) std::reverse(b, b + sizeof(T));
+  out.write(reinterpret_cast<const char*>(b), sizeof(T));
+}
+
+template <class T>
+T get_le(const unsigned char* p) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, p, sizeof(T));
+  if (!host_is_little_endian()) std::reverse(b, b + sizeof(T));
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
 }
 
 }  // namespace xsect::io::detail

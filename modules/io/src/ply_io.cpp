@@ -14,21 +14,6 @@ namespace xsect::io::detail {
 
 namespace {
 
-bool host_is_little_endian() {
-  const std::uint16_t one = 1;
-  unsigned char b;
-  std::memcpy(&b, &one, 1);
-  return b == 1;
-}
-
-template <class T>
-void put_le(std::ostream& out, T v) {
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  if (!host_is_little_endian()) std::reverse(b, b + sizeof(T));
-  out.write(reinterpret_cast<const char*>(b), sizeof(T));
-}
-
 enum class Scalar { i8, u8, i16, u16, i32, u32, f32, f64 };
 
 bool parse_scalar(const std::string& n, Scalar& s) {

@@ -15,31 +15,6 @@ namespace xsect::io::detail {
 
 namespace {
 
-bool host_is_little_endian() {
-  const std::uint16_t one = 1;
-  unsigned char b;
-  std::memcpy(&b, &one, 1);
-  return b == 1;
-}
-
-template <class T>
-void put_le(std::ostream& out, T v) {
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  if (!host_is_little_endian()) std::reverse(b, b + sizeof(T));
-  out.write(reinterpret_cast<const char*>(b), sizeof(T));
-}
-
-template <class T>
-T get_le(const unsigned char* p) {
-  unsigned char b[sizeof(T)];
-  std::memcpy(b, p, sizeof(T));
-  if (!host_is_little_endian()) std::reverse(b, b + sizeof(T));
-  T v;
-  std::memcpy(&v, b, sizeof(T));
-  return v;
-}
-
 /// Welds points with identical coordinates (exact double equality; -0 == +0). STL stores
 /// every triangle corner separately, so this restores the shared vertices.
 class Welder {
