@@ -242,11 +242,7 @@ sections::SectionSet sections_from_plus_sequence(const std::string& path, const 
     if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
       out.sections.push_back(std::move(*sec));
   }
-  if (out.sections.empty())
-    throw InputError(path, std::nullopt, "", "no frame or slice has a known pixel",
-                     "check the masks and the unknown value");
-  for (sections::Label l : found)
-    out.labels.push_back({l, "label_" + std::to_string(l), internal::default_color(l)});
+  internal::finish_traced_sections(out, found, true, path);
   return out;
 }
 

@@ -79,6 +79,16 @@ std::optional<sections::Section> section_from_image(const LabelImage2D& img, con
   return s;
 }
 
+void finish_traced_sections(sections::SectionSet& out, const std::set<sections::Label>& found,
+                            bool add_labels, const std::string& path) {
+  if (out.sections.empty())
+    throw InputError(path, std::nullopt, "", "no frame or slice has a known pixel",
+                     "check the masks and the unknown value");
+  if (add_labels)
+    for (sections::Label l : found)
+      out.labels.push_back({l, "label_" + std::to_string(l), default_color(l)});
+}
+
 std::array<double, 3> default_color(sections::Label id) {
   // 12 well separated colours (qualitative palette), repeated.
   static const double pal[12][3] = {{0.89, 0.10, 0.11}, {0.22, 0.49, 0.72}, {0.30, 0.69, 0.29},

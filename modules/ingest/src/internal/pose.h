@@ -1,6 +1,7 @@
 #pragma once
 // Private to xsect::ingest: pixel axes -> section plane, and traced image -> section.
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,5 +37,11 @@ std::optional<sections::Section> section_from_image(const LabelImage2D& img, con
 
 /// Default colour of label `id` (a fixed palette, so colours are stable across runs).
 std::array<double, 3> default_color(sections::Label id);
+
+/// The common end of every reader that traces images into `out`: InputError naming `path`
+/// if no frame or slice gave a section; else, when the input had no label table
+/// (`add_labels`), one entry per label in `found` ("label_<id>", default_color).
+void finish_traced_sections(sections::SectionSet& out, const std::set<sections::Label>& found,
+                            bool add_labels, const std::string& path);
 
 }  // namespace xsect::ingest::internal
