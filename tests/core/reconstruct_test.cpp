@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "common/point_in_surface.h"
+#include "common/design_reference.h"
 #include "common/run_cli.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
@@ -113,39 +113,6 @@ TEST(Reconstruct, TwoParallelDisksGiveOneClosedSolidSteppedAtTheirBisector) {
   EXPECT_EQ(st.components, 1u);
 }
 
-// ---- plain-double DESIGN §2 for full sections: tau = |h|, label = image at the foot ----
-bool in_ring(const Ring2& r, const Point2& p) {
-  bool in = false;
-  for (std::size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
-    const Point2 &a = r[i], &b = r[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
-
-/// Label at y and the gap between the best and the best differently-labelled arrival.
-std::pair<Label, double> reference_label(const SectionSet& s, const Box3& b, const Point3& y) {
-  std::vector<std::pair<double, Label>> arrivals = {
-      {y.x - b.min.x, 0}, {b.max.x - y.x, 0}, {y.y - b.min.y, 0},
-      {b.max.y - y.y, 0}, {y.z - b.min.z, 0}, {b.max.z - y.z, 0}};
-  for (const auto& sec : s.sections) {
-    Label l = 0;
-    const Point2 p = sec.to_plane(y);
-    for (const auto& reg : sec.regions)
-      if (in_ring(reg.shape.outer, p)) l = reg.label;
-    arrivals.push_back({std::abs(dot(y - sec.origin, sec.normal())), l});
-  }
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < arrivals.size(); ++i)
-    if (arrivals[i].first < arrivals[best].first) best = i;
-  double gap = HUGE_VAL;
-  for (const auto& a : arrivals)
-    if (a.second != arrivals[best].second) gap = std::min(gap, a.first - arrivals[best].first);
-  return {arrivals[best].second, gap};
-}
-
-using xsect::test::is_inside;
-
 TEST(Reconstruct, ThreeOrthogonalDisksThroughASphereCentreMatchTheEarliestFrontOnAGrid) {
   const Box3 box{{-1.4, -1.4, -1.4}, {1.4, 1.4, 1.4}};
   const SectionSet s = make_set({full_section("xy", {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 1.0, 1),
@@ -160,20 +127,9 @@ TEST(Reconstruct, ThreeOrthogonalDisksThroughASphereCentreMatchTheEarliestFrontO
   const auto s2 = meshing::extract_label_surface(r.interfaces, 2);
   EXPECT_GT(meshing::label_stats(s1).volume_mm3, 0);
   EXPECT_GT(meshing::label_stats(s2).volume_mm3, 0);
-  int compared = 0;
+  // Full sections: the extension speed does not matter (w = 1 here).
   const int n = 11;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        const Point3 y{box.min.x + (i + 0.37) * 2.8 / n, box.min.y + (j + 0.41) * 2.8 / n,
-                       box.min.z + (k + 0.43) * 2.8 / n};
-        const auto [l, gap] = reference_label(s, box, y);
-        if (gap < 1e-6) continue;
-        const Label got = is_inside(s1, y) ? (is_inside(s2, y) ? -1 : 1) : (is_inside(s2, y) ? 2 : 0);
-        EXPECT_EQ(got, l) << "at " << y.x << " " << y.y << " " << y.z;
-        ++compared;
-      }
-  EXPECT_GT(compared, n * n * n * 9 / 10);
+  EXPECT_GT(xsect::test::compare_on_grid(r, s, 1.0, n, 1e-6), n * n * n * 9 / 10);
 }
 
 TEST(Reconstruct, ThreeOrthogonalDisksGiveAFullyValidDoubleMesh) {
