@@ -96,3 +96,92 @@ TEST(RenderCli, RejectsAnUnknownView) {
   auto r = test::run_cli("render '" + dir.string() + "' -o p.png --view top");
   EXPECT_EQ(r.exit_code, 2);
 }
+
+namespace {
+
+// Two unit-less cubes as "label cells" (cell 0 label 1 at x 0..10, cell 1 label 2 at x 20..30),
+// outward counter-clockwise faces, as written by `xsect reconstruct --dump-stages`.
+meshing::PolygonSoup two_cube_cells() {
+  meshing::PolygonSoup s;
+  s.cell_arrays.reserve(2);
+  auto& cell = s.add_cell_array("cell");
+  auto& label = s.add_cell_array("label");
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (int c = 0; c < 2; ++c) {
+    const auto base = static_cast<std::int32_t>(s.vertices.size());
+    const double x0 = 20.0 * c;
+    for (int i = 0; i < 8; ++i)
+      s.vertices.push_back({x0 + (i & 1 ? 10 : 0), i & 2 ? 10.0 : 0.0, i & 4 ? 10.0 : 0.0});
+    for (const auto& f : q) {
+      s.polygons.push_back({base + f[0], base + f[1], base + f[2], base + f[3]});
+      cell.push_back(c);
+      label.push_back(c + 1);
+    }
+  }
+  return s;
+}
+
+struct Counts { int red_left = 0, red_right = 0, blue_left = 0, blue_right = 0; };
+
+Counts count_colours(const fs::path& png) {
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(png.string().c_str());
+  reader->Update();
+  vtkImageData* img = reader->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  Counts n;
+  for (int y = 0; y < dims[1]; ++y)
+    for (int x = 0; x < dims[0]; ++x) {
+      const Rgb c = pixel(img, x, y);
+      const bool red = c.r > 2 * c.b + 20 && c.r > 2 * c.g + 20;
+      const bool blue = c.b > 2 * c.r + 20 && c.b > c.g + 20;
+      (x < dims[0] / 2 ? n.red_left : n.red_right) += red;
+      (x < dims[0] / 2 ? n.blue_left : n.blue_right) += blue;
+    }
+  return n;
+}
+
+}  // namespace
+
+TEST(RenderCli, DrawsAStageFileByLabelAndClipsCellsAway) {
+  const fs::path dir = test::fresh_dir("render_stage");
+  fs::create_directories(dir / "stages");
+  io::write_polygon_soup_vtp(two_cube_cells(), (dir / "stages" / "stage_label_cells.vtp").string());
+  sections::SectionSet s;
+  s.labels = {{1, "red", {0.9, 0.1, 0.1}}, {2, "blue", {0.1, 0.2, 0.9}}};
+  sections::Section sec;
+  sec.id = "s0";
+  sec.origin = {0, 0, 5};
+  s.sections.push_back(sec);
+  sections::write_sections_json(s, (dir / "sections.json").string());  // colours, found one up
+
+  const std::string stage = "'" + (dir / "stages" / "stage_label_cells.vtp").string() + "'";
+  const fs::path png = dir / "stage.png";
+  auto r = test::run_cli("render " + stage + " -o '" + png.string() +
+                         "' --view coronal --width 400 --height 300 --no-legend");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Counts n = count_colours(png);
+  EXPECT_GT(n.red_left, 2000);
+  EXPECT_GT(n.blue_right, 2000);
+  EXPECT_LT(n.red_right, n.red_left / 20);
+  EXPECT_LT(n.blue_left, n.blue_right / 20);
+
+  // Keep only cells whose centroid has x < 15: the blue cube disappears.
+  r = test::run_cli("render " + stage + " -o '" + png.string() +
+                    "' --view coronal --width 400 --height 300 --no-legend --clip 'x<15'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  n = count_colours(png);
+  EXPECT_GT(n.red_left + n.red_right, 2000);
+  EXPECT_EQ(n.blue_left + n.blue_right, 0);
+
+  r = test::run_cli("render " + stage + " -o '" + png.string() + "' --color-by owner");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("owner"), std::string::npos) << r.err;
+  r = test::run_cli("render " + stage + " -o '" + png.string() + "' --clip 'w<1'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--clip"), std::string::npos) << r.err;
+  r = test::run_cli("render " + stage + " -o '" + png.string() + "' --clip 'x>100'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("leave no cell to draw"), std::string::npos) << r.err;
+}

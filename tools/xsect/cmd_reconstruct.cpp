@@ -10,6 +10,7 @@
 #include "xsect/labelmap.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
+#include "xsect/core/stages.h"
 #include "xsect/io/mesh_io.h"
 #include "xsect/meshing/label_stats.h"
 #include "xsect/sections/io.h"
@@ -38,6 +39,8 @@ void write_text(const std::string& path, const std::string& text) {
 struct ReconstructArgs {
   std::string input, outdir, formats = "stl";
   std::string labelmap;  ///< --labelmap REF (empty: none)
+  std::string stages_dir;  ///< --dump-stages DIR (empty: none)
+  double front_time = -1;  ///< --dump-front-time MM (< 0: default)
   core::ReconstructOptions opt;
   double margin = 0;
 };
@@ -52,7 +55,11 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
 
   core::ReconstructOptions opt = a.opt;
   if (margin_set) opt.margin_mm = a.margin;
-  const core::Reconstruction r = core::reconstruct(s, opt, stderr_progress());
+  std::optional<core::StageDump> dump;
+  if (!a.stages_dir.empty()) dump.emplace();
+  const core::Reconstruction r =
+      core::reconstruct(s, opt, stderr_progress(), dump ? &*dump : nullptr,
+                        {a.front_time >= 0 ? std::optional<double>(a.front_time) : std::nullopt});
 
   std::filesystem::create_directories(a.outdir);
   const std::vector<std::string> written =
@@ -61,6 +68,19 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   used.box = r.box.box;
   const std::string sections_path = (std::filesystem::path(a.outdir) / "sections.json").string();
   sections::write_sections_json(used, sections_path);
+  std::vector<std::string> stage_files;
+  if (dump) {  // docs/output.md "Stage files"
+    std::filesystem::create_directories(a.stages_dir);
+    const std::pair<const char*, const meshing::PolygonSoup*> files[] = {
+        {"fronts", &dump->fronts},
+        {"diagram_cells", &dump->diagram_cells},
+        {"label_cells", &dump->label_cells},
+        {"interface_regions", &dump->interface_regions}};
+    for (const auto& [name, soup] : files) {
+      stage_files.push_back((std::filesystem::path(a.stages_dir) / ("stage_" + std::string(name) + ".vtp")).string());
+      io::write_polygon_soup_vtp(*soup, stage_files.back());
+    }
+  }
   if (!a.labelmap.empty())
     write_labelmap_on_reference(r.interfaces, a.labelmap,
                                 (std::filesystem::path(a.outdir) / "labelmap.nrrd").string());
@@ -117,6 +137,10 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
     outs.push_back((std::filesystem::path(a.outdir) / "labelmap.nrrd").string());
     rep["labelmap_reference"] = a.labelmap;
   }
+  if (dump) {
+    rep["stage_files"] = stage_files;
+    rep["stage_front_time_mm"] = dump->front_time;
+  }
   rep["outputs"] = outs;
   rep["wall_time_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -154,6 +178,12 @@ Register reg{30, [](CLI::App& app) -> std::function<int()> {
                  "also write OUTDIR/labelmap.nrrd: the labels on the grid of this 3D reference "
                  "volume (NIfTI, NRRD, MetaImage), e.g. for 3D Slicer")
       ->check(CLI::ExistingFile);
+  rc->add_option("--dump-stages", args->stages_dir,
+                 "also write the geometry of every stage to DIR/stage_*.vtp (fronts, diagram "
+                 "cells, label cells, interface regions; docs/output.md)");
+  rc->add_option("--dump-front-time", args->front_time,
+                 "time (mm of travel) of the dumped fronts (default: 0.4 x section spacing)")
+      ->check(CLI::NonNegativeNumber);
   rc->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
   return [args, margin] { return run_reconstruct(*args, margin->count() > 0); };
 }};

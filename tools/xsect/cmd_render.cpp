@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <map>
 #include <regex>
+#include <set>
+#include <tuple>
+#include <cmath>
 
 #include "xsect/command.h"
 #include "xsect/common/errors.h"
@@ -23,6 +26,10 @@ struct RenderArgs {
   int width = 1200, height = 900;
   double opacity = 1.0;
   std::string title;
+  // stage files (xsect reconstruct --dump-stages)
+  std::string color_by, clip, labels;
+  double shrink = 0.9;
+  std::vector<int> hide;
 };
 
 // VTK 9.1 on Debian is an X11-only build: without a display, re-run this process under
@@ -55,7 +62,142 @@ void ensure_display() {
                           "apt-get install xvfb xauth, or set DISPLAY");
 }
 
+xsect::render::RenderOptions render_options(const RenderArgs& a) {
+  xsect::render::RenderOptions opt;
+  opt.view = xsect::render::parse_view(a.view);
+  opt.width = a.width;
+  opt.height = a.height;
+  opt.opacity = a.opacity;
+  opt.legend = !a.no_legend;
+  opt.title = a.title;
+  return opt;
+}
+
+/// "z<12.5" / "x>0" (also "z=12.5", meaning "z<12.5") -> axis, value, keep-above.
+void parse_clip(const std::string& c, xsect::render::StageStyle& st) {
+  const std::size_t k = c.find_first_of("<>=");
+  if (c.size() < 3 || k != 1 || (c[0] != 'x' && c[0] != 'y' && c[0] != 'z'))
+    throw xsect::InputError("", std::nullopt, "--clip", "expected AXIS<VALUE or AXIS>VALUE, got '" + c + "'",
+                            "e.g. --clip 'z<10' keeps the cells whose centroid has z < 10");
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(c.substr(2), &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != c.size() - 2 || !std::isfinite(v))
+    throw xsect::InputError("", std::nullopt, "--clip", "not a number: '" + c.substr(2) + "'");
+  st.clip_axis = c[0] - 'x';
+  st.clip_value = v;
+  st.clip_keep_above = c[1] == '>';
+}
+
+/// `xsect render STAGE.vtp`: one stage of the reconstruction (docs/algorithm.md).
+int run_stage(const RenderArgs& a) {
+  xsect::meshing::PolygonSoup soup = xsect::io::read_polygon_soup_vtp(a.outdir);
+  xsect::render::StageStyle st;
+  if (!a.clip.empty()) parse_clip(a.clip, st);
+  st.shrink = a.shrink;
+  st.color_by = a.color_by;
+  // "pair": the unordered label pair of an interface region (the orientation of a region
+  // decides which label is front or back, so neither alone colours an interface well).
+  const xsect::meshing::PolygonSoup& view = soup;
+  const auto* front = view.cell_array("label_front");
+  const auto* back = view.cell_array("label_back");
+  std::map<std::int32_t, std::pair<std::int32_t, std::int32_t>> pair_of;
+  if (front && back && (st.color_by.empty() || st.color_by == "pair")) {
+    std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> ids;
+    std::vector<std::int32_t> pair(front->size());
+    for (std::size_t i = 0; i < pair.size(); ++i) {
+      const auto key = std::minmax((*front)[i], (*back)[i]);
+      const auto it = ids.emplace(key, static_cast<std::int32_t>(ids.size())).first;
+      pair[i] = it->second;
+      pair_of[it->second] = key;
+    }
+    soup.add_cell_array("pair") = std::move(pair);
+    st.color_by = "pair";
+  }
+  if (st.color_by.empty())
+    for (const char* name : {"label", "owner"})
+      if (view.cell_array(name)) {
+        st.color_by = name;
+        break;
+      }
+  if (st.color_by.empty() || !view.cell_array(st.color_by))
+    throw xsect::InputError(a.outdir, std::nullopt, st.color_by.empty() ? "--color-by" : st.color_by,
+                            "no such cell array to colour by",
+                            "see docs/output.md for the arrays of each stage file");
+  // Label colours and section names: --labels, else sections.json beside the file or one up.
+  std::optional<xsect::sections::SectionSet> secs;
+  std::string labels = a.labels;
+  if (labels.empty()) {
+    const fs::path dir = fs::absolute(a.outdir).parent_path();
+    for (const fs::path& p : {dir / "sections.json", dir.parent_path() / "sections.json"})
+      if (fs::exists(p)) {
+        labels = p.string();
+        break;
+      }
+  }
+  if (!labels.empty()) secs = xsect::sections::read_sections_any(labels);
+  if (a.sections && !secs)
+    throw xsect::InputError(a.outdir, std::nullopt, "", "--sections needs a sections file",
+                            "give --labels SECTIONS.json or put sections.json beside the stage folder");
+  const std::vector<std::int32_t>& colour_values = *view.cell_array(st.color_by);
+  std::set<std::int32_t> values(colour_values.begin(), colour_values.end());
+  st.hidden.assign(a.hide.begin(), a.hide.end());
+  const bool is_label = st.color_by.rfind("label", 0) == 0;
+  auto label_entry = [&](std::int32_t v) {
+    std::pair<std::array<double, 3>, std::string> e{xsect::render::category_color(v),
+                                                    "label " + std::to_string(v)};
+    if (v == 0) e = {{0.85, 0.85, 0.85}, "0"};
+    if (secs)
+      if (const auto* li = secs->find_label(v)) {
+        e.first = li->color;
+        e.second = std::to_string(v) + (li->name.empty() ? "" : " " + li->name);
+      }
+    return e;
+  };
+  const bool is_owner = st.color_by == "owner";
+  static const char* box_names[6] = {"box x-min", "box x-max", "box y-min", "box y-max", "box z-min", "box z-max"};
+  for (std::int32_t v : values) {
+    xsect::render::StageStyle::Entry e;
+    e.value = v;
+    e.color = xsect::render::category_color(v);
+    e.name = st.color_by + " " + std::to_string(v);
+    if (is_label) {
+      std::tie(e.color, e.name) = label_entry(v);
+    } else if (st.color_by == "pair" && pair_of.count(v)) {
+      // The colour of the higher label; two tissues: the mean of their colours.
+      const auto [l0, l1] = pair_of.at(v);
+      const auto e0 = label_entry(l0), e1 = label_entry(l1);
+      e.color = e1.first;
+      if (l0 != 0)
+        for (int k = 0; k < 3; ++k) e.color[k] = 0.5 * (e0.first[k] + e1.first[k]);
+      e.name = e0.second + " | " + e1.second;
+    } else if (is_owner) {
+      if (v < 0 && v >= -6) {
+        const double g = 0.55 + 0.06 * double(-v);
+        e.color = {g, g, g};
+        e.name = box_names[-v - 1];
+      } else if (secs && v >= 0 && std::size_t(v) < secs->sections.size()) {
+        e.name = "section " + secs->sections[std::size_t(v)].id;
+      }
+    }
+    st.colors.push_back(e);
+  }
+  const xsect::render::RenderOptions opt = render_options(a);
+  ensure_display();
+  xsect::render::render_stage_png(soup, st, a.sections ? &*secs : nullptr, opt, a.png);
+  if (!xsect::cli::globals().quiet) std::printf("picture: %s\n", a.png.c_str());
+  return 0;
+}
+
 int run(const RenderArgs& a) {
+  if (fs::is_regular_file(a.outdir) && fs::path(a.outdir).extension() == ".vtp") return run_stage(a);
+  if (!a.color_by.empty() || !a.clip.empty() || !a.labels.empty())
+    throw xsect::InputError(a.outdir, std::nullopt, "", "--color-by, --clip and --labels apply to stage files",
+                            "give a stage .vtp written by 'xsect reconstruct --dump-stages'");
   if (!fs::is_directory(a.outdir))
     throw xsect::InputError(a.outdir, std::nullopt, "", "not a folder",
                             "give the output folder of 'xsect reconstruct'");
@@ -95,13 +237,7 @@ int run(const RenderArgs& a) {
       }
     scene.push_back(std::move(s));
   }
-  xsect::render::RenderOptions opt;
-  opt.view = xsect::render::parse_view(a.view);
-  opt.width = a.width;
-  opt.height = a.height;
-  opt.opacity = a.opacity;
-  opt.legend = !a.no_legend;
-  opt.title = a.title;
+  const xsect::render::RenderOptions opt = render_options(a);
   ensure_display();
   xsect::render::render_png(scene, a.sections ? &*secs : nullptr, opt, a.png);
   if (!xsect::cli::globals().quiet) std::printf("picture: %s\n", a.png.c_str());
@@ -112,7 +248,9 @@ xsect::cli::Register reg{60, [](CLI::App& app) -> std::function<int()> {
   auto a = std::make_shared<RenderArgs>();
   auto* c = app.add_subcommand(
       "render", "offscreen picture (PNG) of a reconstruction's label surfaces in label colours");
-  c->add_option("outdir", a->outdir, "output folder of 'xsect reconstruct'")->required();
+  c->add_option("outdir", a->outdir,
+                "output folder of 'xsect reconstruct', or a stage file (.vtp) of its --dump-stages")
+      ->required();
   c->add_option("-o,--output", a->png, "PNG file to write")->required();
   c->add_option("--view", a->view, "camera: iso|axial|sagittal|coronal (LPS, radiological)")
       ->check(CLI::IsMember({"iso", "axial", "sagittal", "coronal"}))
@@ -123,7 +261,24 @@ xsect::cli::Register reg{60, [](CLI::App& app) -> std::function<int()> {
   c->add_option("--opacity", a->opacity, "surface opacity")->check(CLI::Range(0.05, 1.0))->capture_default_str();
   c->add_option("--title", a->title, "text drawn top-left");
   c->add_flag("--no-legend", a->no_legend, "no label legend");
-  c->footer("Works headless: without DISPLAY it re-runs itself under xvfb-run -a.");
+  c->add_option("--color-by", a->color_by,
+                "stage file: integer cell array giving the colour (label, owner, cell, piece, "
+                "label_front, label_back, region) or 'pair' (the two labels of an interface "
+                "region); default: pair for interface regions, else label, else owner");
+  c->add_option("--shrink", a->shrink, "stage file: scale each cell about its centroid (1 = none)")
+      ->check(CLI::Range(0.05, 1.0))
+      ->capture_default_str();
+  c->add_option("--clip", a->clip,
+                "stage file: draw only the cells whose centroid satisfies AXIS<VALUE or "
+                "AXIS>VALUE (AXIS x, y or z; quote it for the shell)");
+  c->add_option("--hide", a->hide,
+                "stage file: values of the colour array not to draw (repeatable), e.g. "
+                "--hide 0 leaves out the background label cells");
+  c->add_option("--labels", a->labels,
+                "stage file: sections file giving label colours and section names (default: "
+                "sections.json beside the stage file's folder or in it)");
+  c->footer("Works headless: without DISPLAY it re-runs itself under xvfb-run -a.\n"
+            "Stage files: docs/algorithm.md shows one picture per stage.");
   return [a] { return run(*a); };
 }};
 

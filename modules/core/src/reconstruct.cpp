@@ -9,8 +9,10 @@
 #include "internal/interfaces_overlay.h"
 #include "internal/label_cells.h"
 #include "internal/pieces.h"
+#include "internal/stage_dump.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
+#include "xsect/core/stages.h"
 
 namespace xsect::core {
 namespace internal {
@@ -24,6 +26,8 @@ class StageClock {
     stats_.stages.push_back({name, std::chrono::duration<double>(now - t_).count()});
     t_ = now;
   }
+  /// Restarts the lap (time spent since the last lap belongs to no stage).
+  void skip() { t_ = std::chrono::steady_clock::now(); }
 
  private:
   ReconstructStats& stats_;
@@ -35,19 +39,31 @@ class StageClock {
 void reconstruct_from_pieces(const std::vector<Piece>& pieces,
                              const std::vector<ExtendedImage>& images, const Box3& box,
                              const ReconstructOptions& opt, const Progress& progress,
-                             Reconstruction& out) {
+                             Reconstruction& out, StageDump* stages) {
   StageClock clock(out.stats);
   const int threads = std::max(1, opt.threads);
   Diagram d = build_diagram(pieces, box, threads, progress);
   out.stats.pieces = d.pieces_used;
   out.stats.diagram_cells = d.cells.size();
   clock.lap("diagram");
+  if (stages) {
+    stages->diagram_cells = dump_cells(d, pieces, false);
+    clock.skip();
+  }
   split_label_cells(d, pieces, images, threads);
   out.stats.label_cells = d.cells.size();
   clock.lap("labels");
+  if (stages) {
+    stages->label_cells = dump_cells(d, pieces, true);
+    clock.skip();
+  }
   std::vector<InterfaceRegion> regions =
       compute_interfaces(d, pieces, threads, &out.stats.overlays, progress);
   clock.lap("interfaces");
+  if (stages) {
+    stages->interface_regions = dump_regions(regions);
+    clock.skip();
+  }
   RoundingReport rounding;
   std::vector<std::optional<K::Plane_3>> section_planes(images.size());
   for (std::size_t i = 0; i < images.size(); ++i)
@@ -65,6 +81,12 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
 
 Reconstruction reconstruct(const sections::SectionSet& s, const ReconstructOptions& opt,
                            const Progress& progress) {
+  return reconstruct(s, opt, progress, nullptr);
+}
+
+Reconstruction reconstruct(const sections::SectionSet& s, const ReconstructOptions& opt,
+                           const Progress& progress, StageDump* stages,
+                           const StageDumpOptions& dump_options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!(opt.extension_speed > 0) || !std::isfinite(opt.extension_speed))
     throw InputError("", std::nullopt, "extension-speed", "must be a positive number");
@@ -80,7 +102,19 @@ Reconstruction reconstruct(const sections::SectionSet& s, const ReconstructOptio
   out.stats.stages.push_back(
       {"pieces", std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count()});
   progress("pieces", 1.0);
-  internal::reconstruct_from_pieces(fp.pieces, fp.images, out.box.box, opt, progress, out);
+  if (stages) {
+    *stages = StageDump{};
+    const Box3& b = out.box.box;
+    const double diagonal = norm(b.max - b.min);
+    stages->front_time = dump_options.front_time ? *dump_options.front_time
+                         : out.box.spacing_mm > 0 ? 0.4 * out.box.spacing_mm
+                                                  : 0.02 * diagonal;
+    if (!(stages->front_time >= 0) || !std::isfinite(stages->front_time))
+      throw InputError("", std::nullopt, "front-time", "must be a non-negative number");
+    stages->fronts = internal::dump_fronts(fp.pieces, b, stages->front_time);
+  }
+  internal::reconstruct_from_pieces(fp.pieces, fp.images, out.box.box, opt, progress, out,
+                                    stages);
   out.stats.seconds_total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -8,6 +8,7 @@
 #include <vtkFieldData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
@@ -82,9 +83,9 @@ void write_polydata(vtkPolyData* pd, const std::string& path) {
     fail(path, "", "cannot write" + (err->message.empty() ? "" : ": " + err->message));
 }
 
-/// Reads a .vtp into a vtkPolyData whose cells are all triangles (polys only); throws
+/// Reads a .vtp into a vtkPolyData whose cells are all polygons (polys only); throws
 /// InputError naming `path` otherwise.
-vtkSmartPointer<vtkPolyData> read_triangle_polydata(const std::string& path) {
+vtkSmartPointer<vtkPolyData> read_polygon_polydata(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) fail(path, "", "no such file");
   {
@@ -107,7 +108,14 @@ vtkSmartPointer<vtkPolyData> read_triangle_polydata(const std::string& path) {
   if (!err->message.empty() || !pd)
     fail(path, "", "unreadable VTK PolyData" + (err->message.empty() ? "" : ": " + err->message));
   if (pd->GetNumberOfVerts() + pd->GetNumberOfLines() + pd->GetNumberOfStrips() > 0)
-    fail(path, "cells", "contains vertex, line or strip cells", "only triangles are accepted");
+    fail(path, "cells", "contains vertex, line or strip cells", "only polygons are accepted");
+  return pd;
+}
+
+/// Reads a .vtp into a vtkPolyData whose cells are all triangles (polys only); throws
+/// InputError naming `path` otherwise.
+vtkSmartPointer<vtkPolyData> read_triangle_polydata(const std::string& path) {
+  vtkSmartPointer<vtkPolyData> pd = read_polygon_polydata(path);
   vtkCellArray* polys = pd->GetPolys();
   const vtkIdType n = polys ? polys->GetNumberOfCells() : 0;
   for (vtkIdType c = 0; c < n; ++c)
@@ -161,6 +169,17 @@ bool read_int_cell_array(vtkPolyData* pd, const char* name, vtkIdType n,
   return true;
 }
 
+bool is_integer_type(vtkDataArray* a) {
+  switch (a->GetDataType()) {
+    case VTK_CHAR: case VTK_SIGNED_CHAR: case VTK_UNSIGNED_CHAR: case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT: case VTK_INT: case VTK_UNSIGNED_INT: case VTK_LONG:
+    case VTK_UNSIGNED_LONG: case VTK_LONG_LONG: case VTK_UNSIGNED_LONG_LONG: case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
+}
+
 }  // namespace
 
 void write_interface_vtp(const InterfaceMesh& m, const std::string& path) {
@@ -190,6 +209,79 @@ InterfaceMesh read_interface_vtp(const std::string& path) {
   check.vertices = m.vertices;
   check_surface(check, path);
   return m;
+}
+
+void write_polygon_soup_vtp(const meshing::PolygonSoup& s, const std::string& path) {
+  vtkNew<vtkPolyData> pd;
+  pd->SetPoints(make_points(s.vertices));
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  std::vector<vtkIdType> ids;
+  for (const auto& poly : s.polygons) {
+    XSECT_CHECK(poly.size() >= 3, "polygon with fewer than 3 vertices");
+    ids.assign(poly.begin(), poly.end());
+    cells->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+  }
+  pd->SetPolys(cells);
+  for (const auto& [name, values] : s.cell_arrays) {
+    XSECT_CHECK(values.size() == s.polygons.size(), "cell array size");
+    pd->GetCellData()->AddArray(make_int_array(name.c_str(), values));
+  }
+  for (const auto& [name, values] : s.point_arrays) {
+    XSECT_CHECK(values.size() == s.vertices.size(), "point array size");
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name.c_str());
+    a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
+    for (std::size_t i = 0; i < values.size(); ++i) a->SetValue(static_cast<vtkIdType>(i), values[i]);
+    pd->GetPointData()->AddArray(a);
+  }
+  write_polydata(pd, path);
+}
+
+meshing::PolygonSoup read_polygon_soup_vtp(const std::string& path) {
+  vtkSmartPointer<vtkPolyData> pd = read_polygon_polydata(path);
+  meshing::PolygonSoup s;
+  const vtkIdType np = pd->GetNumberOfPoints();
+  if (np > std::numeric_limits<std::int32_t>::max()) fail(path, "points", "too many points");
+  s.vertices.resize(static_cast<std::size_t>(np));
+  for (vtkIdType i = 0; i < np; ++i) {
+    double p[3];
+    pd->GetPoint(i, p);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      fail(path, "points[" + std::to_string(i) + "]", "non-finite coordinate");
+    s.vertices[static_cast<std::size_t>(i)] = {p[0], p[1], p[2]};
+  }
+  vtkCellArray* polys = pd->GetPolys();
+  const vtkIdType n = polys ? polys->GetNumberOfCells() : 0;
+  s.polygons.resize(static_cast<std::size_t>(n));
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < n; ++c) {
+    polys->GetCellAtId(c, ids);
+    if (ids->GetNumberOfIds() < 3)
+      fail(path, "polys[" + std::to_string(c) + "]", "polygon with fewer than 3 points");
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
+      const vtkIdType v = ids->GetId(k);
+      if (v < 0 || v >= np)
+        fail(path, "polys[" + std::to_string(c) + "]", "point index out of range");
+      s.polygons[static_cast<std::size_t>(c)].push_back(static_cast<std::int32_t>(v));
+    }
+  }
+  vtkCellData* cd = pd->GetCellData();
+  for (int i = 0; i < cd->GetNumberOfArrays(); ++i) {
+    vtkDataArray* a = cd->GetArray(i);
+    if (!a || !a->GetName() || a->GetNumberOfComponents() != 1 || !is_integer_type(a)) continue;
+    std::vector<std::int32_t> v;
+    if (read_int_cell_array(pd, a->GetName(), n, v, path)) s.cell_arrays.emplace_back(a->GetName(), std::move(v));
+  }
+  vtkPointData* ptd = pd->GetPointData();
+  for (int i = 0; i < ptd->GetNumberOfArrays(); ++i) {
+    vtkDataArray* a = ptd->GetArray(i);
+    if (!a || !a->GetName() || a->GetNumberOfComponents() != 1) continue;
+    if (a->GetNumberOfTuples() != np) fail(path, a->GetName(), "point array must have one value per point");
+    std::vector<double> v(static_cast<std::size_t>(np));
+    for (vtkIdType k = 0; k < np; ++k) v[static_cast<std::size_t>(k)] = a->GetTuple1(k);
+    s.point_arrays.emplace_back(a->GetName(), std::move(v));
+  }
+  return s;
 }
 
 void detail::write_surface_vtp(const LabelSurface& s, const std::string& path,

@@ -16,6 +16,7 @@
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkWindowToImageFilter.h>
@@ -24,6 +25,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <set>
 
 #include "xsect/common/errors.h"
 
@@ -121,75 +124,51 @@ vtkNew<vtkPolyData> section_outlines(const sections::SectionSet& s, bool known, 
 
 }  // namespace
 
-void render_png(const std::vector<SceneSurface>& surfaces, const sections::SectionSet* sections,
-                const RenderOptions& opt, const std::string& png_path) {
-  Bounds b;
-  for (const auto& s : surfaces)
-    for (const auto& v : s.surface.vertices) b.add(v);
-  vtkNew<vtkRenderer> ren;
+namespace {
+
+vtkSmartPointer<vtkRenderer> make_renderer() {
+  auto ren = vtkSmartPointer<vtkRenderer>::New();
   ren->SetBackground(1.0, 1.0, 1.0);
   ren->SetBackground2(0.82, 0.86, 0.92);
   ren->GradientBackgroundOn();
-  vtkNew<vtkLegendBoxActor> legend;
-  int nlegend = 0;
+  return ren;
+}
+
+struct LegendEntry {
+  std::string name;
+  std::array<double, 3> color;
+};
+
+/// Legend box at the lower right, a filled square per entry.
+void add_legend(vtkRenderer* ren, const std::vector<LegendEntry>& entries) {
+  if (entries.empty()) return;
   // A filled square as the legend symbol (a null symbol makes VTK warn once per entry).
   vtkNew<vtkPolyData> square;
-  {
-    vtkNew<vtkPoints> sp;
-    for (const auto& xy : {std::array<double, 2>{0, 0}, {1, 0}, {1, 1}, {0, 1}}) sp->InsertNextPoint(xy[0], xy[1], 0);
-    vtkNew<vtkCellArray> sq;
-    const vtkIdType ids[4] = {0, 1, 2, 3};
-    sq->InsertNextCell(4, ids);
-    square->SetPoints(sp);
-    square->SetPolys(sq);
+  vtkNew<vtkPoints> sp;
+  for (const auto& xy : {std::array<double, 2>{0, 0}, {1, 0}, {1, 1}, {0, 1}}) sp->InsertNextPoint(xy[0], xy[1], 0);
+  vtkNew<vtkCellArray> sq;
+  const vtkIdType ids[4] = {0, 1, 2, 3};
+  sq->InsertNextCell(4, ids);
+  square->SetPoints(sp);
+  square->SetPolys(sq);
+  vtkNew<vtkLegendBoxActor> legend;
+  const int n = static_cast<int>(entries.size());
+  legend->SetNumberOfEntries(n);
+  for (int i = 0; i < n; ++i) {
+    double c[3] = {entries[i].color[0], entries[i].color[1], entries[i].color[2]};
+    legend->SetEntry(i, square.Get(), entries[i].name.c_str(), c);
   }
-  legend->SetNumberOfEntries(static_cast<int>(surfaces.size()));
-  for (const auto& s : surfaces) {
-    if (s.surface.triangles.empty()) continue;
-    auto pd = to_polydata(s.surface);
-    vtkNew<vtkPolyDataNormals> normals;  // smooth shading of the flat facets
-    normals->SetInputData(pd);
-    normals->SetFeatureAngle(35.0);
-    normals->ConsistencyOff();
-    normals->AutoOrientNormalsOff();
-    vtkNew<vtkPolyDataMapper> mapper;
-    mapper->SetInputConnection(normals->GetOutputPort());
-    vtkNew<vtkActor> actor;
-    actor->SetMapper(mapper);
-    actor->GetProperty()->SetColor(s.color[0], s.color[1], s.color[2]);
-    actor->GetProperty()->SetOpacity(opt.opacity);
-    actor->GetProperty()->SetSpecular(0.25);
-    actor->GetProperty()->SetSpecularPower(20);
-    ren->AddActor(actor);
-    double c[3] = {s.color[0], s.color[1], s.color[2]};
-    legend->SetEntry(nlegend++, square.Get(), s.name.c_str(), c);
-  }
-  if (sections) {
-    for (bool known : {false, true}) {
-      auto pd = section_outlines(*sections, known, b);
-      if (pd->GetNumberOfCells() == 0) continue;
-      vtkNew<vtkPolyDataMapper> mapper;
-      mapper->SetInputData(pd);
-      mapper->SetScalarModeToUseCellData();
-      vtkNew<vtkActor> actor;
-      actor->SetMapper(mapper);
-      actor->GetProperty()->SetLineWidth(known ? 1.5f : 2.5f);
-      actor->GetProperty()->LightingOff();
-      ren->AddActor(actor);
-    }
-  }
-  if (b.empty())
-    throw InputError(png_path, std::nullopt, "", "nothing to render (no surfaces, no sections)");
-  if (opt.legend && nlegend > 0) {
-    legend->SetNumberOfEntries(nlegend);
-    legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    legend->GetPositionCoordinate()->SetValue(0.82, 0.02);
-    legend->GetPosition2Coordinate()->SetValue(0.17, std::min(0.96, 0.035 * nlegend + 0.02));
-    legend->UseBackgroundOn();
-    legend->SetBackgroundColor(1, 1, 1);
-    legend->SetBackgroundOpacity(0.8);
-    ren->AddActor2D(legend);
-  }
+  legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  legend->GetPositionCoordinate()->SetValue(0.82, 0.02);
+  legend->GetPosition2Coordinate()->SetValue(0.17, std::min(0.96, 0.035 * n + 0.02));
+  legend->UseBackgroundOn();
+  legend->SetBackgroundColor(1, 1, 1);
+  legend->SetBackgroundOpacity(0.8);
+  ren->AddActor2D(legend);
+}
+
+/// Title, camera on `b` for `opt.view`, offscreen window, PNG.
+void shoot(vtkRenderer* ren, const Bounds& b, const RenderOptions& opt, const std::string& png_path) {
   if (!opt.title.empty()) {
     vtkNew<vtkTextActor> title;
     title->SetInput(opt.title.c_str());
@@ -237,6 +216,177 @@ void render_png(const std::vector<SceneSurface>& surfaces, const sections::Secti
       std::filesystem::file_size(png_path, ec) == 0)
     throw InputError(png_path, std::nullopt, "", "could not write the PNG file",
                      "check that the folder exists and is writable");
+}
+
+/// Region boundaries (label colours, darker) and known-region boundaries (grey) as lines.
+void add_section_outlines(vtkRenderer* ren, const sections::SectionSet& s, Bounds& b) {
+  for (bool known : {false, true}) {
+    auto pd = section_outlines(s, known, b);
+    if (pd->GetNumberOfCells() == 0) continue;
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(pd);
+    mapper->SetScalarModeToUseCellData();
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetLineWidth(known ? 1.5f : 2.5f);
+    actor->GetProperty()->LightingOff();
+    ren->AddActor(actor);
+  }
+}
+
+unsigned char to_byte(double c) { return static_cast<unsigned char>(std::lround(255 * std::clamp(c, 0.0, 1.0))); }
+
+}  // namespace
+
+void render_png(const std::vector<SceneSurface>& surfaces, const sections::SectionSet* sections,
+                const RenderOptions& opt, const std::string& png_path) {
+  Bounds b;
+  for (const auto& s : surfaces)
+    for (const auto& v : s.surface.vertices) b.add(v);
+  vtkSmartPointer<vtkRenderer> ren = make_renderer();
+  std::vector<LegendEntry> legend;
+  for (const auto& s : surfaces) {
+    if (s.surface.triangles.empty()) continue;
+    auto pd = to_polydata(s.surface);
+    vtkNew<vtkPolyDataNormals> normals;  // smooth shading of the flat facets
+    normals->SetInputData(pd);
+    normals->SetFeatureAngle(35.0);
+    normals->ConsistencyOff();
+    normals->AutoOrientNormalsOff();
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputConnection(normals->GetOutputPort());
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(s.color[0], s.color[1], s.color[2]);
+    actor->GetProperty()->SetOpacity(opt.opacity);
+    actor->GetProperty()->SetSpecular(0.25);
+    actor->GetProperty()->SetSpecularPower(20);
+    ren->AddActor(actor);
+    legend.push_back({s.name, s.color});
+  }
+  if (sections) add_section_outlines(ren, *sections, b);
+  if (b.empty())
+    throw InputError(png_path, std::nullopt, "", "nothing to render (no surfaces, no sections)");
+  if (opt.legend) add_legend(ren, legend);
+  shoot(ren, b, opt, png_path);
+}
+
+std::array<double, 3> category_color(std::int64_t i) {
+  // Hue by the golden ratio, two alternating saturation/value levels: neighbours differ.
+  const double h = std::fmod(0.12 + 0.618033988749895 * static_cast<double>(i < 0 ? -7 * i + 3 : i), 1.0);
+  const double sat = (i & 1) ? 0.55 : 0.75, val = (i & 2) ? 0.80 : 0.95;
+  const double h6 = 6 * (h < 0 ? h + 1 : h);
+  const int k = static_cast<int>(h6) % 6;
+  const double f = h6 - std::floor(h6), p = val * (1 - sat), q = val * (1 - sat * f),
+               t = val * (1 - sat * (1 - f));
+  switch (k) {
+    case 0: return {val, t, p};
+    case 1: return {q, val, p};
+    case 2: return {p, val, t};
+    case 3: return {p, q, val};
+    case 4: return {t, p, val};
+    default: return {val, p, q};
+  }
+}
+
+void render_stage_png(const meshing::PolygonSoup& soup, const StageStyle& style,
+                      const sections::SectionSet* sections, const RenderOptions& opt,
+                      const std::string& png_path) {
+  const std::vector<std::int32_t>* value = soup.cell_array(style.color_by);
+  if (!value)
+    throw InputError(png_path, std::nullopt, style.color_by, "the stage file has no such cell array",
+                     "see docs/output.md for the arrays of each stage file");
+  XSECT_CHECK(value->size() == soup.polygons.size(), "colour array size");
+  const std::vector<std::int32_t>* cell = soup.cell_array("cell");
+  // Group polygons into cells (consecutive polygons with one "cell" value; else one each).
+  std::vector<std::size_t> starts;
+  for (std::size_t i = 0; i < soup.polygons.size(); ++i)
+    if (!cell || i == 0 || (*cell)[i] != (*cell)[i - 1]) starts.push_back(i);
+  starts.push_back(soup.polygons.size());
+  std::map<std::int32_t, const StageStyle::Entry*> table;
+  for (const auto& e : style.colors) table[e.value] = &e;
+
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  vtkNew<vtkCellArray> polys;
+  vtkNew<vtkUnsignedCharArray> rgb;
+  rgb->SetNumberOfComponents(3);
+  rgb->SetName("colors");
+  Bounds b;
+  std::set<std::int32_t> drawn;
+  std::vector<vtkIdType> ids;
+  for (std::size_t g = 0; g + 1 < starts.size(); ++g) {
+    // Vertex centroid of the cell (each vertex index once).
+    std::set<std::int32_t> verts;
+    for (std::size_t i = starts[g]; i < starts[g + 1]; ++i)
+      verts.insert(soup.polygons[i].begin(), soup.polygons[i].end());
+    Point3 c{0, 0, 0};
+    for (std::int32_t v : verts) c = c + soup.vertices[std::size_t(v)];
+    c = (1.0 / static_cast<double>(verts.size())) * c;
+    if (std::find(style.hidden.begin(), style.hidden.end(), (*value)[starts[g]]) != style.hidden.end())
+      continue;
+    if (style.clip_axis >= 0) {
+      const double x = style.clip_axis == 0 ? c.x : style.clip_axis == 1 ? c.y : c.z;
+      if (style.clip_keep_above ? !(x > style.clip_value) : !(x < style.clip_value)) continue;
+    }
+    std::map<std::int32_t, vtkIdType> point_of;
+    for (std::int32_t v : verts) {
+      const Point3 p = c + style.shrink * (soup.vertices[std::size_t(v)] - c);
+      b.add(p);
+      point_of[v] = pts->InsertNextPoint(p.x, p.y, p.z);
+    }
+    for (std::size_t i = starts[g]; i < starts[g + 1]; ++i) {
+      ids.clear();
+      for (std::int32_t v : soup.polygons[i]) ids.push_back(point_of[v]);
+      polys->InsertNextCell(static_cast<vtkIdType>(ids.size()), ids.data());
+      const auto it = table.find((*value)[i]);
+      const std::array<double, 3> col = it != table.end() ? it->second->color
+                                                          : std::array<double, 3>{0.6, 0.6, 0.6};
+      const unsigned char px[3] = {to_byte(col[0]), to_byte(col[1]), to_byte(col[2])};
+      rgb->InsertNextTypedTuple(px);
+      drawn.insert((*value)[i]);
+    }
+  }
+  if (b.empty())
+    throw InputError(png_path, std::nullopt, "", "nothing to render",
+                     style.clip_axis >= 0 || !style.hidden.empty() ? "--clip / --hide leave no cell to draw"
+                                                                    : "the stage file is empty");
+  vtkNew<vtkPolyData> pd;
+  pd->SetPoints(pts);
+  pd->SetPolys(polys);
+  pd->GetCellData()->SetScalars(rgb);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(pd);
+  mapper->SetScalarModeToUseCellData();
+  mapper->SetColorModeToDirectScalars();
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetInterpolationToFlat();
+  actor->GetProperty()->SetOpacity(opt.opacity);
+  if (style.edges) {
+    actor->GetProperty()->EdgeVisibilityOn();
+    actor->GetProperty()->SetEdgeColor(0.15, 0.15, 0.15);
+    actor->GetProperty()->SetLineWidth(1.0f);
+  }
+  vtkSmartPointer<vtkRenderer> ren = make_renderer();
+  ren->AddActor(actor);
+  if (sections) add_section_outlines(ren, *sections, b);
+  if (opt.legend) {
+    constexpr std::size_t max_entries = 24;
+    std::vector<LegendEntry> legend;
+    for (std::int32_t v : drawn) {
+      if (legend.size() + 1 == max_entries && drawn.size() > max_entries) {
+        legend.push_back({"+" + std::to_string(drawn.size() - legend.size()) + " more", {0.6, 0.6, 0.6}});
+        break;
+      }
+      const auto it = table.find(v);
+      legend.push_back({it != table.end() && !it->second->name.empty() ? it->second->name
+                                                                        : style.color_by + " " + std::to_string(v),
+                        it != table.end() ? it->second->color : std::array<double, 3>{0.6, 0.6, 0.6}});
+    }
+    add_legend(ren, legend);
+  }
+  shoot(ren, b, opt, png_path);
 }
 
 }  // namespace xsect::render

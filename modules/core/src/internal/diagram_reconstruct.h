@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "internal/pieces.h"
+#include "xsect/core/stages.h"
 
 namespace xsect::core::internal {
 
@@ -14,10 +15,12 @@ namespace xsect::core::internal {
 /// "interfaces", "conform" (appended to out.stats.stages).
 /// \pre pieces as build_pieces() returns them: pieces[0] covers the box. `images` indexed
 /// by section (may be empty: then every piece carries its own `label`).
+/// `stages` (optional) receives the diagram cells, label cells and interface regions
+/// (xsect/core/stages.h); their conversion is not counted in the stage timings.
 void reconstruct_from_pieces(const std::vector<Piece>& pieces,
                              const std::vector<ExtendedImage>& images, const Box3& box,
                              const ReconstructOptions& opt, const Progress& progress,
-                             Reconstruction& out);
+                             Reconstruction& out, StageDump* stages = nullptr);
 inline void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
                                     const ReconstructOptions& opt, const Progress& progress,
                                     Reconstruction& out) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "xsect/meshing/interface_mesh.h"
+#include "xsect/meshing/polygon_soup.h"
 #include "xsect/sections/section_set.h"
 
 namespace xsect::io {
@@ -20,6 +21,15 @@ std::string extension(MeshFormat f);  ///< "stl", ...
 
 void write_interface_vtp(const meshing::InterfaceMesh& m, const std::string& path);
 meshing::InterfaceMesh read_interface_vtp(const std::string& path);
+
+/// A polygon soup (e.g. a reconstruction stage, core::StageDump) as VTK XML PolyData:
+/// Float64 points, polygons, one Int32 cell array per soup cell array, one Float64 point
+/// array per soup point array (docs/output.md). Throws InputError naming the file.
+void write_polygon_soup_vtp(const meshing::PolygonSoup& s, const std::string& path);
+/// Reads any .vtp of polygons (no vertex, line or strip cells): every integer-valued
+/// one-component cell array becomes a soup cell array, every one-component point array a
+/// point array. Throws InputError naming the file (not VTP, non-polygon cells, bad indices).
+meshing::PolygonSoup read_polygon_soup_vtp(const std::string& path);
 
 /// Writes one label surface; `color` (RGB in [0,1]) is stored where the format allows (PLY,
 /// VTP). STL is binary.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "xsect/meshing/interface_mesh.h"
+#include "xsect/meshing/polygon_soup.h"
 #include "xsect/sections/section_set.h"
 
 namespace xsect::render {
@@ -40,5 +41,40 @@ struct SceneSurface {
 /// Throws xsect::InputError if the PNG cannot be written or nothing is to be drawn.
 void render_png(const std::vector<SceneSurface>& surfaces, const sections::SectionSet* sections,
                 const RenderOptions& opt, const std::string& png_path);
+
+/// Drawing a stage file (core::StageDump written by `xsect reconstruct --dump-stages`).
+struct StageStyle {
+  /// Integer cell array giving each polygon's colour (e.g. "label", "owner", "cell").
+  std::string color_by;
+  /// One colour and legend name per value; values not listed are drawn grey, unnamed.
+  struct Entry {
+    std::int32_t value = 0;
+    std::array<double, 3> color{0.5, 0.5, 0.5};
+    std::string name;
+  };
+  std::vector<Entry> colors;
+  /// Every cell (the polygons sharing a value of the cell array "cell"; each polygon alone
+  /// when there is none) is scaled by this factor about its vertex centroid, in (0, 1].
+  double shrink = 1.0;
+  /// Clipping: axis 0/1/2 = x/y/z, -1 = none. Cells whose vertex centroid is not on the
+  /// kept side (below `clip_value`, or above it when `clip_keep_above`) are not drawn.
+  int clip_axis = -1;
+  double clip_value = 0;
+  bool clip_keep_above = false;
+  bool edges = true;  ///< draw polygon edges (dark lines)
+  /// Values of `color_by` whose polygons are not drawn (e.g. label 0).
+  std::vector<std::int32_t> hidden;
+};
+
+/// Renders `soup` with flat-shaded polygons coloured by `style.color_by` (and the legend of
+/// the values drawn, at most 24 entries), plus the contours of `sections` if not null.
+/// Cells must be consecutive polygons. Throws xsect::InputError if the array is missing,
+/// nothing is left to draw after clipping, or the PNG cannot be written.
+void render_stage_png(const meshing::PolygonSoup& soup, const StageStyle& style,
+                      const sections::SectionSet* sections, const RenderOptions& opt,
+                      const std::string& png_path);
+
+/// A distinct colour for category `i` (golden-ratio hues), for ids without a colour table.
+std::array<double, 3> category_color(std::int64_t i);
 
 }  // namespace xsect::render
