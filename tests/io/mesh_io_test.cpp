@@ -243,3 +243,31 @@ TEST(WriteOutputMeshes, CreatesTheFolderWritesEveryLabelAndFormatAndRemovesStale
   EXPECT_NE(ply.find("property uchar red"), std::string::npos);
   EXPECT_NE(ply.find(std::string("\x00\x00\xff", 3)), std::string::npos);
 }
+
+TEST(PolygonSoupVtp, RoundTripKeepsPolygonsAndArraysExactly) {
+  const fs::path d = fresh_dir("soup");
+  meshing::PolygonSoup s;
+  s.vertices = {{0, 0, 0}, {1.0 / 3.0, 0, 0}, {1, 1, 0}, {0, 1, 1e-300}, {0.1, 0.2, 0.3}};
+  s.polygons = {{0, 1, 2, 3}, {0, 1, 4}};  // a quad and a triangle
+  s.add_cell_array("cell") = {7, -6};
+  s.add_cell_array("label") = {0, 2};
+  s.add_point_array("arrival_time") = {0, 0.5, 1, 1.5, 2.0 / 3.0};
+  write_polygon_soup_vtp(s, (d / "s.vtp").string());
+  const meshing::PolygonSoup r = read_polygon_soup_vtp((d / "s.vtp").string());
+  EXPECT_EQ(r.vertices, s.vertices);
+  EXPECT_EQ(r.polygons, s.polygons);
+  ASSERT_NE(r.cell_array("cell"), nullptr);
+  EXPECT_EQ(*r.cell_array("cell"), *s.cell_array("cell"));
+  ASSERT_NE(r.cell_array("label"), nullptr);
+  EXPECT_EQ(*r.cell_array("label"), *s.cell_array("label"));
+  ASSERT_NE(r.point_array("arrival_time"), nullptr);
+  EXPECT_EQ(*r.point_array("arrival_time"), *s.point_array("arrival_time"));
+  EXPECT_EQ(r.cell_array("owner"), nullptr);
+
+  // The interface mesh reader is stricter: a quad is refused, naming the file.
+  const std::string msg = expect_input_error([&] { read_interface_vtp((d / "s.vtp").string()); });
+  EXPECT_NE(msg.find("s.vtp"), std::string::npos);
+  write_text(d / "text.vtp", "hello, not xml\n");
+  EXPECT_NE(expect_input_error([&] { read_polygon_soup_vtp((d / "text.vtp").string()); }).find("text.vtp"),
+            std::string::npos);
+}

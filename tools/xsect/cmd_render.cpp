@@ -195,8 +195,8 @@ int run_stage(const RenderArgs& a) {
 
 int run(const RenderArgs& a) {
   if (fs::is_regular_file(a.outdir) && fs::path(a.outdir).extension() == ".vtp") return run_stage(a);
-  if (!a.color_by.empty() || !a.clip.empty() || !a.labels.empty())
-    throw xsect::InputError(a.outdir, std::nullopt, "", "--color-by, --clip and --labels apply to stage files",
+  if (!a.color_by.empty() || !a.clip.empty() || !a.labels.empty() || !a.hide.empty())
+    throw xsect::InputError(a.outdir, std::nullopt, "", "--color-by, --clip, --hide and --labels apply to stage files",
                             "give a stage .vtp written by 'xsect reconstruct --dump-stages'");
   if (!fs::is_directory(a.outdir))
     throw xsect::InputError(a.outdir, std::nullopt, "", "not a folder",
