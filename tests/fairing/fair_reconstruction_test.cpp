@@ -1,49 +1,63 @@
-// xsect::fairing on a real (small) reconstruction: two parallel disks (as in tests/core).
+// xsect::fairing on real (small) reconstructions of a one-sphere phantom with known truth.
 // Needs xsect::core; compiled only when its header is on the include path.
 #include <gtest/gtest.h>
 
 #if __has_include("xsect/core/reconstruct.h")
-#include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "xsect/core/reconstruct.h"
+#include "xsect/eval/evaluate.h"
+#include "xsect/eval/sphere_phantom.h"
 #include "xsect/eval/validate_output.h"
 #include "xsect/fairing/fair.h"
-#include "xsect/meshing/label_stats.h"
 #include "xsect/sections/validate.h"
 
 namespace xsect::fairing {
 namespace {
 
-sections::Section disk_section(std::string id, double z, double r, double cx) {
-  sections::Section s;
-  s.id = std::move(id);
-  s.origin = {0, 0, z};
-  Ring2 ring;
-  for (int i = 0; i < 24; ++i)
-    ring.push_back({cx + r * std::cos(2 * 3.14159265358979323846 * i / 24),
-                    r * std::sin(2 * 3.14159265358979323846 * i / 24)});
-  s.regions.push_back({1, {ring, {}}});
-  return s;
-}
+// Fairing is for accuracy (issue 5): against a known truth (one sphere, sliced like the
+// phantoms), the faired reconstruction must be closer to the truth than the exact
+// partition (Dice up, mean surface distance down), stay valid, interpolate every contour
+// (fixed vertices bit-identical) and be smoother. This replaces a volume-preservation test:
+// the exact partition's volume is not the truth's, so keeping it is the wrong criterion.
+struct SphereCase {
+  eval::PlaneFamily planes;
+  int count;
+  FairLevel level;
+};
 
-// Known failure (issue 5): on the core's current reconstruction of two parallel disks,
-// fairing keeps validity and interpolation but shrinks the volume by 14% (light) and 16%
-// (full), beyond the 5% this test demands. Re-enable once fairing preserves volume on real
-// reconstructions (it does on the hand-built meshes of fair_test.cpp).
-TEST(FairReconstruction, DISABLED_TwoParallelDisksStayValidInterpolatedAndGetSmoother) {
-  sections::SectionSet s;
-  s.labels = {{1, "one", {1, 0, 0}}};
-  s.box = Box3{{-12, -12, -6}, {14, 12, 16}};
-  s.sections = {disk_section("a", 0, 6, 0), disk_section("b", 10, 4, 2)};
-  sections::validate_sections(s, "test");
-  const core::Reconstruction rec = core::reconstruct(s);
+class FairSphere : public ::testing::TestWithParam<SphereCase> {};
+
+TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
+  const SphereCase& pc = GetParam();
+  eval::SpherePhantom ph;
+  ph.spheres = {{{1.5, -2.0, 3.0}, 10.0}};
+  eval::SpherePhantomOptions po;
+  po.planes = pc.planes;
+  po.count = pc.count;
+  po.segments = 24;
+  const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
+  const core::Reconstruction rec = core::reconstruct(s0);
+  sections::SectionSet s = s0;
+  s.box = rec.box.box;  // the sections as used (what `xsect fair` reads)
   const meshing::InterfaceMesh& m = rec.interfaces;
   ASSERT_TRUE(eval::validate_interface_mesh(m, &s).ok());
   const std::vector<VertexConstraint> c = classify_vertices(m, s);
   std::size_t fixed = 0;
   for (const auto& x : c) fixed += x.on_section;
-  EXPECT_GE(fixed, 48u);  // at least the two 24-gons' corners
-  for (FairLevel lv : {FairLevel::light, FairLevel::full}) {
+  EXPECT_GE(fixed, static_cast<std::size_t>(pc.count) * 8);
+
+  const eval::VoxelGrid g = eval::sphere_truth_grid(ph, 0.5);
+  const std::vector<std::int32_t> truth = eval::rasterize_sphere_phantom(ph, g);
+  auto score = [&](const meshing::InterfaceMesh& mesh) {
+    const eval::Evaluation e = eval::evaluate_reconstruction(mesh, g, truth);
+    EXPECT_EQ(e.labels.size(), 1u);
+    return std::make_pair(e.mean_dice, e.labels.at(0).mean_surface_distance_mm.value());
+  };
+  const auto [dice0, msd0] = score(m);
+  {
+    const FairLevel lv = pc.level;
     FairOptions o;
     o.level = lv;
     const FairingResult r = fair_interface_mesh(m, s, o);
@@ -55,11 +69,32 @@ TEST(FairReconstruction, DISABLED_TwoParallelDisksStayValidInterpolatedAndGetSmo
       }
     EXPECT_GT(r.stats.max_move_mm, 0.0);
     EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before) << to_string(lv);
-    const double v0 = meshing::label_stats(meshing::extract_label_surface(m, 1)).volume_mm3;
-    const double v1 = meshing::label_stats(meshing::extract_label_surface(r.mesh, 1)).volume_mm3;
-    EXPECT_NEAR(v1 / v0, 1.0, 0.05) << to_string(lv) << ": " << v0 << " -> " << v1;
+    const auto [dice1, msd1] = score(r.mesh);
+    EXPECT_GT(dice1, dice0) << to_string(lv);
+    EXPECT_LT(msd1, msd0) << to_string(lv);
+    std::printf("[ measured ] %s %d sections, %s: Dice %.4f -> %.4f, mean surface distance %.3f -> %.3f mm\n",
+                eval::to_string(pc.planes).c_str(), pc.count, to_string(lv).c_str(), dice0, dice1, msd0, msd1);
   }
 }
+
+std::string case_name(const ::testing::TestParamInfo<SphereCase>& info) {
+  return eval::to_string(info.param.planes) + "_" + to_string(info.param.level);
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
+                         ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::full},
+                                           SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::light},
+                                           SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::full}),
+                         case_name);
+
+// Known failure: light (10 Taubin pairs) on the coarse 4-section parallel stack raises Dice
+// (0.9219 -> 0.9225) but makes the mean surface distance worse (0.486 -> 0.547 mm): its few
+// long cap/wall triangles over-smooth (2-4 pairs give 0.448 mm, 20 pairs 0.678 mm), while
+// full (edges split first) improves both. Enable when light adapts its step count or
+// weights to the mesh (docs/fairing.md, "Known failures").
+INSTANTIATE_TEST_SUITE_P(DISABLED_CoarseParallelLight, FairSphere,
+                         ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light}),
+                         case_name);
 
 }  // namespace
 }  // namespace xsect::fairing

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "xsect/command.h"
+#include "xsect/fairing_report.h"
 #include "xsect/common/errors.h"
 #include "xsect/fairing/fair.h"
 #include "xsect/io/mesh_io.h"
@@ -14,6 +15,72 @@
 #include "xsect/sections/io.h"
 
 namespace xsect::cli {
+
+void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt) {
+  c->add_option("--fair", level,
+                "fairing: none (the exact piecewise-planar partition), light (guarded Taubin "
+                "smoothing, no new vertices), full (split long edges first); docs/fairing.md")
+      ->check(CLI::IsMember({"none", "light", "full"}))
+      ->capture_default_str();
+  c->add_option("--fair-iterations", opt.iterations,
+                "Taubin lambda/mu pairs (0: the level's default, light 10, full 20)")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
+}
+
+namespace {
+nlohmann::json angles_json(const fairing::MinAngleStats& a) {
+  return {{"min_deg", a.min_deg}, {"p5_deg", a.p5_deg}, {"median_deg", a.median_deg},
+          {"below_10deg", a.below_10}, {"below_30deg", a.below_30}};
+}
+}  // namespace
+
+nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::FairingResult& r,
+                            const fairing::FairOptions& opt) {
+  const fairing::FairingStats& st = r.stats;
+  nlohmann::json rep;
+  rep["options"] = {{"fair", fairing::to_string(st.level)},
+                    {"iterations", st.iterations},
+                    {"lambda", st.lambda},
+                    {"mu", st.mu},
+                    {"split_factor", opt.split_factor},
+                    {"split_passes", opt.split_passes},
+                    {"max_halvings", opt.max_halvings}};
+  rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
+                 {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
+                 {"edges_split", st.edges_split}};
+  rep["vertices"] = {{"fixed_on_section", st.fixed_on_section}, {"fixed_corners", st.fixed_corners},
+                     {"curve", st.curve_vertices}, {"box_face", st.box_face_vertices},
+                     {"free", st.free_vertices}};
+  rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
+                  {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone}};
+  rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
+  rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
+  rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
+                     {"smooth", st.seconds_smooth}};
+  nlohmann::json labels = nlohmann::json::array();
+  for (const sections::Label l : meshing::labels_in(r.mesh)) {
+    const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));
+    const auto after = meshing::label_stats(meshing::extract_label_surface(r.mesh, l));
+    labels.push_back({{"id", l}, {"volume_before_mm3", before.volume_mm3},
+                      {"volume_after_mm3", after.volume_mm3}, {"area_before_mm2", before.area_mm2},
+                      {"area_after_mm2", after.area_mm2}});
+  }
+  rep["labels"] = labels;
+  return rep;
+}
+
+std::string fairing_summary(const fairing::FairingStats& st) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "fair %s: %zu vertices moved up to %.3g mm, roughness %.4g -> %.4g, median "
+                "min-angle %.1f -> %.1f deg",
+                fairing::to_string(st.level).c_str(), st.vertices_in, st.max_move_mm,
+                st.roughness_before, st.roughness_after, st.angles_before.median_deg,
+                st.angles_after.median_deg);
+  return buf;
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -60,39 +127,11 @@ int run_fair(FairArgs a) {
       fs::path(sections_path).filename() != "sections.json")
     sections::write_sections_json(s, (out / "sections.json").string());
 
-  const fairing::FairingStats& st = r.stats;
-  nlohmann::json rep;
+  nlohmann::json rep = fairing_json(m, r, a.opt);
   rep["version"] = XSECT_VERSION;
   rep["input"] = a.indir;
   rep["sections"] = sections_path;
-  rep["options"] = {{"fair", fairing::to_string(st.level)},
-                    {"iterations", st.iterations},
-                    {"lambda", st.lambda},
-                    {"mu", st.mu},
-                    {"split_factor", a.opt.split_factor},
-                    {"split_passes", a.opt.split_passes},
-                    {"max_halvings", a.opt.max_halvings},
-                    {"formats", formats_csv}};
-  rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
-                 {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
-                 {"edges_split", st.edges_split}};
-  rep["vertices"] = {{"fixed_on_section", st.fixed_on_section}, {"fixed_corners", st.fixed_corners},
-                     {"curve", st.curve_vertices}, {"box_face", st.box_face_vertices},
-                     {"free", st.free_vertices}};
-  rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
-                  {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone}};
-  rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
-  rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
-                     {"smooth", st.seconds_smooth}};
-  nlohmann::json labels = nlohmann::json::array();
-  for (const sections::Label l : meshing::labels_in(r.mesh)) {
-    const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));
-    const auto after = meshing::label_stats(meshing::extract_label_surface(r.mesh, l));
-    labels.push_back({{"id", l}, {"volume_before_mm3", before.volume_mm3},
-                      {"volume_after_mm3", after.volume_mm3}, {"area_before_mm2", before.area_mm2},
-                      {"area_after_mm2", after.area_mm2}});
-  }
-  rep["labels"] = labels;
+  rep["options"]["formats"] = formats_csv;
   rep["outputs"] = written;
   rep["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string rep_path = (out / "fairing.json").string();
@@ -100,9 +139,7 @@ int run_fair(FairArgs a) {
   f << rep.dump(2) << "\n";
   if (!f) throw InputError(rep_path, std::nullopt, "", "cannot write the file");
   if (!globals().quiet)
-    std::fprintf(stderr, "xsect: fair %s: %zu vertices moved up to %.3g mm, roughness %.4g -> %.4g -> %s\n",
-                 fairing::to_string(st.level).c_str(), st.vertices_in, st.max_move_mm,
-                 st.roughness_before, st.roughness_after, out.string().c_str());
+    std::fprintf(stderr, "xsect: %s -> %s\n", fairing_summary(r.stats).c_str(), out.string().c_str());
   return 0;
 }
 
@@ -120,15 +157,9 @@ Register reg{35, [](CLI::App& app) -> std::function<int()> {
       ->required()
       ->check(CLI::ExistingDirectory);
   c->add_option("-o,--output", args->outdir, "output folder (default: OUTDIR)");
-  c->add_option("--fair", args->level, "none|light|full")
-      ->check(CLI::IsMember({"none", "light", "full"}))
-      ->capture_default_str();
+  add_fair_options(c, args->level, args->opt);
   c->add_option("--sections", args->sections, "the sections the mesh interpolates (with its box)")
       ->check(CLI::ExistingFile);
-  c->add_option("--fair-iterations", args->opt.iterations,
-                "Taubin lambda/mu pairs (0: light 10, full 20)")
-      ->check(CLI::Range(0, 10000))
-      ->capture_default_str();
   c->add_option("--format", args->formats, "label surface formats (default: those in OUTDIR)");
   c->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
   return [args] { return run_fair(*args); };

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "xsect/command.h"
+#include "xsect/fairing_report.h"
 #include "xsect/labelmap.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
@@ -40,6 +41,8 @@ struct ReconstructArgs {
   std::string labelmap;  ///< --labelmap REF (empty: none)
   core::ReconstructOptions opt;
   double margin = 0;
+  std::string fair = "light";  ///< --fair none|light|full (docs/fairing.md: why light)
+  fairing::FairOptions fair_opt;
 };
 
 int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
@@ -54,15 +57,23 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   if (margin_set) opt.margin_mm = a.margin;
   const core::Reconstruction r = core::reconstruct(s, opt, stderr_progress());
 
-  std::filesystem::create_directories(a.outdir);
-  const std::vector<std::string> written =
-      io::write_output_meshes(r.interfaces, a.outdir, formats, s.labels);
   sections::SectionSet used = s;
   used.box = r.box.box;
+  // Fairing (DESIGN.md §3 step 7) on the exact partition, against the sections as used
+  // (with the box), so contours and box faces are kept.
+  fairing::FairOptions fair_opt = a.fair_opt;
+  fair_opt.level = fairing::parse_fair_level(a.fair);
+  const fairing::FairingResult faired =
+      fairing::fair_interface_mesh(r.interfaces, used, fair_opt, stderr_progress());
+  const meshing::InterfaceMesh& out_mesh = faired.mesh;
+
+  std::filesystem::create_directories(a.outdir);
+  const std::vector<std::string> written =
+      io::write_output_meshes(out_mesh, a.outdir, formats, s.labels);
   const std::string sections_path = (std::filesystem::path(a.outdir) / "sections.json").string();
   sections::write_sections_json(used, sections_path);
   if (!a.labelmap.empty())
-    write_labelmap_on_reference(r.interfaces, a.labelmap,
+    write_labelmap_on_reference(out_mesh, a.labelmap,
                                 (std::filesystem::path(a.outdir) / "labelmap.nrrd").string());
 
   nlohmann::json rep;
@@ -72,7 +83,8 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   rep["options"] = {{"margin_mm", opt.margin_mm ? nlohmann::json(*opt.margin_mm) : nlohmann::json()},
                     {"extension_speed", opt.extension_speed},
                     {"threads", opt.threads},
-                    {"formats", a.formats}};
+                    {"formats", a.formats},
+                    {"fair", a.fair}};
   rep["box"] = {{"min", point_json(r.box.box.min)},
                 {"max", point_json(r.box.box.max)},
                 {"from_input", r.box.from_input},
@@ -95,12 +107,14 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& sg : st.stages) stages[sg.name] = sg.seconds;
   rep["stages_s"] = stages;
+  // table1 describes the exact partition; "fairing" the step from it to the output meshes.
+  rep["fairing"] = fairing_json(r.interfaces, faired, fair_opt);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   rep["peak_memory_mb"] = double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
   nlohmann::json labels = nlohmann::json::array();
-  for (const sections::Label l : meshing::labels_in(r.interfaces)) {
-    const meshing::LabelStats ls = meshing::label_stats(meshing::extract_label_surface(r.interfaces, l));
+  for (const sections::Label l : meshing::labels_in(out_mesh)) {
+    const meshing::LabelStats ls = meshing::label_stats(meshing::extract_label_surface(out_mesh, l));
     const sections::LabelInfo* info = s.find_label(l);
     labels.push_back({{"id", l},
                       {"name", info ? info->name : std::string()},
@@ -127,6 +141,8 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
                  "%.2f s -> %s\n",
                  st.sections, st.pieces, st.diagram_cells, st.label_cells, st.output_triangles,
                  st.seconds_total, a.outdir.c_str());
+  if (!globals().quiet && fair_opt.level != fairing::FairLevel::none)
+    std::fprintf(stderr, "xsect: %s\n", fairing_summary(faired.stats).c_str());
   return 0;
 }
 
@@ -154,6 +170,7 @@ Register reg{30, [](CLI::App& app) -> std::function<int()> {
                  "also write OUTDIR/labelmap.nrrd: the labels on the grid of this 3D reference "
                  "volume (NIfTI, NRRD, MetaImage), e.g. for 3D Slicer")
       ->check(CLI::ExistingFile);
+  add_fair_options(rc, args->fair, args->fair_opt);
   rc->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
   return [args, margin] { return run_reconstruct(*args, margin->count() > 0); };
 }};

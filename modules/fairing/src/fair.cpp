@@ -249,6 +249,35 @@ double roughness(const InterfaceMesh& m) {
   return count ? sum / static_cast<double>(count) : 0.0;
 }
 
+MinAngleStats min_angle_stats(const InterfaceMesh& m) {
+  MinAngleStats st;
+  if (m.triangles.empty()) return st;
+  std::vector<double> a;
+  a.reserve(m.triangles.size());
+  auto angle = [](const Point3& o, const Point3& p, const Point3& q) {
+    const Point3 u = p - o, v = q - o;
+    return std::atan2(norm(cross(u, v)), dot(u, v)) * 180.0 / kPi;
+  };
+  for (const Tri& t : m.triangles) {
+    const Point3& p = m.vertices[t[0]];
+    const Point3& q = m.vertices[t[1]];
+    const Point3& r = m.vertices[t[2]];
+    a.push_back(std::min({angle(p, q, r), angle(q, r, p), angle(r, p, q)}));
+  }
+  std::sort(a.begin(), a.end());
+  const std::size_t n = a.size();
+  auto rank = [&](double f) {  // nearest rank: the ceil(f n)-th smallest
+    const auto k = static_cast<std::size_t>(std::ceil(f * static_cast<double>(n)));
+    return a[std::min(n, std::max<std::size_t>(k, 1)) - 1];
+  };
+  st.min_deg = a.front();
+  st.p5_deg = rank(0.05);
+  st.median_deg = rank(0.5);
+  st.below_10 = static_cast<double>(std::lower_bound(a.begin(), a.end(), 10.0) - a.begin()) / static_cast<double>(n);
+  st.below_30 = static_cast<double>(std::lower_bound(a.begin(), a.end(), 30.0) - a.begin()) / static_cast<double>(n);
+  return st;
+}
+
 FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::SectionSet& s,
                                   const FairOptions& opt, const Progress& progress) {
   XSECT_CHECK(in.label_front.size() == in.triangles.size() && in.label_back.size() == in.triangles.size(),
@@ -263,6 +292,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
   st.vertices_in = in.vertices.size();
   st.triangles_in = in.triangles.size();
   st.roughness_before = roughness(in);
+  st.angles_before = min_angle_stats(in);
   InterfaceMesh& m = r.mesh;
 
   if (opt.level != FairLevel::none) {
@@ -399,6 +429,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
   st.vertices_out = m.vertices.size();
   st.triangles_out = m.triangles.size();
   st.roughness_after = roughness(m);
+  st.angles_after = min_angle_stats(m);
   progress("fair-smooth", 1);
   return r;
 }

@@ -77,6 +77,16 @@ struct VertexConstraint {
 std::vector<VertexConstraint> classify_vertices(const meshing::InterfaceMesh& m,
                                                 const sections::SectionSet& sections);
 
+/// Distribution of the smallest angle of each triangle (mesh quality), in degrees.
+struct MinAngleStats {
+  double min_deg = 0, p5_deg = 0, median_deg = 0;  ///< minimum, 5th percentile, median
+  double below_10 = 0, below_30 = 0;               ///< fraction of triangles under 10° / 30°
+};
+
+/// Min-angle distribution of `m` (nearest-rank percentiles). All zero for no triangles.
+/// O(T log T).
+MinAngleStats min_angle_stats(const meshing::InterfaceMesh& m);
+
 struct FairingStats {
   FairLevel level = FairLevel::none;
   int iterations = 0;                 ///< Taubin pairs run
@@ -89,6 +99,7 @@ struct FairingStats {
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
   double max_move_mm = 0, mean_move_mm = 0;  ///< final displacement of input vertices
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
+  MinAngleStats angles_before, angles_after;          ///< mesh quality
   double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0;
 };
 
