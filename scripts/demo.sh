@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled default: four-sphere phantom (15 labelled domains) sliced by
-# fan-shaped partial frames -> exact reconstruction -> validation -> picture.
+# 20 oblique full planes -> reconstruction (exact partition, then light fairing) ->
+# validation -> picture. (The fan family of partial frames does not reconstruct yet:
+# the core's CDT refuses it, docs/core.md.)
 # Usage: scripts/demo.sh [OUTDIR]   (default: ./xsect-demo)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,7 +14,7 @@ cmake --build "$build" -j"$(nproc)" --target xsect
 x="$build/tools/xsect"
 mkdir -p "$out"
 "$x" phantom spheres --planes oblique -o "$out/phantom"
-"$x" reconstruct "$out/phantom/sections.json" -o "$out/reconstruction"
+"$x" reconstruct "$out/phantom/sections.json" -o "$out/reconstruction" --fair light
 "$x" validate "$out/reconstruction" --sections "$out/phantom/sections.json"
 if "$x" --help | grep -q "^  render"; then
   xvfb-run -a "$x" render "$out/reconstruction" -o "$out/picture.png" --sections

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -213,6 +214,26 @@ TEST(FairInterfaceMesh, VerticesOnKnownRegionsStayBitIdenticalAndContoursAreInte
   }
   EXPECT_TRUE(moved_in_z4);
   EXPECT_GT(r.stats.max_move_mm, 0.05);
+}
+
+// The core's double vertices are not always within 1 ulp of their section plane (oblique
+// phantom: 1.06 ulp-boxes off), yet the validator holds them to the contour (it matches
+// within 1e-9 of the diagonal, docs/output.md). Such a vertex must be fixed too; one
+// clearly off the plane must not.
+TEST(FairInterfaceMesh, VertexAFewUlpsOffAKnownRegionIsFixedLikeTheValidatorSeesIt) {
+  InterfaceMesh m = stacked_boxes();
+  const sections::SectionSet s = sections_through_boxes();
+  std::size_t nudged = m.vertices.size();
+  for (std::size_t i = 0; i < m.vertices.size() && nudged == m.vertices.size(); ++i)
+    if (m.vertices[i].z == 2) nudged = i;
+  ASSERT_LT(nudged, m.vertices.size());
+  for (int k = 0; k < 4; ++k)  // 4 ulps above the plane
+    m.vertices[nudged].z = std::nextafter(m.vertices[nudged].z, 3.0);
+  std::vector<VertexConstraint> c = classify_vertices(m, s);
+  EXPECT_TRUE(c[nudged].on_section);
+  m.vertices[nudged].z = 2 + 1e-3;  // far beyond 1e-9 of the diagonal
+  c = classify_vertices(m, s);
+  EXPECT_FALSE(c[nudged].on_section);
 }
 
 TEST(FairInterfaceMesh, BoxFaceVerticesMoveWithinTheFacePlane) {

@@ -100,15 +100,19 @@ bool rectangle_meets_known(const ExactSection& e, const K::Point_2& q, const FT&
 
 }  // namespace
 
-std::vector<char> on_known_regions(const std::vector<Point3>& pts,
-                                   const sections::SectionSet& s) {
+std::vector<char> on_known_regions(const std::vector<Point3>& pts, const sections::SectionSet& s,
+                                   double slack_mm) {
   std::vector<char> on(pts.size(), 0);
   std::vector<ExactSection> ex;
   ex.reserve(s.sections.size());
   for (const auto& sec : s.sections) ex.push_back(exact_section(sec));
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Point3& p = pts[i];
-    const double h[3] = {ulp(p.x), ulp(p.y), ulp(p.z)};
+    // Half-widths rounded up, so the box holds every point within ulp + slack.
+    auto up = [&](double x) {
+      return std::nextafter(ulp(x) + slack_mm, std::numeric_limits<double>::infinity());
+    };
+    const double h[3] = {up(p.x), up(p.y), up(p.z)};
     for (std::size_t k = 0; k < s.sections.size() && !on[i]; ++k) {
       const sections::Section& sec = s.sections[k];
       // Cheap reject: the plane is certainly farther than the slack (interval bound).

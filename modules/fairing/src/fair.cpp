@@ -73,6 +73,29 @@ std::uint8_t box_bits(const Point3& p, const Box3& b) {
   return bits;
 }
 
+/// The distance within which eval::validate_interface_mesh takes a mesh vertex for a contour
+/// vertex (docs/output.md: 1e-9 of the diagonal of all mesh and contour points). The core's
+/// double vertices are not always within 1 ulp of their section plane (measured: contour
+/// vertices of the oblique phantom 1.06 ulp-boxes off it), so the 1-ulp box alone frees
+/// vertices the validator holds to a contour. Fixing every vertex
+/// within this distance of a known region only fixes more (never frees one on it).
+double interpolation_slack(const InterfaceMesh& m, const sections::SectionSet& s) {
+  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  auto grow = [&](const Point3& p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  };
+  for (const Point3& p : m.vertices) grow(p);
+  for (const auto& sec : s.sections)
+    for (const auto& r : sec.regions) {
+      for (const auto& p : r.shape.outer) grow(sec.to_world(p));
+      for (const auto& h : r.shape.holes)
+        for (const auto& p : h) grow(sec.to_world(p));
+    }
+  if (!(hi.x >= lo.x)) return 0;
+  return 1e-9 * norm(hi - lo);
+}
+
 /// Classification with the junction-curve neighbours the smoother needs.
 struct Classified {
   std::vector<VertexConstraint> c;
@@ -86,7 +109,7 @@ Classified classify(const InterfaceMesh& m, const sections::SectionSet& s) {
   out.curve_nb.assign(V, {-1, -1});
   const Box3 box = box_for(m, s);
   for (std::size_t i = 0; i < V; ++i) out.c[i].box_faces = box_bits(m.vertices[i], box);
-  const std::vector<char> on = detail::on_known_regions(m.vertices, s);
+  const std::vector<char> on = detail::on_known_regions(m.vertices, s, interpolation_slack(m, s));
   for (std::size_t i = 0; i < V; ++i) out.c[i].on_section = on[i];
 
   // Box face of a triangle: faces shared by its three vertices.

@@ -14,9 +14,10 @@
 namespace xsect::fairing::detail {
 
 /// Per vertex: may the exact point it was rounded from lie on the closed known region of
-/// some section (see classify_vertices in fair.h)? O(V·S) filtered exact tests.
-std::vector<char> on_known_regions(const std::vector<Point3>& p,
-                                   const sections::SectionSet& s);
+/// some section (see classify_vertices in fair.h)? The point is taken as the box
+/// p ± (1 ulp + `slack_mm`) per coordinate. O(V·S) filtered exact tests.
+std::vector<char> on_known_regions(const std::vector<Point3>& p, const sections::SectionSet& s,
+                                   double slack_mm);
 
 /// Exact side (-1, 0, +1) of p with respect to the plane of every section: sign of
 /// (p - o)·(u × v), interval-filtered, Epeck when the filter fails. Appends S values.
