@@ -4,13 +4,18 @@
 
 #if __has_include("xsect/core/reconstruct.h")
 #include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
+
+#include "common/run_cli.h"
 
 #include "xsect/core/reconstruct.h"
 #include "xsect/eval/evaluate.h"
 #include "xsect/eval/sphere_phantom.h"
 #include "xsect/eval/validate_output.h"
 #include "xsect/fairing/fair.h"
+#include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
 namespace xsect::fairing {
@@ -95,6 +100,44 @@ INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
 INSTANTIATE_TEST_SUITE_P(DISABLED_CoarseParallelLight, FairSphere,
                          ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light}),
                          case_name);
+
+// `xsect reconstruct --fair`: light by default, none writes the exact partition, the
+// fairing record is in report.json and both outputs validate with their sections.
+TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
+  namespace fs = std::filesystem;
+  const fs::path d = test::fresh_dir("reconstruct_fair");
+  eval::SpherePhantom ph;
+  ph.spheres = {{{0, 0, 0}, 8.0}};
+  eval::SpherePhantomOptions po;
+  po.planes = eval::PlaneFamily::parallel;
+  po.count = 3;
+  po.segments = 16;
+  sections::write_sections_json(eval::make_sphere_phantom_sections(ph, po), (d / "in.json").string());
+  auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
+  for (const char* level : {"", "none", "full"}) {
+    const fs::path out = d / (std::string("out_") + level);
+    const std::string opt = *level ? std::string(" --fair ") + level : std::string();
+    const auto r = test::run_cli("-q reconstruct " + q(d / "in.json") + " -o " + q(out) + opt);
+    ASSERT_EQ(r.exit_code, 0) << level << r.err;
+    const auto rep = nlohmann::json::parse(test::slurp(out / "report.json"));
+    const std::string expect = *level ? level : "light";
+    EXPECT_EQ(rep["options"]["fair"], expect);
+    const auto& f = rep.at("fairing");
+    EXPECT_EQ(f["options"]["fair"], expect);
+    EXPECT_EQ(f["mesh"]["vertices_in"], rep["table1"]["output_vertices"]);
+    if (expect == "none") {
+      EXPECT_EQ(f["moves"]["max_mm"].get<double>(), 0.0);
+    } else {
+      EXPECT_GT(f["moves"]["max_mm"].get<double>(), 0.0);
+      EXPECT_LT(f["roughness"]["after"].get<double>(), f["roughness"]["before"].get<double>());
+    }
+    EXPECT_TRUE(f["min_angle"]["after"].contains("median_deg"));
+    const auto v = test::run_cli("validate " + q(out) + " --sections " + q(d / "in.json"));
+    EXPECT_EQ(v.exit_code, 0) << level << v.out << v.err;
+  }
+  const auto bad = test::run_cli("reconstruct " + q(d / "in.json") + " -o " + q(d / "x") + " --fair medium");
+  EXPECT_EQ(bad.exit_code, 2);
+}
 
 }  // namespace
 }  // namespace xsect::fairing
