@@ -35,8 +35,11 @@ TEST(ReconstructLabelmap, WritesTheLabelsOnTheReferenceGrid) {
   ref.values.assign(20 * 20 * 4, 0);
   ingest::write_label_volume(ref, (dir / "ref.nrrd").string());
 
+  // --fair none: the asserted prism is the exact partition's (light fairing, the default,
+  // rounds the prism's edges inward by more than half a voxel, docs/fairing.md).
   auto r = test::run_cli("-q reconstruct '" + (dir / "in.json").string() + "' -o '" +
-                         (dir / "out").string() + "' --labelmap '" + (dir / "ref.nrrd").string() + "'");
+                         (dir / "out").string() + "' --fair none --labelmap '" +
+                         (dir / "ref.nrrd").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const ingest::LabelVolume lm = ingest::read_label_volume((dir / "out" / "labelmap.nrrd").string());
   ASSERT_EQ(lm.size, ref.size);
