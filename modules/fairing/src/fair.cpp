@@ -73,6 +73,29 @@ std::uint8_t box_bits(const Point3& p, const Box3& b) {
   return bits;
 }
 
+/// The distance within which eval::validate_interface_mesh takes a mesh vertex for a contour
+/// vertex (docs/output.md: 1e-9 of the diagonal of all mesh and contour points). The core's
+/// double vertices are not always within 1 ulp of their section plane (measured: contour
+/// vertices of the oblique phantom 1.06 ulp-boxes off it), so the 1-ulp box alone frees
+/// vertices the validator holds to a contour. Fixing every vertex
+/// within this distance of a known region only fixes more (never frees one on it).
+double interpolation_slack(const InterfaceMesh& m, const sections::SectionSet& s) {
+  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  auto grow = [&](const Point3& p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  };
+  for (const Point3& p : m.vertices) grow(p);
+  for (const auto& sec : s.sections)
+    for (const auto& r : sec.regions) {
+      for (const auto& p : r.shape.outer) grow(sec.to_world(p));
+      for (const auto& h : r.shape.holes)
+        for (const auto& p : h) grow(sec.to_world(p));
+    }
+  if (!(hi.x >= lo.x)) return 0;
+  return 1e-9 * norm(hi - lo);
+}
+
 /// Classification with the junction-curve neighbours the smoother needs.
 struct Classified {
   std::vector<VertexConstraint> c;
@@ -86,7 +109,7 @@ Classified classify(const InterfaceMesh& m, const sections::SectionSet& s) {
   out.curve_nb.assign(V, {-1, -1});
   const Box3 box = box_for(m, s);
   for (std::size_t i = 0; i < V; ++i) out.c[i].box_faces = box_bits(m.vertices[i], box);
-  const std::vector<char> on = detail::on_known_regions(m.vertices, s);
+  const std::vector<char> on = detail::on_known_regions(m.vertices, s, interpolation_slack(m, s));
   for (std::size_t i = 0; i < V; ++i) out.c[i].on_section = on[i];
 
   // Box face of a triangle: faces shared by its three vertices.
@@ -249,6 +272,35 @@ double roughness(const InterfaceMesh& m) {
   return count ? sum / static_cast<double>(count) : 0.0;
 }
 
+MinAngleStats min_angle_stats(const InterfaceMesh& m) {
+  MinAngleStats st;
+  if (m.triangles.empty()) return st;
+  std::vector<double> a;
+  a.reserve(m.triangles.size());
+  auto angle = [](const Point3& o, const Point3& p, const Point3& q) {
+    const Point3 u = p - o, v = q - o;
+    return std::atan2(norm(cross(u, v)), dot(u, v)) * 180.0 / kPi;
+  };
+  for (const Tri& t : m.triangles) {
+    const Point3& p = m.vertices[t[0]];
+    const Point3& q = m.vertices[t[1]];
+    const Point3& r = m.vertices[t[2]];
+    a.push_back(std::min({angle(p, q, r), angle(q, r, p), angle(r, p, q)}));
+  }
+  std::sort(a.begin(), a.end());
+  const std::size_t n = a.size();
+  auto rank = [&](double f) {  // nearest rank: the ceil(f n)-th smallest
+    const auto k = static_cast<std::size_t>(std::ceil(f * static_cast<double>(n)));
+    return a[std::min(n, std::max<std::size_t>(k, 1)) - 1];
+  };
+  st.min_deg = a.front();
+  st.p5_deg = rank(0.05);
+  st.median_deg = rank(0.5);
+  st.below_10 = static_cast<double>(std::lower_bound(a.begin(), a.end(), 10.0) - a.begin()) / static_cast<double>(n);
+  st.below_30 = static_cast<double>(std::lower_bound(a.begin(), a.end(), 30.0) - a.begin()) / static_cast<double>(n);
+  return st;
+}
+
 FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::SectionSet& s,
                                   const FairOptions& opt, const Progress& progress) {
   XSECT_CHECK(in.label_front.size() == in.triangles.size() && in.label_back.size() == in.triangles.size(),
@@ -263,6 +315,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
   st.vertices_in = in.vertices.size();
   st.triangles_in = in.triangles.size();
   st.roughness_before = roughness(in);
+  st.angles_before = min_angle_stats(in);
   InterfaceMesh& m = r.mesh;
 
   if (opt.level != FairLevel::none) {
@@ -399,6 +452,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
   st.vertices_out = m.vertices.size();
   st.triangles_out = m.triangles.size();
   st.roughness_after = roughness(m);
+  st.angles_after = min_angle_stats(m);
   progress("fair-smooth", 1);
   return r;
 }
