@@ -12,6 +12,8 @@
 #include "internal/pieces.h"
 #include "internal/pieces_2d.h"
 #include "xsect/common/errors.h"
+#include "xsect/core/reconstruct.h"
+#include "xsect/eval/validate_output.h"
 #include "xsect/sections/io.h"
 
 namespace xsect::core::internal {
@@ -462,6 +464,51 @@ TEST(BuildPieces, TwoKnownPolygonsShareOneExteriorSkeleton) {
       EXPECT_EQ(p.label, 1);
     }
   expect_3d_cover(s, cube(10), 7);
+}
+
+/// The known region of a world-z frame through a volume rotated by 30° about z, as
+/// `xsect slice` + `xsect ingest` trace it (pixel staircase, simplified by 0.5 px): many
+/// collinear and parallel edges of different lengths, and skeleton vertices where CGAL meets
+/// four or more fronts at one point (the rotated 12 x 10 x 8 volume of tests/ingest/
+/// slice_test.cpp, sliced `--planes parallel --count 3`).
+Ring2 rotated_volume_staircase() {
+  return {{3.5, 2.5},   {3.5, 1.5},   {4.5, 1.5},   {4.5, -0.5},  {5.5, -0.5},  {5.5, 0.5},
+          {7.5, 0.5},   {7.5, 1.5},   {9.5, 2.5},   {10.5, 2.5},  {10.5, 3.5},  {12.5, 3.5},
+          {12.5, 4.5},  {14.5, 4.5},  {14.5, 5.5},  {15.5, 5.5},  {15.5, 6.5},  {13.5, 7.5},
+          {13.5, 9.5},  {12.5, 9.5},  {12.5, 11.5}, {10.5, 12.5}, {10.5, 14.5}, {9.5, 14.5},
+          {9.5, 13.5},  {7.5, 13.5},  {7.5, 12.5},  {5.5, 11.5},  {4.5, 11.5},  {4.5, 10.5},
+          {2.5, 10.5},  {2.5, 9.5},   {0.5, 9.5},   {0.5, 8.5},   {-0.5, 8.5},  {0.5, 6.5},
+          {1.5, 6.5},   {2.5, 2.5}};
+}
+
+TEST(BuildPieces, StaircaseKnownRegionWithDegreeFourSkeletonVerticesIsExact) {
+  // Regression: this K stopped with InternalError "degenerate skeleton vertex: exact offset
+  // forms disagree" (pieces_skeleton.cpp) because parallel edges of different lengths had
+  // front speeds differing by ~1e-16. The domain is the box cross-section of that run
+  // (data box grown by the 16/3 mm section spacing).
+  auto s = plane_z0();
+  s.known = std::vector<Polygon2WithHoles>{{rotated_volume_staircase(), {}}};
+  s.regions.push_back({1, {{{3.5, 2.5}, {9.5, 2.5}, {9.5, 8.5}, {3.5, 8.5}}, {}}});
+  const double m = 16.0 / 3.0;
+  const Ring2E domain{{-0.5 - m, -0.5 - m}, {15.5 + m, -0.5 - m}, {15.5 + m, 14.5 + m}, {-0.5 - m, 14.5 + m}};
+  const Image2 im = image_2d(s, domain);
+  expect_exact_cover_and_continuity(im);
+  // Mitered offsets by hand: straight below the bottom edge y = -0.5 (x in [4.5, 5.5]) and
+  // above the top edge y = 14.5 (x in [9.5, 10.5]); both edges have convex corners at their
+  // ends, whose neighbours' fronts move sideways.
+  EXPECT_NEAR(offset_at(im, {5, -2}), 1.5, 1e-12);
+  EXPECT_NEAR(offset_at(im, {10, 16}), 1.5, 1e-12);
+  expect_3d_cover(s, cube(25), 8);
+  // The whole reconstruction with that box, checked by the validator.
+  sections::SectionSet set;
+  set.labels = {{1, "one", {1, 0, 0}}};
+  set.box = Box3{{-0.5 - m, -0.5 - m, -m}, {15.5 + m, 14.5 + m, m}};
+  set.sections.push_back(s);
+  const Reconstruction r = reconstruct(set);
+  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &set);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  for (const auto& d : r.stats.rounding_defects) ADD_FAILURE() << "rounding: " << d;
+  EXPECT_GT(r.interfaces.triangles.size(), 0u);
 }
 
 TEST(BuildPieces, RejectsNonPositiveExtensionSpeed) {

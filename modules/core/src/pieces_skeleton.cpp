@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <map>
 
 #include "internal/pieces_exterior.h"
@@ -66,6 +67,48 @@ class Builder {
       } while (h != h0);
       emit_face(poly, info);
     }
+  }
+
+  /// Offset form of the skeleton contour edge p -> q (unknown space on its left, so a grows
+  /// to the left): a(x) = s·λ_c·cross(q_c, x - p) for the direction class c of q - p.
+  /// Exactly parallel edges (either orientation) share one class: one representative
+  /// direction d_c and one rounded λ_c = 1/|d_c|, so their forms have the *same* gradient up
+  /// to sign and their fronts the same speed, as CGAL's unit-speed fronts do. Without this,
+  /// collinear or parallel edges of different lengths (every pixel staircase has many) get
+  /// speeds differing by ~1e-16, and a skeleton vertex where CGAL meets four or more such
+  /// fronts at one point has no exact common zero (the InternalError below). Axis-parallel
+  /// classes get d_c = a unit axis vector and λ_c = 1, i.e. speed exactly 1. The form still
+  /// vanishes exactly on the edge's line (d_c is exactly parallel to q - p).
+  Affine2 offset_form(const Point2E& p, const Point2E& q) {
+    const FT dx = q.x() - p.x(), dy = q.y() - p.y();
+    const double ddx = CGAL::to_double(dx), ddy = CGAL::to_double(dy);
+    XSECT_CHECK(!CGAL::is_zero(dx) || !CGAL::is_zero(dy), "zero-length skeleton contour edge");
+    const Direction* cls = nullptr;
+    for (const Direction& c : classes_) {
+      // cheap double filter (generous: exactly parallel directions pass it), then exact
+      const double cr = ddx * c.ddy - ddy * c.ddx;
+      if (std::abs(cr) > 1e-6 * std::hypot(ddx, ddy) * std::hypot(c.ddx, c.ddy)) continue;
+      if (CGAL::is_zero(dx * c.dy - dy * c.dx)) {
+        cls = &c;
+        break;
+      }
+    }
+    if (!cls) {
+      Direction c;
+      if (CGAL::is_zero(dx) || CGAL::is_zero(dy)) {
+        c.dx = FT(CGAL::sign(dx)), c.dy = FT(CGAL::sign(dy)), c.lam = FT(1);
+      } else {
+        c.dx = dx, c.dy = dy;
+        c.lam = FT(1.0 / std::hypot(ddx, ddy));  // normalised once in double (DESIGN §3)
+      }
+      c.ddx = CGAL::to_double(c.dx), c.ddy = CGAL::to_double(c.dy);
+      classes_.push_back(c);
+      cls = &classes_.back();
+    }
+    // s = +1 if q - p points along d_c, else -1
+    const FT l = CGAL::is_positive(dx * cls->dx + dy * cls->dy) ? cls->lam : -cls->lam;
+    // a(x) = l·(d_c.x·(y - p.y) - d_c.y·(x - p.x)): zero on the line, grows to the left of p -> q
+    return {-l * cls->dy, l * cls->dx, l * (cls->dy * p.x() - cls->dx * p.y())};
   }
 
   void add_edge(const Point2E& p, const Point2E& q, const Affine2& a, const StraightEdge* e) {
@@ -178,6 +221,11 @@ class Builder {
   std::map<Key, int> edge_index_;
   std::map<std::pair<double, double>, Point2E> exact_;
   std::map<int, Point2E> vcache_;
+  struct Direction {
+    FT dx, dy, lam;
+    double ddx = 0, ddy = 0;
+  };
+  std::deque<Direction> classes_;  ///< deque: offset_form keeps a pointer while appending
 };
 
 std::vector<PI> reversed_corners(const std::vector<StraightEdge>& edges) {
@@ -213,7 +261,7 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
     for (const auto& h : boundaries[k].holes) holes[k].push_back(straight_edges(h));
   }
   auto add_ring_edges = [](Builder& b, const std::vector<StraightEdge>& ring) {
-    for (const auto& e : ring) b.add_edge(e.q, e.p, offset_of_edge(e), &e);
+    for (const auto& e : ring) b.add_edge(e.q, e.p, b.offset_form(e.q, e.p), &e);
   };
 
   // 1. Outside all outer rings: a frame far enough that its fronts do not reach D before
@@ -236,8 +284,7 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
     for (std::size_t i = 0; i < 4; ++i) {
       const Point2E &p = frame[i], &q = frame[(i + 1) % 4];
       // frame edge as a skeleton contour p -> q (CCW); its offset grows inwards (left)
-      const Affine2 a = offset_of_edge(StraightEdge{q, p, {}});
-      b.add_edge(p, q, a, nullptr);
+      b.add_edge(p, q, b.offset_form(p, q), nullptr);
       fr.emplace_back(dbl(p).first, dbl(p).second);
     }
     std::vector<std::vector<PI>> hs;
