@@ -3,6 +3,7 @@
 // (ingest::write_label_volume), so the real readers are exercised.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -366,4 +367,65 @@ TEST(LabelVolume, CliIngestSlicesAVolumeAndRefusesFrameOnlyFlagsForManifests) {
   std::ofstream(dir / "m.frames.json") << "{}";
   r = test::run_cli("ingest '" + (dir / "m.frames.json").string() + "' --slices 1 -o '" + out + "'");
   EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+TEST(LabelVolume, MergedIslandsAreListedStructurallyAndSummarisedByTheCli) {
+  // 3 slices of 12 x 10 voxels at 0.5 x 0.5 mm: a big label-1 block with specks of labels 2
+  // and 3 (1-3 voxels each) that min-island 4 merges: 5 islands in all.
+  const fs::path dir = test::fresh_dir("cli_islands");
+  LabelVolume v;
+  v.size = {12, 10, 3};
+  v.spacing = {0.5, 0.5, 2.0};
+  v.values.assign(12 * 10 * 3, 0);
+  for (int k = 0; k < 3; ++k)
+    for (int j = 1; j <= 8; ++j)
+      for (int i = 1; i <= 10; ++i) set(v, i, j, 1, k);
+  set(v, 3, 3, 2, 0);                                     // k000: 1 px of label 2
+  set(v, 7, 6, 2, 0), set(v, 8, 6, 2, 0), set(v, 9, 6, 2, 0);  // k000: 3 px of label 2
+  set(v, 4, 4, 3, 1);                                     // k001: 1 px of label 3
+  set(v, 2, 7, 2, 2), set(v, 6, 2, 3, 2);                 // k002: one of each
+  write_label_volume(v, (dir / "vol.nrrd").string());
+
+  std::vector<MergedIsland> islands;
+  sections::ReadNotes notes;
+  const auto set3 = sections_from_label_volume((dir / "vol.nrrd").string(), {}, &notes, &islands);
+  EXPECT_EQ(set3.sections.size(), 3u);
+  ASSERT_EQ(islands.size(), 5u);
+  EXPECT_TRUE(notes.messages.empty()) << notes.messages[0];  // islands are not notes when listed
+  std::size_t px = 0;
+  for (const auto& m : islands) {
+    px += m.pixels;
+    EXPECT_EQ(m.into, 1);
+    EXPECT_DOUBLE_EQ(m.area_mm2, 0.25 * double(m.pixels));
+  }
+  EXPECT_EQ(px, 7u);
+  EXPECT_EQ(islands[0].section, "k000");
+  // Without a list every island is a note (library default: nothing silent).
+  sections::ReadNotes notes2;
+  sections_from_label_volume((dir / "vol.nrrd").string(), {}, &notes2);
+  EXPECT_EQ(notes2.messages.size(), 5u);
+  const std::string sum = summarize_islands(islands, 2);
+  EXPECT_NE(sum.find("5 islands merged (7 px, 1.75 mm² in all) in 3 sections"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("label 2: 3 islands, 5 px, 1.25 mm², in 2 sections"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("label 3: 2 islands, 2 px, 0.50 mm², in 2 sections"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("most islands: 'k000' 2, 'k002' 2, 'k001' 1"), std::string::npos) << sum;
+  EXPECT_NE(sum.find("largest: section 'k000': island of label 2 (3 px"), std::string::npos) << sum;
+
+  // CLI: summary on stderr, the full list in OUTPUT.islands.txt (or --islands FILE), every
+  // island on stderr with --verbose.
+  const std::string out = (dir / "s.json").string();
+  auto r = test::run_cli("ingest '" + (dir / "vol.nrrd").string() + "' -o '" + out + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("5 islands merged"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("vol.nrrd: section 'k001': island"), std::string::npos) << r.err;  // no list lines
+  const std::string list = test::slurp(dir / "s.islands.txt");
+  EXPECT_EQ(std::count(list.begin(), list.end(), '\n'), 5) << list;
+  EXPECT_NE(list.find("vol.nrrd: section 'k001': island of label 3 (1 px"), std::string::npos) << list;
+  EXPECT_NE(r.err.find("s.islands.txt"), std::string::npos) << r.err;
+  r = test::run_cli("ingest '" + (dir / "vol.nrrd").string() + "' -o '" + out + "' --verbose --islands '" +
+                    (dir / "all.txt").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("vol.nrrd: section 'k001': island of label 3 (1 px"), std::string::npos) << r.err;
+  EXPECT_EQ(test::slurp(dir / "all.txt"), list);
+  fs::remove_all(dir);
 }

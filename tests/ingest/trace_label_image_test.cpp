@@ -217,15 +217,19 @@ TEST(TraceLabelImage, SmallIslandsAreMergedAndReportedNeverSilentlyLost) {
   rows[5][1] = rows[5][2] = '0';
   const auto t = trace_label_image(image(rows));  // default: islands < 4 px merged
   EXPECT_TRUE(t.regions.empty());
-  ASSERT_EQ(t.notes.size(), 1u);
-  EXPECT_NE(t.notes[0].find("label 3 (1 px"), std::string::npos) << t.notes[0];
-  EXPECT_NE(t.notes[0].find("pixel (4.0, 3.0)"), std::string::npos) << t.notes[0];
+  ASSERT_EQ(t.islands.size(), 1u);
+  EXPECT_EQ(t.islands[0].label, 3);
+  EXPECT_EQ(t.islands[0].into, 0);
+  EXPECT_EQ(t.islands[0].pixels, 1u);
+  const std::string text = describe(t.islands[0]);
+  EXPECT_NE(text.find("label 3 (1 px, 1.00 mm²"), std::string::npos) << text;
+  EXPECT_NE(text.find("pixel (4.0, 3.0)"), std::string::npos) << text;
   EXPECT_EQ(t.stats.islands_merged, 1u);
   TraceOptions keep;
   keep.min_island_px = 0;
   const auto k = trace_label_image(image(rows), {}, keep);
   ASSERT_EQ(k.regions.size(), 1u);
-  EXPECT_TRUE(k.notes.empty());
+  EXPECT_TRUE(k.islands.empty());
 }
 
 TEST(TraceLabelImage, CoarseSimplificationOfThinStaircasesIsRefinedInsteadOfCrossing) {

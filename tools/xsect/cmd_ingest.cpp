@@ -1,5 +1,7 @@
 // xsect ingest INPUT -o sections.json: label frames with poses (a frames manifest) or a 3D
 // label volume -> Sections JSON (docs/ingest.md). A thin binding of xsect::ingest::IngestOptions.
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -18,6 +20,8 @@ struct IngestArgs {
   std::string slices = "auto";
   std::string axis = "k";
   std::string plus_config;
+  std::string islands_file;
+  bool verbose = false;
   xsect::ingest::IngestOptions opt;
   std::int64_t unknown_value = 0;
   CLI::Option* unknown_opt = nullptr;
@@ -56,12 +60,30 @@ int run(IngestArgs& a) {
     throw CLI::ValidationError("--slices/--every/--axis", "only for label volumes (.nii, .nrrd, .mha, ...)");
 
   sections::ReadNotes notes;
-  sections::SectionSet s = plus     ? ingest::sections_from_plus_sequence(a.input, a.plus_config, opt, &notes)
-                           : volume ? ingest::sections_from_label_volume(a.input, opt, &notes)
-                                    : ingest::sections_from_frames(a.input, opt, &notes);
+  std::vector<ingest::MergedIsland> islands;
+  sections::SectionSet s = plus     ? ingest::sections_from_plus_sequence(a.input, a.plus_config, opt, &notes, &islands)
+                           : volume ? ingest::sections_from_label_volume(a.input, opt, &notes, &islands)
+                                    : ingest::sections_from_frames(a.input, opt, &notes, &islands);
   sections::validate_sections(s, a.input, &notes);
   for (const auto& m : notes.messages) cli::note(m);
   sections::write_sections_json(s, a.output);
+  if (!islands.empty()) {
+    // Islands: a summary on stderr, every one in the list file (and on stderr with --verbose).
+    const std::string list = a.islands_file.empty()
+                                 ? (std::filesystem::path(a.output).replace_extension("").string() + ".islands.txt")
+                                 : a.islands_file;
+    std::ofstream f(list, std::ios::binary);
+    for (const auto& m : islands) {
+      const std::string line = a.input + ": section '" + m.section + "': " + ingest::describe(m);
+      f << line << "\n";
+      if (a.verbose) cli::note(line);
+    }
+    f.close();
+    if (!f) throw InputError(list, std::nullopt, "--islands", "cannot write the island list");
+    std::string summary = ingest::summarize_islands(islands);
+    summary.pop_back();  // the note adds the final newline
+    cli::note(summary + "\n  full list (" + std::to_string(islands.size()) + " lines): " + list);
+  }
   std::size_t regions = 0;
   for (const auto& sec : s.sections) regions += sec.regions.size();
   std::cout << "ingest: " << s.sections.size() << " sections, " << s.labels.size() << " labels, "
@@ -105,6 +127,10 @@ xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
                  "largest |cos| between pixel axes repaired (Gram-Schmidt, noted)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sc->add_option("--islands", a->islands_file,
+                 "file listing every island merged by --min-island, one per line (default: "
+                 "OUTPUT with extension .islands.txt, written only if there are islands)");
+  sc->add_flag("-v,--verbose", a->verbose, "also print every merged island on stderr (default: a summary)");
   a->unknown_opt = sc->add_option("--unknown-value", a->unknown_value,
                                   "volume / PLUS sequence: voxel value meaning 'unknown' (outside the known region)");
   return [a] { return run(*a); };

@@ -57,7 +57,8 @@ LabelVolume read_frame_image(const Ctx& c, const fs::path& base, const std::stri
 }  // namespace
 
 sections::SectionSet sections_from_frames(const std::string& path, const IngestOptions& opt,
-                                          sections::ReadNotes* notes) {
+                                          sections::ReadNotes* notes,
+                                          std::vector<MergedIsland>* islands) {
   Ctx c{path, std::nullopt};
   std::ifstream in(path);
   if (!in) c.fail("", "cannot open the frames manifest");
@@ -188,7 +189,7 @@ sections::SectionSet sections_from_frames(const std::string& path, const IngestO
     }
     const internal::PlanePose pose =
         internal::pose_from_axes(c0, c1, t, opt.orthogonality_tolerance, path, id, pf, notes, li.height);
-    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
+    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes, islands))
       out.sections.push_back(std::move(*sec));
   }
   internal::finish_traced_sections(out, found, !have_table, path);

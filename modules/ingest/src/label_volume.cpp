@@ -25,7 +25,8 @@ bool is_label_volume_path(const std::string& p) {
 }
 
 sections::SectionSet sections_from_label_volume(const std::string& path, const IngestOptions& opt,
-                                                sections::ReadNotes* notes) {
+                                                sections::ReadNotes* notes,
+                                                std::vector<MergedIsland>* islands) {
   const int ax = opt.axis == 'i' ? 0 : opt.axis == 'j' ? 1 : opt.axis == 'k' ? 2 : -1;
   if (ax < 0) throw InputError(path, std::nullopt, "axis", "axis must be i, j or k");
   const LabelVolume vol = read_label_volume(path);
@@ -118,7 +119,7 @@ sections::SectionSet sections_from_label_volume(const std::string& path, const I
     pose.origin = vol.index_to_world(idx[0], idx[1], idx[2]);
     char id[32];
     std::snprintf(id, sizeof id, "%c%03d", opt.axis, s);
-    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
+    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes, islands))
       out.sections.push_back(std::move(*sec));
   }
   internal::finish_traced_sections(out, found, true, path);

@@ -207,7 +207,8 @@ PlusSequencePoses read_plus_sequence_poses(const std::string& path, const PlusCo
 }
 
 sections::SectionSet sections_from_plus_sequence(const std::string& path, const std::string& config_path,
-                                                 const IngestOptions& opt, sections::ReadNotes* notes) {
+                                                 const IngestOptions& opt, sections::ReadNotes* notes,
+                                                 std::vector<MergedIsland>* islands) {
   const PlusConfig cfg = read_plus_config(config_path);
   const PlusSequencePoses poses = read_plus_sequence_poses(path, cfg, notes);
   const LabelVolume vol = read_label_volume(path);
@@ -239,7 +240,7 @@ sections::SectionSet sections_from_plus_sequence(const std::string& path, const 
     const internal::PlanePose pose = internal::pose_from_axes(
         {M[0][0], M[1][0], M[2][0]}, {M[0][1], M[1][1], M[2][1]}, {M[0][3], M[1][3], M[2][3]},
         opt.orthogonality_tolerance, path, std::string(id), "ImageToReference", notes, li.height);
-    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes))
+    if (auto sec = internal::section_from_image(li, pose, id, opt.trace, path, notes, islands))
       out.sections.push_back(std::move(*sec));
   }
   internal::finish_traced_sections(out, found, true, path);

@@ -56,15 +56,21 @@ PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, 
 
 std::optional<sections::Section> section_from_image(const LabelImage2D& img, const PlanePose& pose,
                                      const std::string& id, const TraceOptions& opt,
-                                     const std::string& file, sections::ReadNotes* notes) {
+                                     const std::string& file, sections::ReadNotes* notes,
+                                     std::vector<MergedIsland>* islands) {
   TracedImage t;
   try {
     t = trace_label_image(img, {pose.su, pose.sv}, opt);
   } catch (const InputError& e) {
     throw InputError(file, id, e.field, e.problem, e.hint);
   }
-  if (notes)
-    for (auto& n : t.notes) notes->messages.push_back(file + ": section '" + id + "': " + n);
+  for (MergedIsland& m : t.islands) {
+    m.section = id;
+    if (islands)
+      islands->push_back(m);
+    else if (notes)
+      notes->messages.push_back(file + ": section '" + id + "': " + describe(m));
+  }
   if (t.known.empty()) {
     if (notes) notes->messages.push_back(file + ": section '" + id + "': no known pixel; skipped");
     return std::nullopt;

@@ -287,6 +287,16 @@ struct RingRef {
 
 }  // namespace
 
+std::string describe(const MergedIsland& m) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "island of label %d (%zu px, %.2f mm², centre at pixel (%.1f, %.1f), (u, v) = "
+                "(%.3f, %.3f) mm) merged into label %d (min island %d px)",
+                m.label, m.pixels, m.area_mm2, m.centre_col, m.centre_row, m.u_mm, m.v_mm, m.into,
+                m.min_island_px);
+  return buf;
+}
+
 TracedImage trace_label_image(const LabelImage2D& img, const PixelGrid2D& grid,
                               const TraceOptions& opt) {
   if (img.width <= 0 || img.height <= 0 ||
@@ -354,14 +364,15 @@ TracedImage trace_label_image(const LabelImage2D& img, const PixelGrid2D& grid,
     std::sort(order.begin(), order.end());
     for (std::int32_t c : order) {
       const Acc& a = acc[c];
-      const double cc = a.sc / double(a.n), cr = a.sr / double(a.n);
-      char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "island of label %lld (%zu px, centre at pixel (%.1f, %.1f), (u, v) = "
-                    "(%.3f, %.3f) mm) merged into label %lld (min island %d px)",
-                    (long long)a.label, a.n, cc, cr, cc * grid.spacing_col_mm,
-                    cr * grid.spacing_row_mm, (long long)target[c], opt.min_island_px);
-      out.notes.push_back(buf);
+      MergedIsland m;
+      m.label = std::int32_t(a.label);
+      m.into = target[c] == kUnknown ? -1 : std::int32_t(target[c]);
+      m.pixels = a.n;
+      m.area_mm2 = double(a.n) * grid.spacing_col_mm * grid.spacing_row_mm;
+      m.centre_col = a.sc / double(a.n), m.centre_row = a.sr / double(a.n);
+      m.u_mm = m.centre_col * grid.spacing_col_mm, m.v_mm = m.centre_row * grid.spacing_row_mm;
+      m.min_island_px = opt.min_island_px;
+      out.islands.push_back(m);
     }
     out.stats.islands_merged = order.size();
     for (std::size_t i = 0; i < comp.size() && !order.empty(); ++i) {

@@ -28,12 +28,14 @@ PlanePose pose_from_axes(const Vector3& c0, const Vector3& c1, const Point3& t, 
                          const std::string& file, const std::optional<std::string>& frame,
                          const std::string& field, sections::ReadNotes* notes, int rows = 0);
 
-/// Traces `img` and places it on `pose` as section `id`; trace notes are prefixed with
-/// "<file>: section '<id>': " and appended to `notes`. An image without a known pixel gives
-/// no section (std::nullopt) and a note saying it was skipped.
+/// Traces `img` and places it on `pose` as section `id`. Merged islands go to `islands`
+/// (section = id) when given, else they become notes "<file>: section '<id>': island ...".
+/// An image without a known pixel gives no section (std::nullopt) and a note saying it was
+/// skipped.
 std::optional<sections::Section> section_from_image(const LabelImage2D& img, const PlanePose& pose,
                                      const std::string& id, const TraceOptions& opt,
-                                     const std::string& file, sections::ReadNotes* notes);
+                                     const std::string& file, sections::ReadNotes* notes,
+                                     std::vector<MergedIsland>* islands);
 
 /// Default colour of label `id` (a fixed palette, so colours are stable across runs).
 std::array<double, 3> default_color(sections::Label id);

@@ -39,7 +39,8 @@ struct IngestOptions {
 /// the table, duplicate frame ids. Cost: one trace per frame (trace_label_image.h).
 sections::SectionSet sections_from_frames(const std::string& manifest_path,
                                           const IngestOptions& opt = {},
-                                          sections::ReadNotes* notes = nullptr);
+                                          sections::ReadNotes* notes = nullptr,
+                                          std::vector<MergedIsland>* islands = nullptr);
 
 /// Slices a 3D label volume (NIfTI, NRRD, MetaImage) along opt.axis: each chosen slice is
 /// a full section through the voxel centres of index `s` on that axis, placed with the
@@ -50,7 +51,17 @@ sections::SectionSet sections_from_frames(const std::string& manifest_path,
 /// of range, no slice with labels, direction not orthonormal beyond the tolerance.
 sections::SectionSet sections_from_label_volume(const std::string& path,
                                                 const IngestOptions& opt = {},
-                                                sections::ReadNotes* notes = nullptr);
+                                                sections::ReadNotes* notes = nullptr,
+                                                std::vector<MergedIsland>* islands = nullptr);
+
+/// Islands merged by --min-island: every reader above takes an optional `islands` list.
+/// Given, each merged island is appended there (with its section id) instead of becoming
+/// one note each (the default), so a caller can summarise thousands of them.
+///
+/// Summary of merged islands for stderr: total count, pixels and area; per label the
+/// count, pixels, area and number of sections; the sections with the most islands; and
+/// the `largest` biggest islands, each described in full. "" when `islands` is empty.
+std::string summarize_islands(const std::vector<MergedIsland>& islands, std::size_t largest = 5);
 
 /// True if `path` names a label volume by its extension (.nii, .nii.gz, .nrrd, .nhdr,
 /// .mha, .mhd); false for a frames manifest (.json). The CLI dispatches on this.

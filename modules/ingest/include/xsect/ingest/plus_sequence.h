@@ -53,6 +53,7 @@ PlusSequencePoses read_plus_sequence_poses(const std::string& path, const PlusCo
 sections::SectionSet sections_from_plus_sequence(const std::string& path,
                                                  const std::string& config_path,
                                                  const IngestOptions& opt = {},
-                                                 sections::ReadNotes* notes = nullptr);
+                                                 sections::ReadNotes* notes = nullptr,
+                                                 std::vector<MergedIsland>* islands = nullptr);
 
 }  // namespace xsect::ingest

@@ -55,13 +55,30 @@ struct TraceStats {
   std::size_t islands_merged = 0;  ///< components removed by min_island_px
 };
 
+/// One label component merged away by TraceOptions::min_island_px (never silent: the
+/// ingest entry points turn these into notes or an island list, see ingest.h).
+struct MergedIsland {
+  std::string section;          ///< section id (filled by the ingest readers; "" from trace_label_image)
+  std::int32_t label = 0;       ///< the island's label
+  std::int32_t into = 0;        ///< the label it was merged into (-1: unknown, never happens for known pixels)
+  std::size_t pixels = 0;       ///< its size
+  double area_mm2 = 0;          ///< pixels · spacing_col · spacing_row
+  double centre_col = 0, centre_row = 0;  ///< mean pixel centre, pixel coordinates
+  double u_mm = 0, v_mm = 0;    ///< the same in (u, v) mm
+  int min_island_px = 0;        ///< the threshold that removed it
+};
+
+/// "island of label 3 (2 px, 2.00 mm², centre at pixel (41.5, 17.0), (u, v) = (20.750, 8.500) mm)
+/// merged into label 0 (min island 4 px)" (without the section).
+std::string describe(const MergedIsland& island);
+
 struct TracedImage {
   /// Known region: one polygon with holes per connected component of known pixels.
   std::vector<Polygon2WithHoles> known;
   /// One region per connected component of a non-zero label (label 0 is implied by the
   /// known region, sections::Section). Outer rings counter-clockwise, holes clockwise.
   std::vector<sections::Region> regions;
-  std::vector<std::string> notes;  ///< islands merged (size, label, position), never silent
+  std::vector<MergedIsland> islands;  ///< components merged by min_island_px, in component order
   TraceStats stats;
 };
 
