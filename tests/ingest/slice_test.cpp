@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/box_surface.h"
 #include "common/run_cli.h"
 #include "xsect/common/errors.h"
 #include "xsect/ingest/ingest.h"
@@ -84,16 +85,12 @@ Point3 apply(const nlohmann::json& m, double c, double r) {
 }
 
 LabelledMesh box_mesh(Point3 lo, Point3 hi, std::int32_t label) {
+  const meshing::LabelSurface s = test::box_surface(lo, hi, label);
   LabelledMesh m;
   m.label = label;
   m.name = "box" + std::to_string(label);
-  for (int q = 0; q < 8; ++q)
-    m.vertices.push_back({(q & 1) ? hi.x : lo.x, (q & 2) ? hi.y : lo.y, (q & 4) ? hi.z : lo.z});
-  const int f[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : f) {
-    m.triangles.push_back({q[0], q[1], q[2]});
-    m.triangles.push_back({q[0], q[2], q[3]});
-  }
+  m.vertices = s.vertices;
+  for (const auto& t : s.triangles) m.triangles.push_back({t[0], t[1], t[2]});
   return m;
 }
 

@@ -11,11 +11,13 @@
 
 #include "xsect/command.h"
 #include "xsect/labelmap.h"
+#include "xsect/meshes.h"
 #include "xsect/common/errors.h"
 #include "xsect/eval/evaluate.h"
 #include "xsect/eval/sphere_phantom.h"
 #include "xsect/ingest/label_image_io.h"
 #include "xsect/io/mesh_io.h"
+#include "xsect/sections/io.h"
 
 namespace fs = std::filesystem;
 
@@ -49,9 +51,17 @@ xsect::meshing::InterfaceMesh read_outdir_mesh(const std::string& outdir) {
   return xsect::io::read_interface_vtp(p.string());
 }
 
+bool is_mesh_path(const std::string& p) {
+  for (const char* e : {".stl", ".ply", ".obj", ".vtp"})
+    if (ends_with(p, e)) return true;
+  return false;
+}
+
 struct EvaluateArgs {
-  std::string outdir, truth, json;
+  std::vector<std::string> truths;
+  std::string outdir, json;
   double spacing = 1.0;
+  bool within_box = false;
   CLI::Option* spacing_opt = nullptr;
 };
 
@@ -59,21 +69,57 @@ int run_evaluate(const EvaluateArgs& a) {
   using namespace xsect::eval;
   VoxelGrid grid;
   std::vector<std::int32_t> truth;
-  if (ends_with(a.truth, ".json")) {
-    const SpherePhantom ph = read_truth_json(a.truth);
+  const std::string& first = a.truths.front();
+  const bool meshes = is_mesh_path(first);
+  if (a.truths.size() > 1 && !meshes)
+    throw CLI::ValidationError("--truth", "several truths only for closed meshes (.stl, .ply, .obj, .vtp)");
+  if (a.within_box && !meshes)
+    throw CLI::ValidationError("--within-box", "applies to mesh truths only");
+  if (meshes) {
+    // Closed surfaces, label = order (1, 2, ...), the last one containing a voxel wins:
+    // the same rule as `xsect slice` on meshes, so a simulated protocol is scored against
+    // exactly the object it was simulated on. Grid: the meshes' bounding box at --spacing.
+    for (const auto& t : a.truths)
+      if (!is_mesh_path(t)) throw CLI::ValidationError("--truth", "mix of meshes and other truths: " + t);
+    const auto meshes = xsect::cli::read_labelled_meshes(a.truths);
+    std::vector<xsect::meshing::LabelSurface> surfaces;
+    for (const auto& m : meshes) {
+      xsect::ingest::check_closed_mesh(m);
+      surfaces.push_back({m.label, m.vertices, {}});
+      for (const auto& t : m.triangles) surfaces.back().triangles.push_back({t[0], t[1], t[2]});
+    }
+    xsect::Box3 box = xsect::ingest::meshes_bounds(meshes);
+    if (a.within_box) {
+      // A sweep covers part of the object: score inside the reconstruction's box only.
+      const std::string sp = (fs::path(a.outdir) / "sections.json").string();
+      if (!fs::is_regular_file(sp))
+        throw xsect::InputError(sp, std::nullopt, "", "missing", "--within-box needs OUTDIR/sections.json");
+      const auto used = xsect::sections::read_sections_json(sp);
+      if (!used.box) throw xsect::InputError(sp, std::nullopt, "box", "missing");
+      box.min = {std::max(box.min.x, used.box->min.x), std::max(box.min.y, used.box->min.y),
+                 std::max(box.min.z, used.box->min.z)};
+      box.max = {std::min(box.max.x, used.box->max.x), std::min(box.max.y, used.box->max.y),
+                 std::min(box.max.z, used.box->max.z)};
+      if (!(box.min.x < box.max.x && box.min.y < box.max.y && box.min.z < box.max.z))
+        throw xsect::InputError(sp, std::nullopt, "box", "does not meet the truth meshes");
+    }
+    grid = box_grid(box, a.spacing);
+    truth = rasterize_closed_surfaces(surfaces, a.truths, grid);
+  } else if (ends_with(first, ".json")) {
+    const SpherePhantom ph = read_truth_json(first);
     grid = sphere_truth_grid(ph, a.spacing);
     truth = rasterize_sphere_phantom(ph, grid);
   } else {
     if (a.spacing_opt->count())
-      throw CLI::ValidationError("--spacing", "applies to a phantom truth.json only; a truth "
+      throw CLI::ValidationError("--spacing", "applies to a phantom truth.json or meshes only; a truth "
                                               "volume is evaluated on its own grid");
-    xsect::ingest::LabelVolume v = xsect::ingest::read_label_volume(a.truth);
-    grid = grid_of_volume(v, a.truth, "truth");
+    xsect::ingest::LabelVolume v = xsect::ingest::read_label_volume(first);
+    grid = grid_of_volume(v, first, "truth");
     truth = std::move(v.values);
   }
   const xsect::meshing::InterfaceMesh m = read_outdir_mesh(a.outdir);
   Evaluation e = evaluate_reconstruction(m, grid, truth);
-  e.truth_source = a.truth;
+  for (const auto& t : a.truths) e.truth_source += (e.truth_source.empty() ? "" : " ") + t;
   e.reconstruction_source = (fs::path(a.outdir) / "interfaces.vtp").string();
   const std::string json_path =
       a.json.empty() ? (fs::path(a.outdir) / "evaluation.json").string() : a.json;
@@ -129,17 +175,24 @@ xsect::cli::Register reg_evaluate{45, [](CLI::App& app) -> std::function<int()> 
   c->footer(
       "Rasterises OUTDIR/interfaces.vtp (one closed surface per label) on the truth grid and\n"
       "compares voxel labels. TRUTH is a phantom truth.json (grid: its box at --spacing) or\n"
-      "a 3D label volume (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd; its own grid). Prints a\n"
+      "a 3D label volume (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd; its own grid) or closed\n"
+      "meshes (.stl, .ply, .obj, .vtp; label = order, the last containing a voxel wins; grid:\n"
+      "their bounding box at --spacing). Prints a\n"
       "table and writes the report to --json FILE or OUTDIR/evaluation.json.\n"
       "Details: docs/evaluation.md.");
   c->add_option("outdir", a->outdir, "folder written by `xsect reconstruct`")
       ->required()
       ->check(CLI::ExistingDirectory);
-  c->add_option("--truth", a->truth, "truth.json of `xsect phantom` or a 3D label volume")
+  c->add_option("--truth", a->truths,
+                "truth.json of `xsect phantom`, a 3D label volume, or closed meshes (label = "
+                "order, last containing wins; repeat --truth or list several)")
       ->required();
   a->spacing_opt = c->add_option("--spacing", a->spacing,
-                                 "voxel size in mm for a truth.json grid (default 1)")
+                                 "voxel size in mm for a truth.json or mesh grid (default 1)")
                        ->check(CLI::PositiveNumber);
+  c->add_flag("--within-box", a->within_box,
+              "mesh truth: score only inside the reconstruction's box (OUTDIR/sections.json), "
+              "for sweeps that cover part of the object");
   c->add_option("--json", a->json, "report path (default OUTDIR/evaluation.json)");
   return [a] { return run_evaluate(*a); };
 }};

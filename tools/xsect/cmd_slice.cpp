@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "xsect/command.h"
+#include "xsect/meshes.h"
 #include "xsect/common/errors.h"
 #include "xsect/ingest/ingest.h"
 #include "xsect/ingest/slice.h"
@@ -69,18 +70,8 @@ int run(SliceArgs& a) {
     frames = ingest::plan_frames(ingest::volume_bounds(vol), ingest::volume_min_spacing(vol), opt, &notes);
     for (const auto& f : frames) images.push_back(ingest::sample_volume(vol, f, a.sources[0]));
   } else {
-    std::vector<ingest::LabelledMesh> meshes;
-    const std::vector<std::int32_t> ids =
-        a.labels.empty() ? std::vector<std::int32_t>{} : parse_labels(a.labels, a.sources.size());
-    for (std::size_t i = 0; i < a.sources.size(); ++i) {
-      const meshing::LabelSurface s = io::read_label_surface(a.sources[i]);
-      ingest::LabelledMesh m;
-      m.label = ids.empty() ? std::int32_t(i + 1) : ids[i];
-      m.name = a.sources[i];
-      m.vertices = s.vertices;
-      for (const auto& t : s.triangles) m.triangles.push_back({t[0], t[1], t[2]});
-      meshes.push_back(std::move(m));
-    }
+    const std::vector<ingest::LabelledMesh> meshes = cli::read_labelled_meshes(
+        a.sources, a.labels.empty() ? std::vector<std::int32_t>{} : parse_labels(a.labels, a.sources.size()));
     const Box3 b = ingest::meshes_bounds(meshes);
     frames = ingest::plan_frames(b, norm(b.max - b.min) / 200, opt, &notes);
     for (const auto& f : frames) images.push_back(ingest::sample_meshes(meshes, f));

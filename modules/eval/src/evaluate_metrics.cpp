@@ -51,9 +51,39 @@ void check_voxel_grid(const VoxelGrid& g, const std::string& source_name) {
 }
 
 VoxelGrid sphere_truth_grid(const SpherePhantom& ph, double spacing_mm) {
+  return box_grid(truth_box(ph), spacing_mm);
+}
+
+std::vector<std::int32_t> rasterize_closed_surfaces(const std::vector<meshing::LabelSurface>& surfaces,
+                                                    const std::vector<std::string>& names,
+                                                    const VoxelGrid& g) {
+  XSECT_CHECK(names.size() == surfaces.size(), "one name per surface");
+  std::vector<std::int32_t> out(g.voxel_count(), 0);
+  for (std::size_t s = 0; s < surfaces.size(); ++s) {
+    const meshing::LabelSurface& ls = surfaces[s];
+    if (ls.label == 0)
+      throw InputError(names[s], std::nullopt, "truth", "a truth surface needs a label other than 0");
+    // Alone as an interface mesh: outward normals, so the label is behind every triangle.
+    meshing::InterfaceMesh m;
+    m.vertices = ls.vertices;
+    m.triangles = ls.triangles;
+    m.label_front.assign(ls.triangles.size(), 0);
+    m.label_back.assign(ls.triangles.size(), ls.label);
+    RasterizeStats st;
+    const std::vector<std::int32_t> in = rasterize_labels(m, g, &st);
+    if (st.bad_winding_voxels)
+      throw InputError(names[s], std::nullopt, "truth",
+                       "not a closed, consistently oriented surface (" +
+                           std::to_string(st.bad_winding_voxels) + " voxel centres with winding other than 0 or 1)");
+    for (std::size_t v = 0; v < out.size(); ++v)
+      if (in[v]) out[v] = ls.label;
+  }
+  return out;
+}
+
+VoxelGrid box_grid(const Box3& b, double spacing_mm) {
   if (!(std::isfinite(spacing_mm) && spacing_mm > 0))
     throw InputError("", std::nullopt, "--spacing", "must be finite and > 0");
-  const Box3 b = truth_box(ph);
   const double lo[3] = {b.min.x, b.min.y, b.min.z}, hi[3] = {b.max.x, b.max.y, b.max.z};
   VoxelGrid g;
   double o[3];

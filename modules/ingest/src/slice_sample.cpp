@@ -114,10 +114,7 @@ Box3 meshes_bounds(const std::vector<LabelledMesh>& meshes) {
   return b;
 }
 
-namespace {
-
-/// Checks that every undirected edge of `m` is used an even number of times (closed).
-void check_closed(const LabelledMesh& m) {
+void check_closed_mesh(const LabelledMesh& m) {
   std::map<std::pair<int, int>, int> uses;
   const int nv = int(m.vertices.size());
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
@@ -139,8 +136,6 @@ void check_closed(const LabelledMesh& m) {
     }
 }
 
-}  // namespace
-
 LabelImage2D sample_meshes(const std::vector<LabelledMesh>& meshes, const FramePose& f) {
   LabelImage2D img;
   img.width = f.width, img.height = f.height;
@@ -151,7 +146,7 @@ LabelImage2D sample_meshes(const std::vector<LabelledMesh>& meshes, const FrameP
   const double rs2 = dot(rs, rs);
   std::vector<double> ts;
   for (const LabelledMesh& m : meshes) {
-    check_closed(m);
+    check_closed_mesh(m);
     // Vertices in frame coordinates: signed height above the plane and row coordinate.
     const std::size_t nv = m.vertices.size();
     std::vector<double> hgt(nv), row(nv);

@@ -44,6 +44,19 @@ void check_voxel_grid(const VoxelGrid& g, const std::string& source_name);
 /// would exceed 2^31 - 1 voxels.
 VoxelGrid sphere_truth_grid(const SpherePhantom& ph, double spacing_mm);
 
+/// The same grid for any box: n_c = max(1, ceil(extent_c / spacing)) voxels per axis,
+/// centred in `box`, identity direction. sphere_truth_grid is box_grid(truth_box(ph), ·).
+VoxelGrid box_grid(const Box3& box, double spacing_mm);
+
+/// Truth from closed surfaces (e.g. the models a protocol was simulated on): every voxel
+/// centre gets the label of the *last* surface in `surfaces` containing it (winding number
+/// != 0), 0 if none -- the rule of `xsect slice` for nested meshes (outer first).
+/// Throws InputError naming `names[i]` (field "truth") if surface i is not closed (some
+/// voxel centre with a winding other than 0 or 1). Cost: one rasterize_labels per surface.
+std::vector<std::int32_t> rasterize_closed_surfaces(const std::vector<meshing::LabelSurface>& surfaces,
+                                                    const std::vector<std::string>& names,
+                                                    const VoxelGrid& g);
+
 /// label_at(ph, centre) for every voxel, in grid index order. Cost O(voxels · #spheres).
 std::vector<std::int32_t> rasterize_sphere_phantom(const SpherePhantom& ph, const VoxelGrid& g);
 

@@ -98,6 +98,10 @@ struct LabelledMesh {
   std::vector<std::array<int, 3>> triangles;
 };
 
+/// Throws InputError naming m.name unless every undirected edge of `m` is used an even
+/// number of times (closed) and every vertex index is in range. O(T log T).
+void check_closed_mesh(const LabelledMesh& m);
+
 /// World box of the meshes' vertices. Throws InputError if there is no vertex.
 Box3 meshes_bounds(const std::vector<LabelledMesh>& meshes);
 
