@@ -81,14 +81,14 @@ int run_evaluate(const EvaluateArgs& a) {
     // exactly the object it was simulated on. Grid: the meshes' bounding box at --spacing.
     for (const auto& t : a.truths)
       if (!is_mesh_path(t)) throw CLI::ValidationError("--truth", "mix of meshes and other truths: " + t);
-    const auto meshes = xsect::cli::read_labelled_meshes(a.truths);
+    const auto labelled = xsect::cli::read_labelled_meshes(a.truths);
     std::vector<xsect::meshing::LabelSurface> surfaces;
-    for (const auto& m : meshes) {
+    for (const auto& m : labelled) {
       xsect::ingest::check_closed_mesh(m);
       surfaces.push_back({m.label, m.vertices, {}});
       for (const auto& t : m.triangles) surfaces.back().triangles.push_back({t[0], t[1], t[2]});
     }
-    xsect::Box3 box = xsect::ingest::meshes_bounds(meshes);
+    xsect::Box3 box = xsect::ingest::meshes_bounds(labelled);
     if (a.within_box) {
       // A sweep covers part of the object: score inside the reconstruction's box only.
       const std::string sp = (fs::path(a.outdir) / "sections.json").string();
