@@ -57,6 +57,20 @@ class VertexGrid {
   VertexGrid(const std::vector<Point3>& v, double tol) : v_(v), tol_(tol), cell_(2 * tol) {
     for (std::size_t i = 0; i < v.size(); ++i) cells_[key(cell_of(v[i]))].push_back(static_cast<std::int32_t>(i));
   }
+  /// Every vertex within tol of p.
+  std::vector<std::int32_t> all(const Point3& p) const {
+    const auto c = cell_of(p);
+    std::vector<std::int32_t> out;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find(key({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == cells_.end()) continue;
+          for (std::int32_t i : it->second)
+            if (norm(v_[i] - p) <= tol_) out.push_back(i);
+        }
+    return out;
+  }
   /// Nearest vertex within tol of p, or -1.
   std::int32_t find(const Point3& p) const {
     const auto c = cell_of(p);
@@ -187,8 +201,9 @@ void check_interpolation(const meshing::InterfaceMesh& m, const sections::Sectio
         t = dot(w, dir);
         return norm(w - t * dir) <= tol && t >= -tol && t <= len + tol;
       };
-      std::vector<std::int32_t> stack{vp};
-      std::set<std::int32_t> seen{vp};
+      // Start at every mesh vertex at P (see the end test below).
+      std::vector<std::int32_t> stack = grid.all(P);
+      std::set<std::int32_t> seen(stack.begin(), stack.end());
       double reached = 0;
       bool covered = vp == vq;
       while (!stack.empty() && !covered) {
@@ -199,7 +214,10 @@ void check_interpolation(const meshing::InterfaceMesh& m, const sections::Sectio
         for (std::int32_t w : adj[v]) {
           double tw;
           if (seen.count(w) || !param(w, tw) || tw <= tv) continue;
-          if (w == vq) { covered = true; break; }
+          // Any mesh vertex at Q counts (within tol), and the walk starts at every vertex
+          // at P: exact vertices closer together than the output precision stay distinct
+          // mesh vertices, and `vp`, `vq` are just the nearest of them.
+          if (w == vq || norm(m.vertices[w] - Q) <= tol) { covered = true; break; }
           seen.insert(w);
           reached = std::max(reached, tw);
           stack.push_back(w);

@@ -1,12 +1,9 @@
 // xsect::eval output validation: exact geometry (CGAL Epeck) and the public entry points.
-// Intersections are tested on the triangle soup (box_intersection_d for candidate pairs,
-// exact predicates for each pair), not through Polygon_mesh_processing: label surfaces may
-// be non-manifold at edges and vertices, which a halfedge mesh cannot hold.
+// Degenerate triangles and intersecting pairs come from meshing::find_soup_defects (the same
+// exact predicates the core's rounding repair uses).
 #include "xsect/eval/validate_output.h"
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
-#include <CGAL/box_intersection_d.h>
-#include <CGAL/intersections.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +15,7 @@
 #include "validate_internal.h"
 #include "xsect/common/errors.h"
 #include "xsect/io/mesh_io.h"
+#include "xsect/meshing/soup_defects.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
@@ -26,97 +24,11 @@ namespace xsect::eval {
 namespace {
 
 using K = CGAL::Epeck;
-using EP = K::Point_3;
 using meshing::InterfaceMesh;
 using meshing::Label;
 using meshing::LabelSurface;
 using meshing::Tri;
 using detail::IssueSink;
-
-/// A triangle soup with exact points; vertices with equal coordinates share one id.
-struct ExactSoup {
-  std::vector<EP> points;
-  std::vector<std::array<std::size_t, 3>> tris;
-  std::vector<char> degenerate;
-
-  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t) {
-    std::map<std::tuple<double, double, double>, std::size_t> ids;
-    std::vector<std::size_t> canon(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      auto [it, inserted] = ids.emplace(std::make_tuple(v[i].x, v[i].y, v[i].z), points.size());
-      if (inserted) points.emplace_back(v[i].x, v[i].y, v[i].z);
-      canon[i] = it->second;
-    }
-    tris.reserve(t.size());
-    degenerate.resize(t.size(), 0);
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      tris.push_back({canon[t[i][0]], canon[t[i][1]], canon[t[i][2]]});
-      const auto& c = tris.back();
-      degenerate[i] = c[0] == c[1] || c[1] == c[2] || c[0] == c[2] ||
-                      CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
-    }
-  }
-  K::Triangle_3 triangle(std::size_t i) const {
-    return {points[tris[i][0]], points[tris[i][1]], points[tris[i][2]]};
-  }
-};
-
-/// True when the ray from v through a and the ray from v through c overlap beyond v.
-bool same_ray(const EP& v, const EP& a, const EP& c) {
-  return CGAL::collinear(v, a, c) && (a - v) * (c - v) > 0;
-}
-
-/// Do non-degenerate triangles i and j meet other than in their shared vertices / edge?
-bool improper_intersection(const ExactSoup& s, std::size_t i, std::size_t j) {
-  const auto& ti = s.tris[i];
-  const auto& tj = s.tris[j];
-  int shared_i[3], shared_j[3], n = 0;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b)
-      if (ti[a] == tj[b]) { shared_i[n] = a; shared_j[n] = b; ++n; }
-  const auto& P = s.points;
-  if (n == 3) return true;  // the same triangle twice
-  if (n == 0) return CGAL::do_intersect(s.triangle(i), s.triangle(j));
-  if (n == 2) {
-    // Non-coplanar triangles through a common edge meet only in it; coplanar ones overlap
-    // iff their third vertices lie on the same side of the edge.
-    const EP& u = P[ti[shared_i[0]]];
-    const EP& w = P[ti[shared_i[1]]];
-    const EP& a = P[ti[3 - shared_i[0] - shared_i[1]]];
-    const EP& b = P[tj[3 - shared_j[0] - shared_j[1]]];
-    return CGAL::coplanar(u, w, a, b) && CGAL::coplanar_orientation(u, w, a, b) == CGAL::POSITIVE;
-  }
-  // One shared vertex v: T1 = (v, a, b), T2 = (v, c, d) meet beyond v iff an opposite edge
-  // meets the other triangle, or an edge of T1 at v runs along an edge of T2 at v.
-  const EP& v = P[ti[shared_i[0]]];
-  const EP& a = P[ti[(shared_i[0] + 1) % 3]];
-  const EP& b = P[ti[(shared_i[0] + 2) % 3]];
-  const EP& c = P[tj[(shared_j[0] + 1) % 3]];
-  const EP& d = P[tj[(shared_j[0] + 2) % 3]];
-  if (CGAL::do_intersect(K::Segment_3(a, b), s.triangle(j))) return true;
-  if (CGAL::do_intersect(K::Segment_3(c, d), s.triangle(i))) return true;
-  return same_ray(v, a, c) || same_ray(v, a, d) || same_ray(v, b, c) || same_ray(v, b, d);
-}
-
-/// All pairs of non-degenerate triangles that intersect improperly. O(T log T + K·c).
-std::vector<std::pair<std::size_t, std::size_t>> intersecting_pairs(const ExactSoup& s) {
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
-  std::vector<Box> boxes;
-  boxes.reserve(s.tris.size());
-  for (std::size_t i = 0; i < s.tris.size(); ++i) {
-    if (s.degenerate[i]) continue;
-    const CGAL::Bbox_3 b = s.points[s.tris[i][0]].bbox() + s.points[s.tris[i][1]].bbox() +
-                           s.points[s.tris[i][2]].bbox();
-    boxes.emplace_back(b, i);
-  }
-  std::vector<std::pair<std::size_t, std::size_t>> out;
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
-    const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
-    if (improper_intersection(s, i, j)) out.emplace_back(i, j);
-  });
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 /// Generalised winding number of q w.r.t. the triangles of `s` in component != skip.
 double winding_number(const LabelSurface& s, const std::vector<std::size_t>& comp, std::size_t skip,
@@ -138,16 +50,18 @@ double winding_number(const LabelSurface& s, const std::vector<std::size_t>& com
 /// every component of negative volume is a cavity wall inside another component (generalised
 /// winding number of a point on it, in doubles, >= 1/2). Zero-volume (flat) components are
 /// left to the degenerate and intersection checks.
-void check_volume(const LabelSurface& s, const ExactSoup& soup, const std::string& where,
-                  IssueSink& sink) {
+void check_volume(const LabelSurface& s, const std::string& where, IssueSink& sink) {
   std::vector<std::size_t> comp;
   const std::size_t nc = detail::triangle_components(s.triangles, comp);
   std::vector<K::FT> vol6(nc, K::FT(0));
   K::FT total(0);
+  auto vec = [&](std::int32_t i) {
+    const Point3& p = s.vertices[std::size_t(i)];
+    return K::Vector_3(p.x, p.y, p.z);
+  };
   for (std::size_t i = 0; i < s.triangles.size(); ++i) {
-    const auto& t = soup.tris[i];
-    const K::FT v = CGAL::determinant(soup.points[t[0]] - CGAL::ORIGIN, soup.points[t[1]] - CGAL::ORIGIN,
-                                      soup.points[t[2]] - CGAL::ORIGIN);
+    const Tri& t = s.triangles[i];
+    const K::FT v = CGAL::determinant(vec(t[0]), vec(t[1]), vec(t[2]));
     vol6[comp[i]] += v;
     total += v;
   }
@@ -177,14 +91,14 @@ std::string labels_of(const InterfaceMesh& m, std::size_t t) {
 
 void check_surface(const LabelSurface& s, const std::string& where, IssueSink& sink) {
   const bool closed = detail::check_closed_oriented(s, where, sink);
-  const ExactSoup soup(s.vertices, s.triangles);
+  const meshing::SoupDefects d = meshing::find_soup_defects(s.vertices, s.triangles);
   for (std::size_t i = 0; i < s.triangles.size(); ++i)
-    if (soup.degenerate[i])
+    if (d.degenerate[i])
       sink.add("degenerate", where, where, "triangle " + std::to_string(i) + " has zero area");
-  for (const auto& [i, j] : intersecting_pairs(soup))
+  for (const auto& [i, j] : d.intersecting)
     sink.add("self_intersection", where, where,
              "triangles " + std::to_string(i) + " and " + std::to_string(j) + " intersect");
-  if (closed) check_volume(s, soup, where, sink);
+  if (closed) check_volume(s, where, sink);
 }
 
 }  // namespace
@@ -230,12 +144,12 @@ ValidationResult validate_interface_mesh(const InterfaceMesh& m, const sections:
   // Geometry on the whole interface mesh: degenerate triangles and intersecting pairs. A
   // pair bordering a common label L (other than 0) is a self-intersection of L's surface;
   // any other pair is an overlap between labels.
-  const ExactSoup soup(m.vertices, m.triangles);
+  const meshing::SoupDefects defects = meshing::find_soup_defects(m.vertices, m.triangles);
   for (std::size_t t = 0; t < nt; ++t)
-    if (soup.degenerate[t])
+    if (defects.degenerate[t])
       sink.add("degenerate", "mesh", "triangle " + std::to_string(t) + " (labels " + labels_of(m, t) + ")",
                "zero-area triangle");
-  for (const auto& [i, j] : intersecting_pairs(soup)) {
+  for (const auto& [i, j] : defects.intersecting) {
     Label common = 0;
     for (Label a : {m.label_back[i], m.label_front[i]})
       if (a != 0 && (a == m.label_back[j] || a == m.label_front[j])) common = a;
@@ -252,7 +166,7 @@ ValidationResult validate_interface_mesh(const InterfaceMesh& m, const sections:
   for (Label l : meshing::labels_in(m)) {
     const LabelSurface s = meshing::extract_label_surface(m, l);
     const std::string where = "label " + std::to_string(l);
-    if (detail::check_closed_oriented(s, where, sink)) check_volume(s, ExactSoup(s.vertices, s.triangles), where, sink);
+    if (detail::check_closed_oriented(s, where, sink)) check_volume(s, where, sink);
   }
   if (secs) detail::check_interpolation(m, *secs, sink);
   sink.flush();

@@ -1,0 +1,111 @@
+// xsect::meshing exact soup defects (soup_defects.h). Intersections are tested on the
+// triangle soup (box_intersection_d for candidate pairs, exact predicates for each pair), not
+// through Polygon_mesh_processing: label surfaces and the interface mesh may be non-manifold
+// at edges and vertices, which a halfedge mesh cannot hold.
+#include "xsect/meshing/soup_defects.h"
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <array>
+#include <map>
+#include <tuple>
+
+namespace xsect::meshing {
+
+namespace {
+
+using K = CGAL::Epeck;
+using EP = K::Point_3;
+
+/// A triangle soup with exact points; vertices with equal coordinates share one id.
+struct ExactSoup {
+  std::vector<EP> points;
+  std::vector<std::array<std::size_t, 3>> tris;
+  std::vector<char> degenerate;
+
+  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t) {
+    std::map<std::tuple<double, double, double>, std::size_t> ids;
+    std::vector<std::size_t> canon(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      auto [it, inserted] = ids.emplace(std::make_tuple(v[i].x, v[i].y, v[i].z), points.size());
+      if (inserted) points.emplace_back(v[i].x, v[i].y, v[i].z);
+      canon[i] = it->second;
+    }
+    tris.reserve(t.size());
+    degenerate.resize(t.size(), 0);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      tris.push_back({canon[std::size_t(t[i][0])], canon[std::size_t(t[i][1])], canon[std::size_t(t[i][2])]});
+      const auto& c = tris.back();
+      degenerate[i] = c[0] == c[1] || c[1] == c[2] || c[0] == c[2] ||
+                      CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
+    }
+  }
+  K::Triangle_3 triangle(std::size_t i) const {
+    return {points[tris[i][0]], points[tris[i][1]], points[tris[i][2]]};
+  }
+};
+
+/// True when the ray from v through a and the ray from v through c overlap beyond v.
+bool same_ray(const EP& v, const EP& a, const EP& c) {
+  return CGAL::collinear(v, a, c) && (a - v) * (c - v) > 0;
+}
+
+/// Do non-degenerate triangles i and j meet other than in their shared vertices / edge?
+bool improper_intersection(const ExactSoup& s, std::size_t i, std::size_t j) {
+  const auto& ti = s.tris[i];
+  const auto& tj = s.tris[j];
+  int shared_i[3], shared_j[3], n = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (ti[a] == tj[b]) { shared_i[n] = a; shared_j[n] = b; ++n; }
+  const auto& P = s.points;
+  if (n == 3) return true;  // the same triangle twice
+  if (n == 0) return CGAL::do_intersect(s.triangle(i), s.triangle(j));
+  if (n == 2) {
+    // Non-coplanar triangles through a common edge meet only in it; coplanar ones overlap
+    // iff their third vertices lie on the same side of the edge.
+    const EP& u = P[ti[shared_i[0]]];
+    const EP& w = P[ti[shared_i[1]]];
+    const EP& a = P[ti[3 - shared_i[0] - shared_i[1]]];
+    const EP& b = P[tj[3 - shared_j[0] - shared_j[1]]];
+    return CGAL::coplanar(u, w, a, b) && CGAL::coplanar_orientation(u, w, a, b) == CGAL::POSITIVE;
+  }
+  // One shared vertex v: T1 = (v, a, b), T2 = (v, c, d) meet beyond v iff an opposite edge
+  // meets the other triangle, or an edge of T1 at v runs along an edge of T2 at v.
+  const EP& v = P[ti[shared_i[0]]];
+  const EP& a = P[ti[(shared_i[0] + 1) % 3]];
+  const EP& b = P[ti[(shared_i[0] + 2) % 3]];
+  const EP& c = P[tj[(shared_j[0] + 1) % 3]];
+  const EP& d = P[tj[(shared_j[0] + 2) % 3]];
+  if (CGAL::do_intersect(K::Segment_3(a, b), s.triangle(j))) return true;
+  if (CGAL::do_intersect(K::Segment_3(c, d), s.triangle(i))) return true;
+  return same_ray(v, a, c) || same_ray(v, a, d) || same_ray(v, b, c) || same_ray(v, b, d);
+}
+
+}  // namespace
+
+SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t) {
+  const ExactSoup s(v, t);
+  SoupDefects out;
+  out.degenerate = s.degenerate;
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
+  std::vector<Box> boxes;
+  boxes.reserve(s.tris.size());
+  for (std::size_t i = 0; i < s.tris.size(); ++i) {
+    if (s.degenerate[i]) continue;
+    const CGAL::Bbox_3 b = s.points[s.tris[i][0]].bbox() + s.points[s.tris[i][1]].bbox() +
+                           s.points[s.tris[i][2]].bbox();
+    boxes.emplace_back(b, i);
+  }
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
+    const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
+    if (improper_intersection(s, i, j)) out.intersecting.emplace_back(i, j);
+  });
+  std::sort(out.intersecting.begin(), out.intersecting.end());
+  return out;
+}
+
+}  // namespace xsect::meshing
