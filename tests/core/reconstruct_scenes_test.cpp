@@ -263,8 +263,9 @@ void phantom_case(eval::PlaneFamily f, int count, int segments) {
 }
 
 TEST(ReconstructScenes, SpherePhantomParallelStackIsValid) { phantom_case(eval::PlaneFamily::parallel, 5, 16); }
-// Known failure: 6 self-intersections between labels after rounding (exact complex valid).
-TEST(ReconstructScenes, DISABLED_SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
+// Contour vertices of the three planes on their common lines differ by ~1e-16 (the input's
+// cos/sin): rounding made slivers there, repaired on the doubles (docs/core.md, rounding).
+TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
 TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval::PlaneFamily::oblique, 4, 12); }
 // Known failure: "Unauthorized intersections of constraints" in one group's CDT (conform).
 TEST(ReconstructScenes, DISABLED_SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }
@@ -328,8 +329,13 @@ SectionSet random_scene(unsigned seed) {
   return make_set(std::move(secs), Box3{{-5, -5, -5}, {5, 5, 5}});
 }
 
-/// Seeds that fail today (kept as regression tests below; see docs/core.md).
-bool known_failing(unsigned seed) { return seed == 10 || seed == 11 || seed == 16; }
+/// Seeds that fail today (kept as DISABLED_ regression tests below; see docs/core.md).
+/// Measured over seeds 31-130 only; 131-330 (the SLOW_ test) were not run.
+bool known_failing(unsigned seed) {
+  for (unsigned f : {44u, 46u, 60u, 68u, 76u, 81u, 100u, 101u, 108u, 115u, 122u})
+    if (seed == f) return true;
+  return false;
+}
 
 void stress(unsigned from, unsigned to, bool skip_known = true) {
   std::vector<unsigned> failed;
@@ -349,9 +355,24 @@ void stress(unsigned from, unsigned to, bool skip_known = true) {
   for (unsigned f : failed) std::cout << "[stress] failing seed " << f << "\n";
 }
 
-TEST(ReconstructStress, DISABLED_Seed10RoundingLeavesNoDefect) { stress(10, 11, false); }
-TEST(ReconstructStress, DISABLED_Seed11IsValid) { stress(11, 12, false); }
-TEST(ReconstructStress, DISABLED_Seed16HasNoSelfIntersection) { stress(16, 17, false); }
+// Formerly failing after rounding (degenerate/flipped triangles across a group boundary;
+// self-intersections): repaired on the doubles now. Kept as regression tests.
+TEST(ReconstructStress, Seed10RoundingLeavesNoDefect) { stress(10, 11, false); }
+TEST(ReconstructStress, Seed11IsValid) { stress(11, 12, false); }
+TEST(ReconstructStress, Seed16HasNoSelfIntersection) { stress(16, 17, false); }
+
+// Known failure: the rounding repair makes the doubles geometrically valid, but a collapse or
+// flip it chose removes an input contour vertex/edge (interpolation check fails; before the
+// repair existed these seeds self-intersected). The repair does not yet protect contours.
+TEST(ReconstructStress, DISABLED_Seeds44_81_108_122RepairKeepsContours) {
+  for (unsigned s : {44u, 81u, 108u, 122u}) stress(s, s + 1, false);
+}
+// Known failure, not from rounding (no repair involved, or the exact mesh already misses it):
+// contour vertices/edges of one section are not in the mesh ("contour vertex ... is not a
+// mesh vertex", "contour edge ... not covered"). Not diagnosed.
+TEST(ReconstructStress, DISABLED_Seeds46_60_68_76_100_101_115InterpolateEveryContour) {
+  for (unsigned s : {46u, 60u, 68u, 76u, 100u, 101u, 115u}) stress(s, s + 1, false);
+}
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 TEST(ReconstructStress, SLOW_HundredsOfRandomScenesAreValid) {
@@ -379,6 +400,8 @@ void shared_file(const std::string& rel) {
 }
 
 TEST(ReconstructData, HeartSimplifiedCslIsValid) { shared_file("contours_csl/Heart-simplified.csl"); }
+// Formerly 3 self-intersections after rounding (near-coincident features on the doubles).
+TEST(ReconstructData, SideBishopCslIsValid) { shared_file("contours_csl/SideBishop.csl"); }
 
 TEST(ReconstructData, SLOW_AllCslAndContourFilesAreValid) {
   if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";

@@ -9,7 +9,6 @@
 #include <deque>
 #include <map>
 #include <set>
-#include <sstream>
 #include <tuple>
 
 #include "internal/conform_mesh.h"
@@ -136,10 +135,9 @@ struct Grid {
 
 }  // namespace
 
-meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
-                                    const PlaneTable& planes, int threads,
-                                    const Progress& progress, RoundingReport* report,
-                                    const std::vector<std::optional<K::Plane_3>>& section_planes) {
+ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const PlaneTable& planes,
+                        int threads, const Progress& progress,
+                        const std::vector<std::optional<K::Plane_3>>& section_planes) {
   // 1. Groups: same oriented plane, same (front, back) labels, same owner.
   std::map<std::tuple<int, bool, std::int32_t, std::int32_t, std::int32_t>, std::vector<const InterfaceRegion*>> by_key;
   for (const auto& r : regions) by_key[{r.plane.id, r.plane.flip, r.front, r.back, r.owner}].push_back(&r);
@@ -187,10 +185,9 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
     }
   index.clear();
   bnd.clear();
-  meshing::InterfaceMesh m;
   if (pts.empty()) {
     progress("conform", 1.0);
-    return m;
+    return {};
   }
 
   // 4. T-junctions: welded points strictly inside a segment split it.
@@ -339,98 +336,30 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
   });
   progress("conform", 0.8);
 
-  // 6. Doubles, only now. Exact vertices whose nearest doubles coincide are one vertex of
-  //    the output (output precision; no tolerance). Then every triangle is checked exactly
-  //    on its double coordinates against its exact plane.
-  std::map<std::array<double, 3>, int> by_double;
-  std::vector<int> rep(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const std::array<double, 3> d{CGAL::to_double(pts[i].x().exact()), CGAL::to_double(pts[i].y().exact()),
-                                  CGAL::to_double(pts[i].z().exact())};
-    auto [it, fresh] = by_double.emplace(d, static_cast<int>(m.vertices.size()));
-    if (fresh) m.vertices.push_back({d[0], d[1], d[2]});
-    rep[i] = it->second;
-  }
-  RoundingReport local;
-  RoundingReport& rr = report ? *report : local;
-  rr.merged_vertices = pts.size() - m.vertices.size();
-  auto dpt = [&](int v) {
-    const Point3& p = m.vertices[std::size_t(v)];
-    return K::Point_3(p.x, p.y, p.z);
-  };
+  // 6. The exact mesh; rounding to doubles is rounding.cpp.
+  ExactMesh em;
+  em.points = std::move(pts);
+  em.groups.resize(groups.size());
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const InterfaceRegion& r0 = *groups[gi][0];
-    const K::Vector_3 nrm = planes.oriented(r0.plane).orthogonal_vector();
-    // Exact orientation of a triangle's doubles against the group's exact plane.
-    auto sign_of = [&](const meshing::Tri& t) {
-      return CGAL::sign(CGAL::cross_product(dpt(t[1]) - dpt(t[0]), dpt(t[2]) - dpt(t[0])) * nrm);
-    };
-    std::vector<meshing::Tri> ts;
-    for (meshing::Tri t : tris[gi]) {
-      for (auto& v : t) v = rep[std::size_t(v)];
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;  // collapsed by the merge
-      ts.push_back(t);
-    }
-    // Local repair by edge flips inside the planar group (the group boundary is kept): a
-    // triangle that is degenerate or flipped on its doubles exchanges an interior edge with
-    // its neighbour when both new triangles are strictly positive (exact on the doubles).
-    auto bad = [&](const meshing::Tri& t) { return sign_of(t) != CGAL::POSITIVE; };
-    bool any_bad = false;
-    for (const auto& t : ts) any_bad |= bad(t);
-    for (int pass = 0; any_bad && pass < 8; ++pass) {
-      std::map<std::pair<int, int>, int> edge_tri;  // directed edge -> triangle
-      for (std::size_t k = 0; k < ts.size(); ++k)
-        for (int e = 0; e < 3; ++e) edge_tri[{ts[k][std::size_t(e)], ts[k][std::size_t((e + 1) % 3)]}] = int(k);
-      bool changed = false;
-      for (std::size_t k = 0; k < ts.size(); ++k) {
-        if (!bad(ts[k])) continue;
-        for (int e = 0; e < 3; ++e) {
-          const int a = ts[k][std::size_t(e)], b = ts[k][std::size_t((e + 1) % 3)], c = ts[k][std::size_t((e + 2) % 3)];
-          auto it = edge_tri.find({b, a});
-          if (it == edge_tri.end()) continue;  // group boundary: not flippable here
-          meshing::Tri& o = ts[std::size_t(it->second)];
-          int d = -1;
-          for (int x : o)
-            if (x != a && x != b) d = x;
-          if (d < 0 || d == c || edge_tri.count({c, d}) || edge_tri.count({d, c})) continue;
-          const meshing::Tri t1{c, a, d}, t2{d, b, c};
-          if (bad(t1) || bad(t2)) continue;
-          for (const auto& [x, y] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) edge_tri.erase({x, y});
-          for (int q = 0; q < 3; ++q) edge_tri.erase({o[std::size_t(q)], o[std::size_t((q + 1) % 3)]});
-          const int ko = it->second;
-          ts[k] = t1;
-          ts[std::size_t(ko)] = t2;
-          for (int q = 0; q < 3; ++q) {
-            edge_tri[{t1[std::size_t(q)], t1[std::size_t((q + 1) % 3)]}] = int(k);
-            edge_tri[{t2[std::size_t(q)], t2[std::size_t((q + 1) % 3)]}] = ko;
-          }
-          ++rr.repairs;
-          changed = true;
-          break;
-        }
-      }
-      if (!changed) break;
-      any_bad = false;
-      for (const auto& t : ts) any_bad |= bad(t);
-    }
-    for (const meshing::Tri& t : ts) {
-      const CGAL::Sign sg = sign_of(t);
-      if (sg != CGAL::POSITIVE) {
-        std::ostringstream msg;
-        msg.precision(17);
-        const Point3& p = m.vertices[std::size_t(t[0])];
-        msg << (sg == CGAL::ZERO ? "degenerate" : "flipped") << " triangle after rounding between labels "
-            << r0.back << " and " << r0.front << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
-        rr.defects.push_back(msg.str());
-      }
-      m.triangles.push_back(t);
-      m.label_front.push_back(r0.front);
-      m.label_back.push_back(r0.back);
-      m.owner.push_back(r0.owner);
-    }
+    ExactGroup& eg = em.groups[gi];
+    eg.plane = planes.oriented(r0.plane);
+    eg.front = r0.front;
+    eg.back = r0.back;
+    eg.owner = r0.owner;
+    eg.tris = std::move(tris[gi]);
   }
   progress("conform", 1.0);
-  return m;
+  return em;
+}
+
+meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
+                                    const PlaneTable& planes, int threads,
+                                    const Progress& progress, RoundingReport* report,
+                                    const std::vector<std::optional<K::Plane_3>>& section_planes) {
+  const ExactMesh em = conform_exact(regions, planes, threads, progress, section_planes);
+  RoundingReport local;
+  return round_exact_mesh(em, report ? *report : local);
 }
 
 }  // namespace xsect::core::internal

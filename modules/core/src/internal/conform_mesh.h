@@ -6,25 +6,17 @@
 #include <vector>
 
 #include "internal/interfaces_overlay.h"
+#include "internal/rounding.h"
 #include "xsect/meshing/interface_mesh.h"
 
 namespace xsect::core::internal {
-
-/// What the rounding to double did (no tolerance anywhere).
-struct RoundingReport {
-  std::size_t merged_vertices = 0;   ///< exact vertices sharing their nearest doubles
-  std::size_t repairs = 0;           ///< local exact repairs on the doubles
-  std::vector<std::string> defects;  ///< triangles left degenerate/flipped (one line each)
-};
 
 /// Groups the regions by (oriented plane, front, back, owner) and merges each group into
 /// polygons with holes (edges between regions of a group cancel, also across T-junctions),
 /// welds the boundary end points on exact coordinates, inserts every welded point that lies
 /// strictly inside a boundary segment into it (no T-junctions), triangulates each group
 /// with an exact constrained Delaunay triangulation in the plane's projection (inside by
-/// nesting level), and only then converts to double: vertices whose nearest doubles coincide
-/// are merged, collapsed triangles dropped, and every remaining triangle is checked exactly
-/// on its doubles (degenerate / flipped against its exact plane -> `report->defects`).
+/// nesting level): the exact mesh, still exact.
 /// Edges of a group lying on its owner section's plane (`section_planes[owner]`: the input
 /// contours live there) are kept as constraints even where they separate two regions of the
 /// group, so every contour edge and vertex stays in the mesh.
@@ -33,6 +25,11 @@ struct RoundingReport {
 /// grid for the T-junction search (exact tests on candidates), O(n log n) CDT per group.
 /// Limitation: a group whose boundaries cross (never for a valid overlay) is an
 /// InternalError. Vertices of other surfaces touching a group's interior are not inserted.
+ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const PlaneTable& planes,
+                        int threads, const Progress& progress,
+                        const std::vector<std::optional<K::Plane_3>>& section_planes = {});
+
+/// conform_exact, then round_exact_mesh (rounding.h).
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report = nullptr,

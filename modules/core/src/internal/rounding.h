@@ -1,0 +1,42 @@
+#pragma once
+// PRIVATE to xsect::core. The exact conforming mesh and its conversion to doubles
+// (DESIGN.md §3 step 5, last part; docs/core.md "rounding").
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "internal/pieces.h"
+#include "xsect/meshing/interface_mesh.h"
+
+namespace xsect::core::internal {
+
+/// One planar group of the exact conforming mesh: its triangles are counter-clockwise
+/// around the normal of `plane`, which points from `back` into `front`.
+struct ExactGroup {
+  K::Plane_3 plane;
+  std::int32_t front = 0, back = 0, owner = 0;
+  std::vector<meshing::Tri> tris;  ///< indices into ExactMesh::points
+};
+
+/// The welded, triangulated interface complex before rounding: exact points (each distinct)
+/// and planar groups. Every label's triangles form a closed, oriented surface, no two
+/// triangles intersect improperly (the exact complex is valid).
+struct ExactMesh {
+  std::vector<K::Point_3> points;
+  std::vector<ExactGroup> groups;
+};
+
+/// What the rounding to double did (no tolerance anywhere).
+struct RoundingReport {
+  std::size_t merged_vertices = 0;   ///< exact vertices sharing one output vertex
+  std::size_t repairs = 0;           ///< local exact repairs on the doubles
+  double max_collapse = 0;           ///< longest edge collapsed by a repair (mm, rounded)
+  std::vector<std::string> defects;  ///< what is left invalid on the doubles (one line each)
+};
+
+/// Converts `m` to doubles (nearest) and repairs what the rounding broke. Triangles are
+/// oriented back -> front (InterfaceMesh convention); owner = the group's owner.
+meshing::InterfaceMesh round_exact_mesh(const ExactMesh& m, RoundingReport& report);
+
+}  // namespace xsect::core::internal

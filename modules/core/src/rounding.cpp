@@ -1,0 +1,421 @@
+// The exact conforming mesh -> doubles (internal/rounding.h, docs/core.md "rounding").
+//
+// Rounding every exact vertex to its nearest double moves it by at most half an ulp per
+// coordinate. Where the exact complex has features at that scale (input contours that
+// should meet but differ in the last bits, near-coincident planes), triangles can become
+// degenerate or flipped, or intersect their neighbours. Defects are found exactly on the
+// doubles, by the predicates the validator uses (meshing::find_soup_defects) plus the
+// orientation of each triangle against its group's exact plane, and repaired by local
+// operations that keep every label surface closed and oriented by construction:
+//   - flip of an edge inside a planar group;
+//   - insertion of a vertex into an edge (every triangle on the edge is split there);
+//   - insertion of a vertex into a triangle (split in three);
+//   - collapse of one vertex onto another (triangles containing both vanish; pairs of
+//     triangles that then cancel on every label surface are removed together).
+// Candidates come from the vertices and edges of the defective triangles and are tried in
+// order of the geometric change they make (0 for a flip, the exact distance of the inserted
+// vertex from the edge or plane, the exact length of a collapsed edge): there is no
+// threshold. An operation is applied only when the exact defect count of everything it can
+// touch strictly drops, so the total count falls with every repair and the loop ends.
+// What remains is reported, never hidden.
+#include "internal/rounding.h"
+
+#include <CGAL/Bbox_3.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "xsect/meshing/soup_defects.h"
+
+namespace xsect::core::internal {
+namespace {
+
+using meshing::Tri;
+
+/// A proposed local change: existing triangles removed, new ones added (with their group).
+struct Edit {
+  std::vector<int> killed;
+  std::vector<std::pair<Tri, int>> added;
+  FT cost;  ///< geometric change; candidates are tried by increasing cost
+  int kind = 0;  ///< tie-break: 0 flip, 1 edge insertion, 2 face insertion, 3 collapse
+};
+
+class Repairer {
+ public:
+  Repairer(const ExactMesh& em, RoundingReport& rr) : em_(em), rr_(rr) {}
+
+  meshing::InterfaceMesh run() {
+    to_doubles();
+    for (int pass = 0; pass < kMaxPasses; ++pass) {
+      const Defects d = global_defects();
+      if (d.bad.empty() && d.pairs.empty()) break;
+      if (!repair_pass(d)) break;
+    }
+    return finish();
+  }
+
+ private:
+  static constexpr int kMaxPasses = 64;  // each pass repairs or stops; the count only falls
+
+  struct Defects {
+    std::vector<int> bad;                        // triangles not positive on the doubles
+    std::vector<std::pair<int, int>> pairs;      // intersecting triangles
+  };
+
+  const ExactMesh& em_;
+  RoundingReport& rr_;
+  std::vector<Point3> v_;
+  std::vector<K::Point_3> kp_;
+  std::vector<Tri> t_;
+  std::vector<int> group_;
+  std::vector<char> alive_;
+  std::vector<CGAL::Bbox_3> box_;
+  std::vector<std::vector<int>> inc_;  // vertex -> triangles (dead entries skipped)
+
+  // Exact vertices whose nearest doubles coincide are one vertex of the output (output
+  // precision; no tolerance); triangles collapsed by that are dropped.
+  void to_doubles() {
+    std::map<std::array<double, 3>, int> by_double;
+    std::vector<int> rep(em_.points.size());
+    for (std::size_t i = 0; i < em_.points.size(); ++i) {
+      const K::Point_3& p = em_.points[i];
+      const std::array<double, 3> d{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
+                                    CGAL::to_double(p.z().exact())};
+      auto [it, fresh] = by_double.emplace(d, static_cast<int>(v_.size()));
+      if (fresh) {
+        v_.push_back({d[0], d[1], d[2]});
+        kp_.emplace_back(d[0], d[1], d[2]);
+      }
+      rep[i] = it->second;
+    }
+    rr_.merged_vertices = em_.points.size() - v_.size();
+    inc_.resize(v_.size());
+    for (std::size_t g = 0; g < em_.groups.size(); ++g)
+      for (Tri t : em_.groups[g].tris) {
+        for (auto& x : t) x = rep[std::size_t(x)];
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;  // collapsed by the merge
+        add(t, int(g));
+      }
+  }
+
+  int add(const Tri& t, int g) {
+    const int id = int(t_.size());
+    t_.push_back(t);
+    group_.push_back(g);
+    alive_.push_back(1);
+    box_.push_back(bbox(t));
+    for (int x : t) inc_[std::size_t(x)].push_back(id);
+    return id;
+  }
+  CGAL::Bbox_3 bbox(const Tri& t) const {
+    return kp_[std::size_t(t[0])].bbox() + kp_[std::size_t(t[1])].bbox() + kp_[std::size_t(t[2])].bbox();
+  }
+
+  /// Exact orientation of the doubles of t against the exact plane of group g.
+  CGAL::Sign sign_of(const Tri& t, int g) const {
+    const K::Point_3 &a = kp_[std::size_t(t[0])], &b = kp_[std::size_t(t[1])], &c = kp_[std::size_t(t[2])];
+    return CGAL::sign(CGAL::cross_product(b - a, c - a) * em_.groups[std::size_t(g)].plane.orthogonal_vector());
+  }
+
+  /// Intersecting pairs among `tris` (with groups), as index pairs into `tris`.
+  std::vector<std::pair<std::size_t, std::size_t>> pairs_of(const std::vector<Tri>& tris) const {
+    std::map<int, std::int32_t> local;
+    std::vector<Point3> pts;
+    std::vector<Tri> lt;
+    lt.reserve(tris.size());
+    for (const Tri& t : tris) {
+      Tri l;
+      for (int e = 0; e < 3; ++e) {
+        auto [it, fresh] = local.emplace(t[std::size_t(e)], std::int32_t(pts.size()));
+        if (fresh) pts.push_back(v_[std::size_t(t[std::size_t(e)])]);
+        l[std::size_t(e)] = it->second;
+      }
+      lt.push_back(l);
+    }
+    return meshing::find_soup_defects(pts, lt).intersecting;
+  }
+
+  Defects global_defects() const {
+    Defects d;
+    std::vector<Tri> tris;
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < t_.size(); ++i) {
+      if (!alive_[i]) continue;
+      if (sign_of(t_[i], group_[i]) != CGAL::POSITIVE) d.bad.push_back(int(i));
+      tris.push_back(t_[i]);
+      ids.push_back(int(i));
+    }
+    for (const auto& [a, b] : meshing::find_soup_defects(v_, tris).intersecting) d.pairs.emplace_back(ids[a], ids[b]);
+    return d;
+  }
+
+  /// Exact defect count of the triangles `mine` (given as (tri, group)) together with the
+  /// alive neighbours `others`: bad orientations of `mine` plus intersecting pairs with at
+  /// least one triangle of `mine`.
+  std::size_t local_count(const std::vector<std::pair<Tri, int>>& mine, const std::vector<int>& others) const {
+    std::size_t n = 0;
+    std::vector<Tri> tris;
+    for (const auto& [t, g] : mine) {
+      if (sign_of(t, g) != CGAL::POSITIVE) ++n;
+      tris.push_back(t);
+    }
+    for (int o : others) tris.push_back(t_[std::size_t(o)]);
+    for (const auto& [a, b] : pairs_of(tris))
+      if (a < mine.size()) ++n;
+    return n;
+  }
+
+  /// Applies `e` when it strictly lowers the exact defect count of everything it touches.
+  bool try_edit(const Edit& e) {
+    std::vector<std::pair<Tri, int>> before;
+    CGAL::Bbox_3 region;
+    for (int k : e.killed) {
+      before.emplace_back(t_[std::size_t(k)], group_[std::size_t(k)]);
+      region += box_[std::size_t(k)];
+    }
+    for (const auto& [t, g] : e.added) region += bbox(t);
+    std::vector<int> others;
+    for (std::size_t i = 0; i < t_.size(); ++i)
+      if (alive_[i] && CGAL::do_overlap(box_[i], region) &&
+          std::find(e.killed.begin(), e.killed.end(), int(i)) == e.killed.end())
+        others.push_back(int(i));
+    if (local_count(e.added, others) >= local_count(before, others)) return false;
+    for (int k : e.killed) alive_[std::size_t(k)] = 0;
+    for (const auto& [t, g] : e.added) add(t, g);
+    ++rr_.repairs;
+    if (e.kind == 3) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
+    return true;
+  }
+
+  std::vector<int> alive_incident(int x) const {
+    std::vector<int> out;
+    for (int t : inc_[std::size_t(x)])
+      if (alive_[std::size_t(t)]) out.push_back(t);
+    return out;
+  }
+  static bool has(const Tri& t, int x) { return t[0] == x || t[1] == x || t[2] == x; }
+
+  // ---- candidate operations ----
+
+  /// Flip of edge (a, b) of triangle k with the triangle of the same group across it.
+  std::optional<Edit> flip(int k, int e) const {
+    const Tri& t = t_[std::size_t(k)];
+    const int a = t[std::size_t(e)], b = t[std::size_t((e + 1) % 3)], c = t[std::size_t((e + 2) % 3)];
+    const int g = group_[std::size_t(k)];
+    int o = -1;
+    for (int j : alive_incident(a)) {
+      const Tri& s = t_[std::size_t(j)];
+      if (j == k || group_[std::size_t(j)] != g) continue;
+      for (int f = 0; f < 3; ++f)
+        if (s[std::size_t(f)] == b && s[std::size_t((f + 1) % 3)] == a) o = j;
+    }
+    if (o < 0) return std::nullopt;  // group boundary: not flippable
+    int d = -1;
+    for (int x : t_[std::size_t(o)])
+      if (x != a && x != b) d = x;
+    if (d < 0 || d == c) return std::nullopt;
+    for (int j : alive_incident(c))  // the new edge must not exist yet
+      if (has(t_[std::size_t(j)], d)) return std::nullopt;
+    Edit ed;
+    ed.killed = {k, o};
+    ed.added = {{Tri{c, a, d}, g}, {Tri{d, b, c}, g}};
+    ed.cost = 0;
+    ed.kind = 0;
+    return ed;
+  }
+
+  /// Insertion of vertex x into edge {a, b}: every triangle on the edge is split at x (the
+  /// one that has x as a corner vanishes). Balanced on every label surface.
+  std::optional<Edit> insert_into_edge(int x, int a, int b) const {
+    if (x == a || x == b) return std::nullopt;
+    Edit ed;
+    for (int j : alive_incident(a)) {
+      const Tri& s = t_[std::size_t(j)];
+      if (!has(s, b)) continue;
+      ed.killed.push_back(j);
+      if (has(s, x)) continue;
+      // s = (a, b, y) up to rotation and orientation: replace the edge by the path through x.
+      for (int f = 0; f < 3; ++f) {
+        const int p = s[std::size_t(f)], q = s[std::size_t((f + 1) % 3)], y = s[std::size_t((f + 2) % 3)];
+        if ((p == a && q == b) || (p == b && q == a)) {
+          ed.added.push_back({Tri{p, x, y}, group_[std::size_t(j)]});
+          ed.added.push_back({Tri{x, q, y}, group_[std::size_t(j)]});
+        }
+      }
+    }
+    if (ed.killed.empty()) return std::nullopt;
+    ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], K::Line_3(kp_[std::size_t(a)], kp_[std::size_t(b)]));
+    ed.kind = 1;
+    return ed;
+  }
+
+  /// Insertion of vertex x into triangle k (split in three).
+  std::optional<Edit> insert_into_face(int x, int k) const {
+    const Tri& t = t_[std::size_t(k)];
+    if (has(t, x)) return std::nullopt;
+    const int g = group_[std::size_t(k)];
+    Edit ed;
+    ed.killed = {k};
+    ed.added = {{Tri{t[0], t[1], x}, g}, {Tri{t[1], t[2], x}, g}, {Tri{t[2], t[0], x}, g}};
+    ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], em_.groups[std::size_t(g)].plane);
+    ed.kind = 2;
+    return ed;
+  }
+
+  /// Collapse of x onto y: triangles with both vanish, the others use y for x; two
+  /// triangles that then cancel on every label surface (same corners, opposite sides) go.
+  std::optional<Edit> collapse(int x, int y) const {
+    if (x == y) return std::nullopt;
+    Edit ed;
+    std::vector<std::pair<Tri, int>> moved;
+    for (int j : alive_incident(x)) {
+      ed.killed.push_back(j);
+      const Tri& s = t_[std::size_t(j)];
+      if (has(s, y)) continue;
+      Tri n = s;
+      for (auto& z : n)
+        if (z == x) z = y;
+      moved.push_back({n, group_[std::size_t(j)]});
+    }
+    if (ed.killed.empty()) return std::nullopt;
+    // Cancelling pairs among the moved triangles and the triangles already at y.
+    std::vector<int> at_y = alive_incident(y);
+    std::vector<char> gone(moved.size(), 0);
+    auto cancels = [&](const Tri& s, int gs, const Tri& t, int gt) {
+      std::array<int, 3> a{s[0], s[1], s[2]}, b{t[0], t[1], t[2]};
+      std::sort(a.begin(), a.end());
+      std::sort(b.begin(), b.end());
+      if (a != b) return false;
+      const bool same_orientation = (s[0] == t[0] && s[1] == t[1]) || (s[0] == t[1] && s[1] == t[2]) ||
+                                    (s[0] == t[2] && s[1] == t[0]);
+      const ExactGroup &A = em_.groups[std::size_t(gs)], &B = em_.groups[std::size_t(gt)];
+      return same_orientation ? (A.front == B.back && A.back == B.front)
+                              : (A.front == B.front && A.back == B.back);
+    };
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      if (gone[i]) continue;
+      for (std::size_t j = i + 1; j < moved.size() && !gone[i]; ++j)
+        if (!gone[j] && cancels(moved[i].first, moved[i].second, moved[j].first, moved[j].second))
+          gone[i] = gone[j] = 1;
+      for (int k : at_y) {
+        if (gone[i]) break;
+        if (std::find(ed.killed.begin(), ed.killed.end(), k) != ed.killed.end()) continue;
+        if (cancels(moved[i].first, moved[i].second, t_[std::size_t(k)], group_[std::size_t(k)])) {
+          gone[i] = 1;
+          ed.killed.push_back(k);
+        }
+      }
+    }
+    for (std::size_t i = 0; i < moved.size(); ++i)
+      if (!gone[i]) ed.added.push_back(moved[i]);
+    ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], kp_[std::size_t(y)]);
+    ed.kind = 3;
+    return ed;
+  }
+
+  /// Candidate edits for the defective triangles `ks` (one bad triangle, or a pair).
+  std::vector<Edit> candidates(const std::vector<int>& ks) const {
+    std::vector<Edit> out;
+    auto push = [&](std::optional<Edit> e) {
+      if (e) out.push_back(std::move(*e));
+    };
+    std::set<int> verts;
+    for (int k : ks)
+      for (int x : t_[std::size_t(k)]) verts.insert(x);
+    for (int k : ks) {
+      const Tri& t = t_[std::size_t(k)];
+      for (int e = 0; e < 3; ++e) push(flip(k, e));
+      for (int e = 0; e < 3; ++e) {
+        const int a = t[std::size_t(e)], b = t[std::size_t((e + 1) % 3)];
+        for (int x : verts) push(insert_into_edge(x, a, b));
+      }
+      if (ks.size() > 1)
+        for (int x : verts) push(insert_into_face(x, k));
+    }
+    for (auto i = verts.begin(); i != verts.end(); ++i)
+      for (auto j = std::next(i); j != verts.end(); ++j) {
+        push(collapse(*i, *j));
+        push(collapse(*j, *i));
+      }
+    std::stable_sort(out.begin(), out.end(), [](const Edit& a, const Edit& b) {
+      const CGAL::Comparison_result c = CGAL::compare(a.cost, b.cost);
+      return c != CGAL::EQUAL ? c == CGAL::SMALLER : a.kind < b.kind;
+    });
+    return out;
+  }
+
+  /// One pass over the defects found at its start; returns whether anything was repaired.
+  bool repair_pass(const Defects& d) {
+    std::vector<std::vector<int>> work;
+    for (int k : d.bad) work.push_back({k});
+    for (const auto& [a, b] : d.pairs) work.push_back({a, b});
+    bool any = false;
+    for (const auto& ks : work) {
+      bool stale = false;
+      for (int k : ks) stale |= !alive_[std::size_t(k)];
+      if (stale) continue;  // changed by an earlier repair: seen again next pass
+      for (const Edit& e : candidates(ks))
+        if (try_edit(e)) {
+          any = true;
+          break;
+        }
+    }
+    return any;
+  }
+
+  meshing::InterfaceMesh finish() {
+    const Defects d = global_defects();
+    auto where = [&](int k) {
+      std::ostringstream s;
+      s.precision(17);
+      const Point3& p = v_[std::size_t(t_[std::size_t(k)][0])];
+      const ExactGroup& g = em_.groups[std::size_t(group_[std::size_t(k)])];
+      s << "labels " << g.back << " and " << g.front << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
+      return s.str();
+    };
+    for (int k : d.bad)
+      rr_.defects.push_back(std::string(sign_of(t_[std::size_t(k)], group_[std::size_t(k)]) == CGAL::ZERO ? "degenerate"
+                                                                                                          : "flipped") +
+                            " triangle after rounding between " + where(k));
+    for (const auto& [a, b] : d.pairs)
+      rr_.defects.push_back("triangles intersect after rounding: between " + where(a) + " and between " + where(b));
+    // Alive triangles by group (then creation order); unused vertices dropped.
+    std::vector<int> order;
+    for (std::size_t i = 0; i < t_.size(); ++i)
+      if (alive_[i]) order.push_back(int(i));
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return group_[std::size_t(a)] < group_[std::size_t(b)]; });
+    meshing::InterfaceMesh m;
+    std::vector<char> used(v_.size(), 0);
+    for (int k : order)
+      for (int x : t_[std::size_t(k)]) used[std::size_t(x)] = 1;
+    std::vector<int> id(v_.size(), -1);
+    for (std::size_t x = 0; x < v_.size(); ++x)
+      if (used[x]) {
+        id[x] = int(m.vertices.size());
+        m.vertices.push_back(v_[x]);
+      }
+    for (int k : order) {
+      Tri t = t_[std::size_t(k)];
+      for (auto& x : t) x = id[std::size_t(x)];
+      const ExactGroup& g = em_.groups[std::size_t(group_[std::size_t(k)])];
+      m.triangles.push_back(t);
+      m.label_front.push_back(g.front);
+      m.label_back.push_back(g.back);
+      m.owner.push_back(g.owner);
+    }
+    return m;
+  }
+};
+
+}  // namespace
+
+meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr) {
+  return Repairer(em, rr).run();
+}
+
+}  // namespace xsect::core::internal
