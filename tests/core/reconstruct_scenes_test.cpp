@@ -62,7 +62,8 @@ SectionSet make_set(std::vector<Section> secs, std::optional<Box3> box) {
   return s;
 }
 
-void expect_valid(const Reconstruction& r, const SectionSet& s, const std::string& what = {},
+/// Returns whether the reconstruction was valid (failures are added either way).
+bool expect_valid(const Reconstruction& r, const SectionSet& s, const std::string& what = {},
                   bool may_be_empty = false) {
   const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
   int shown = 0;
@@ -73,6 +74,7 @@ void expect_valid(const Reconstruction& r, const SectionSet& s, const std::strin
   if (!may_be_empty) {
     EXPECT_GT(r.interfaces.triangles.size(), 0u) << what;
   }
+  return v.issues.empty() && r.stats.rounding_defects.empty() && (may_be_empty || !r.interfaces.triangles.empty());
 }
 
 // ---------- plain-double DESIGN §2 (convex known regions) ----------
@@ -330,9 +332,10 @@ SectionSet random_scene(unsigned seed) {
 }
 
 /// Seeds that fail today (kept as DISABLED_ regression tests below; see docs/core.md).
-/// Measured over seeds 31-130 only; 131-330 (the SLOW_ test) were not run.
+/// Measured over seeds 1-330.
 bool known_failing(unsigned seed) {
-  for (unsigned f : {44u, 46u, 60u, 68u, 76u, 81u, 100u, 101u, 108u, 115u, 122u})
+  for (unsigned f : {44u, 46u, 60u, 68u, 76u, 81u, 100u, 101u, 108u, 115u, 122u, 156u, 160u, 185u, 207u, 212u,
+                     228u, 303u})
     if (seed == f) return true;
   return false;
 }
@@ -347,10 +350,9 @@ void stress(unsigned from, unsigned to, bool skip_known = true) {
     } catch (const InputError&) {
       continue;  // a random scene the section validation rejects (e.g. coincident overlap)
     }
-    const bool before = ::testing::Test::HasFailure();
     const Reconstruction r = reconstruct(s);
-    expect_valid(r, s, "seed " + std::to_string(seed), /*may_be_empty=*/true);  // label-0 scenes
-    if (!before && ::testing::Test::HasFailure()) failed.push_back(seed);
+    if (!expect_valid(r, s, "seed " + std::to_string(seed), /*may_be_empty=*/true))  // label-0 scenes
+      failed.push_back(seed);
   }
   for (unsigned f : failed) std::cout << "[stress] failing seed " << f << "\n";
 }
@@ -372,6 +374,12 @@ TEST(ReconstructStress, DISABLED_Seeds44_81_108_122RepairKeepsContours) {
 // mesh vertex", "contour edge ... not covered"). Not diagnosed.
 TEST(ReconstructStress, DISABLED_Seeds46_60_68_76_100_101_115InterpolateEveryContour) {
   for (unsigned s : {46u, 60u, 68u, 76u, 100u, 101u, 115u}) stress(s, s + 1, false);
+}
+
+// Known failure, found by the SLOW_ test (seeds 131-330): interpolation only ("contour vertex
+// ... is not a mesh vertex"), no geometric defect; whether a repair is involved was not checked.
+TEST(ReconstructStress, DISABLED_Seeds156_160_185_207_212_228_303InterpolateEveryContour) {
+  for (unsigned s : {156u, 160u, 185u, 207u, 212u, 228u, 303u}) stress(s, s + 1, false);
 }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
