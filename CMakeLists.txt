@@ -12,7 +12,7 @@ endif()
 
 option(XSECT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(XSECT_BUILD_TESTS "Build the tests" ON)
-option(XSECT_BUILD_BENCHMARKS "Build the benchmarks" OFF)
+option(XSECT_BUILD_BENCHMARKS "Build the benchmark tool xsect_bench (one small file: on by default so it cannot rot)" ON)
 
 add_compile_options(-Wall -Wextra)
 if(XSECT_SANITIZE)

@@ -9,7 +9,7 @@ target_link_libraries(xsect PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
   $<$<TARGET_EXISTS:xsect_ingest>:xsect_ingest>
   $<$<TARGET_EXISTS:xsect_fairing>:xsect_fairing>)
 target_compile_definitions(xsect PRIVATE XSECT_VERSION="${PROJECT_VERSION}")
-# Timing tool of the core (docs/core-performance.md); only with -DXSECT_BUILD_BENCHMARKS=ON.
+# Timing tool of the core (docs/core-performance.md); -DXSECT_BUILD_BENCHMARKS=OFF skips it.
 if(XSECT_BUILD_BENCHMARKS AND TARGET xsect_core)
   add_executable(xsect_bench xsect_bench/main.cpp)
   target_link_libraries(xsect_bench PRIVATE xsect_core xsect::sections xsect::eval)

@@ -92,9 +92,13 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
                      {"repairs", st.rounding_repairs},
                      {"defects", st.rounding_defects}};
   for (const auto& d : st.rounding_defects) std::fprintf(stderr, "xsect: warning: %s\n", d.c_str());
-  nlohmann::json stages = nlohmann::json::object();
-  for (const auto& sg : st.stages) stages[sg.name] = sg.seconds;
+  nlohmann::json stages = nlohmann::json::object(), stages_cpu = nlohmann::json::object();
+  for (const auto& sg : st.stages) {
+    stages[sg.name] = sg.seconds;
+    stages_cpu[sg.name] = sg.cpu_seconds;
+  }
   rep["stages_s"] = stages;
+  rep["stages_cpu_s"] = stages_cpu;  // process CPU time: the meaningful number on a loaded machine
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   rep["peak_memory_mb"] = double(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux

@@ -1,8 +1,13 @@
 // xsect_bench: times xsect::core::reconstruct on inputs and prints one Markdown table row
-// each (docs/core-performance.md). Inputs: section files (.json, .csl, .contour) or phantom
-// specs "phantom:FAMILY[:COUNT[:SEGMENTS]]" (xsect/eval/sphere_phantom.h).
+// each (docs/core-performance.md): the paper's Table-1 columns, the CPU seconds per stage,
+// the total wall and CPU seconds and the peak memory. Inputs: section files (.json, .csl,
+// .contour) or phantom specs "phantom:FAMILY[:COUNT[:SEGMENTS]]" (xsect/eval/sphere_phantom.h).
+// Every input runs in its own child process, so CPU time and peak memory are its own.
+// CPU seconds are the honest number on a shared machine (wall time grows with the load).
 // Usage: xsect_bench [--threads N] [--validate] INPUT...
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -63,34 +68,50 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("| input | sections | input vertices | pieces | diagram cells | label cells | overlays | "
-              "out vertices | out triangles | pieces s | diagram s | labels s | interfaces s | conform s | "
-              "total s | peak MB | issues |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "out vertices | out triangles | pieces CPU s | diagram CPU s | labels CPU s | interfaces CPU s | "
+              "conform CPU s | total s | CPU s | peak MB | issues |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& in : inputs) {
+    std::fflush(stdout);
+    const pid_t pid = fork();
+    if (pid < 0) {
+      std::perror("fork");
+      return 1;
+    }
+    if (pid > 0) {
+      int status = 0;
+      waitpid(pid, &status, 0);
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        std::printf("| %s | crashed (status %d) |\n", in.c_str(), status);
+      continue;
+    }
     try {
       const auto s = load(in);
       const auto r = xsect::core::reconstruct(s, opt);
       const auto& st = r.stats;
       auto stage = [&](const char* n) {
         for (const auto& g : st.stages)
-          if (g.name == n) return g.seconds;
+          if (g.name == n) return g.cpu_seconds;
         return 0.0;
       };
       rusage ru{};
       getrusage(RUSAGE_SELF, &ru);
+      const double cpu = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                         1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
       std::string issues = "-";
       if (validate) {
         const auto v = xsect::eval::validate_interface_mesh(r.interfaces, &s);
         issues = std::to_string(v.issues.size() + st.rounding_defects.size());
       }
-      std::printf("| %s | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f | %s |\n",
+      std::printf("| %s | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.2f | %.0f | %s |\n",
                   in.c_str(), st.sections, st.input_vertices, st.pieces, st.diagram_cells, st.label_cells,
                   st.overlays, st.output_vertices, st.output_triangles, stage("pieces"), stage("diagram"),
-                  stage("labels"), stage("interfaces"), stage("conform"), st.seconds_total,
+                  stage("labels"), stage("interfaces"), stage("conform"), st.seconds_total, cpu,
                   double(ru.ru_maxrss) / 1024.0, issues.c_str());
-      std::fflush(stdout);
     } catch (const std::exception& e) {
       std::printf("| %s | error: %s |\n", in.c_str(), e.what());
     }
+    std::fflush(stdout);
+    _exit(0);
   }
   return 0;
 }

@@ -33,12 +33,12 @@ std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const 
   if (d.kind == Difference::nowhere) return std::nullopt;
   bool whole_below = d.kind == Difference::everywhere;
   if (d.kind == Difference::plane) {
-    const int s = side_of(c.poly, t.oriented(d.h));
+    const int s = side_of(c.poly, d.h, t);
     if (s > 0) return std::nullopt;  // f >= g on all of c
     whole_below = s < 0;
   }
   for (const auto& b : ip.omega)
-    if (side_of(c.poly, t.oriented(b)) > 0) return std::nullopt;  // c misses Ω's interior
+    if (side_of(c.poly, b, t) > 0) return std::nullopt;  // c misses Ω's interior
 
   std::vector<DiagramCell> parts;
   ConvexPolyhedron cur = c.poly;

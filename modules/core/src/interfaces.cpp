@@ -130,8 +130,17 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           overlaid[pl] = 1;
           FacePolygon r = a;
           bool ok = true;
-          for (const auto& h : b.bound)
-            if (!(ok = clip_polygon(r, static_cast<int>(pl), h, d.planes))) break;
+          const ConvexPolyhedron& ca = d.cells[std::size_t(a.cell)].poly;
+          for (const auto& h : b.bound) {
+            // r lies in cell a: a face of a on h's plane decides without predicates (the
+            // vertices on that plane would otherwise force exact evaluation).
+            const int fs = face_side(ca, h);
+            if (fs < 0) continue;
+            if (fs > 0 || !clip_polygon(r, static_cast<int>(pl), h, d.planes)) {
+              ok = false;
+              break;
+            }
+          }
           if (ok)
             out[pl].push_back({std::move(r.v), {static_cast<int>(pl), false}, b.label, a.label,
                                section_of(a)});

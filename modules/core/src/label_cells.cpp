@@ -61,7 +61,7 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
       // Cheap exact rejection / containment by vertex sides first.
       bool outside = false, contained = true;
       for (const OrientedPlane& h : planes[std::size_t(k)]) {
-        const int s = side_of(c.poly, d.planes.oriented(h));
+        const int s = side_of(c.poly, h, d.planes);
         if (s > 0) {
           outside = true;
           break;

@@ -1,7 +1,9 @@
 // Exact convex polyhedra and their clipping by planes (internal/polyhedron_convex.h).
 #include <CGAL/intersections.h>
+#include <gmpxx.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <unordered_map>
 
 #include "internal/polyhedron_convex.h"
@@ -9,28 +11,36 @@
 
 namespace xsect::core::internal {
 
-bool PlaneTable::Less::operator()(const std::array<FT, 4>& a, const std::array<FT, 4>& b) const {
-  for (int i = 0; i < 4; ++i) {
-    const CGAL::Comparison_result c = CGAL::compare(a[i], b[i]);
-    if (c != CGAL::EQUAL) return c == CGAL::SMALLER;
-  }
-  return false;
-}
-
 OrientedPlane PlaneTable::intern(const K::Plane_3& p) {
-  const FT c[4] = {p.a(), p.b(), p.c(), p.d()};
+  using EK = K::Exact_kernel;
+  static_assert(std::is_same_v<EFT, mpq_class>, "the exact kernel's FT is expected to be mpq_class");
+  const EK::Plane_3& e = CGAL::exact(p);
+  const EFT c[4] = {e.a(), e.b(), e.c(), e.d()};
   int lead = -1;
   for (int i = 0; i < 3 && lead < 0; ++i)
     if (!CGAL::is_zero(c[i])) lead = i;
   XSECT_CHECK(lead >= 0, "degenerate plane (zero normal)");
-  std::array<FT, 4> key;
-  for (int i = 0; i < 4; ++i) key[i] = (i == lead) ? FT(1) : c[i] / c[lead];
+  // Canonical form: the primitive integer coefficient vector with a positive leading
+  // coefficient. Integer coefficients keep later exact work (three-plane vertices, side
+  // tests) free of rational normalisation (gcds), which dominated the exact fallbacks.
+  mpz_class l = 1, g = 0;
+  for (const EFT& x : c) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
+  std::array<EFT, 4> key;
+  for (int i = 0; i < 4; ++i) {
+    const mpz_class n = c[i].get_num() * (l / c[i].get_den());
+    mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), n.get_mpz_t());
+    key[std::size_t(i)] = n;
+  }
+  if (CGAL::is_negative(c[lead])) g = -g;
+  for (EFT& x : key) x = EFT(mpz_class(x.get_num() / g));
   const bool flip = CGAL::is_negative(c[lead]);
   auto it = index_.find(key);
   if (it != index_.end()) return {it->second, flip};
   const int id = static_cast<int>(planes_.size());
-  planes_.emplace_back(key[0], key[1], key[2], key[3]);
-  opposite_.push_back(planes_.back().opposite());
+  // Lazy leaves from the exact values (K::Plane_3::Rep = Lazy: one node, exact known).
+  const EK::Plane_3 canon(key[0], key[1], key[2], key[3]);
+  planes_.emplace_back(K::Plane_3::Rep(canon));
+  opposite_.emplace_back(K::Plane_3::Rep(canon.opposite()));
   index_.emplace(std::move(key), id);
   return {id, flip};
 }
@@ -65,6 +75,17 @@ ConvexPolyhedron make_box_polyhedron(const Box3& box, PlaneTable& t,
   }
   p.update_bbox();
   return p;
+}
+
+int face_side(const ConvexPolyhedron& p, OrientedPlane h) {
+  for (const auto& f : p.faces)
+    if (f.plane.id == h.id) return f.plane.flip == h.flip ? -1 : 1;
+  return 0;
+}
+
+int side_of(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t) {
+  const int f = face_side(p, h);
+  return f != 0 ? f : side_of(p, t.oriented(h));
 }
 
 int side_of(const ConvexPolyhedron& p, const K::Plane_3& plane) {
@@ -132,6 +153,13 @@ ConvexPolyhedron assemble(const std::vector<K::Point_3>& all, std::vector<PolyFa
 }  // namespace
 
 ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t) {
+  ClipResult r;
+  // A face of p on h's plane decides without any predicate (and without forcing exact
+  // evaluation of the vertices on it, which a side test of a point on the plane would).
+  if (const int f = face_side(p, h); f != 0) {
+    (f < 0 ? r.inside : r.outside) = p;
+    return r;
+  }
   const K::Plane_3& H = t.oriented(h);
   const std::size_t nv = p.vertices.size();
   std::vector<signed char> s(nv);
@@ -142,7 +170,6 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     neg |= s[i] < 0;
     pos |= s[i] > 0;
   }
-  ClipResult r;
   if (!pos) {
     r.inside = p;
     return r;

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "internal/conform_mesh.h"
 #include "internal/diagram_build.h"
@@ -16,18 +17,29 @@ namespace xsect::core {
 namespace internal {
 namespace {
 
+/// CPU time of the whole process (all threads), seconds.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 class StageClock {
  public:
-  explicit StageClock(ReconstructStats& s) : stats_(s), t_(std::chrono::steady_clock::now()) {}
+  explicit StageClock(ReconstructStats& s)
+      : stats_(s), t_(std::chrono::steady_clock::now()), cpu_(process_cpu_seconds()) {}
   void lap(const char* name) {
     const auto now = std::chrono::steady_clock::now();
-    stats_.stages.push_back({name, std::chrono::duration<double>(now - t_).count()});
+    const double cpu = process_cpu_seconds();
+    stats_.stages.push_back({name, std::chrono::duration<double>(now - t_).count(), cpu - cpu_});
     t_ = now;
+    cpu_ = cpu;
   }
 
  private:
   ReconstructStats& stats_;
   std::chrono::steady_clock::time_point t_;
+  double cpu_;
 };
 
 }  // namespace
@@ -76,9 +88,11 @@ Reconstruction reconstruct(const sections::SectionSet& s, const ReconstructOptio
   out.box = resolve_box(s, opt);
   progress("pieces", 0.0);
   const auto tp = std::chrono::steady_clock::now();
+  const double cp = internal::process_cpu_seconds();
   const internal::FrontPieces fp = internal::build_pieces(s, out.box, opt);
   out.stats.stages.push_back(
-      {"pieces", std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count()});
+      {"pieces", std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count(),
+       internal::process_cpu_seconds() - cp});
   progress("pieces", 1.0);
   internal::reconstruct_from_pieces(fp.pieces, fp.images, out.box.box, opt, progress, out);
   out.stats.seconds_total =

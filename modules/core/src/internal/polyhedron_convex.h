@@ -26,8 +26,11 @@ struct OrientedPlane {
 
 /// Distinct geometric planes, each stored once in canonical form (the first nonzero of
 /// a, b, c equal to 1), so two faces lie on the same plane iff they have the same id.
-/// Cost: intern() is O(log #planes) exact comparisons (exact only when planes coincide).
-/// Not thread-safe for intern(); plane() is safe for concurrent readers.
+/// intern() evaluates the plane exactly once; the stored planes are lazy leaves holding
+/// their exact canonical coefficients, so later exact fallbacks (vertices, side tests) never
+/// re-evaluate how a plane was constructed.
+/// Cost: intern() is one exact evaluation of `p` plus O(log #planes) comparisons of exact
+/// rationals. Not thread-safe for intern(); plane() is safe for concurrent readers.
 class PlaneTable {
  public:
   /// Id and orientation of `p`. \pre p is a proper plane (a, b, c not all zero).
@@ -40,11 +43,9 @@ class PlaneTable {
   std::size_t size() const { return planes_.size(); }
 
  private:
-  struct Less {
-    bool operator()(const std::array<FT, 4>& a, const std::array<FT, 4>& b) const;
-  };
+  using EFT = K::Exact_kernel::FT;
   std::vector<K::Plane_3> planes_, opposite_;
-  std::map<std::array<FT, 4>, int, Less> index_;
+  std::map<std::array<EFT, 4>, int> index_;  // lexicographic on exact rationals
 };
 
 struct PolyFace {
@@ -82,6 +83,15 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
 /// the closed negative side, +1 if every vertex is on the closed positive side, 0 if both
 /// sides hold vertices strictly. (-1 and +1 both possible only for a flat input.)
 int side_of(const ConvexPolyhedron& p, const K::Plane_3& plane);
+
+/// -1 if `p` has a face on h's plane with h's orientation (p is on h's negative side),
+/// +1 if it has one with the opposite orientation, 0 if no face of p lies on h's plane.
+/// O(#faces) id comparisons, no predicate.
+int face_side(const ConvexPolyhedron& p, OrientedPlane h);
+
+/// side_of for a plane of the table: face_side first (no predicate, no exact evaluation
+/// of the vertices on a shared plane), else the vertex side tests. Same result.
+int side_of(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t);
 
 /// Exact volume (for tests and checks).
 FT volume(const ConvexPolyhedron& p);

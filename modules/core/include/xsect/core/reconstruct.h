@@ -38,7 +38,8 @@ ResolvedBox resolve_box(const sections::SectionSet& s, const ReconstructOptions&
 
 struct StageTiming {
   std::string name;
-  double seconds = 0;
+  double seconds = 0;      ///< wall clock
+  double cpu_seconds = 0;  ///< CPU time of the process (all threads) during the stage
 };
 
 /// The columns of the paper's Table 1, plus per-stage timings.
