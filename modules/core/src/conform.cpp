@@ -38,20 +38,18 @@ struct Projection {
       if (CGAL::compare(CGAL::abs(n[ax]), CGAL::abs(n[drop])) == CGAL::LARGER) drop = ax;
     ccw = CGAL::is_positive(n[drop]);
   }
-  K::Point_2 operator()(const K::Point_3& p) const {
-    if (drop == 0) return {p.y(), p.z()};
-    if (drop == 1) return {p.z(), p.x()};
-    return {p.x(), p.y()};
+  /// Exact projected coordinates of `p` (evaluates `p` exactly; cached in its lazy rep).
+  std::array<K::Exact_kernel::FT, 2> exact(const K::Point_3& p) const {
+    const K::Exact_kernel::Point_3& e = CGAL::exact(p);
+    if (drop == 0) return {e.y(), e.z()};
+    if (drop == 1) return {e.z(), e.x()};
+    return {e.x(), e.y()};
   }
-};
-
-struct LineLess {
-  bool operator()(const std::array<FT, 3>& a, const std::array<FT, 3>& b) const {
-    for (int i = 0; i < 3; ++i) {
-      const CGAL::Comparison_result c = CGAL::compare(a[std::size_t(i)], b[std::size_t(i)]);
-      if (c != CGAL::EQUAL) return c == CGAL::SMALLER;
-    }
-    return false;
+  /// The projected point as a lazy leaf holding its exact value: exact fallbacks of later
+  /// predicates (the CDT's) then have no expression DAG to walk.
+  K::Point_2 leaf(const K::Point_3& p) const {
+    const auto c = exact(p);
+    return K::Point_2::Rep(K::Exact_kernel::Point_2(c[0], c[1]));
   }
 };
 
@@ -63,28 +61,32 @@ struct LineLess {
 std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
     const std::vector<const InterfaceRegion*>& group, const Projection& pr,
     const K::Plane_3* keep_plane, std::vector<std::pair<K::Point_3, K::Point_3>>* kept) {
+  // All keys and parameters are computed on the exact values of the vertices (mpq), not as
+  // lazy expressions: equal lines and equal parameters are the rule here, and comparing
+  // equal lazy values forces exact evaluation of every node of their expression DAGs.
+  using EFT = K::Exact_kernel::FT;
   struct Event {
-    FT t;
+    EFT t;
     int d;  // +1 / -1 added from t on
     const K::Point_3* p;
   };
-  std::map<std::array<FT, 3>, std::vector<Event>, LineLess> lines;
+  std::map<std::array<EFT, 3>, std::vector<Event>> lines;  // lexicographic on exact rationals
   for (const InterfaceRegion* r : group) {
     const std::size_t n = r->loop.size();
     for (std::size_t k = 0; k < n; ++k) {
       const K::Point_3 &P3 = r->loop[k], &Q3 = r->loop[(k + 1) % n];
       if (keep_plane && keep_plane->has_on(P3) && keep_plane->has_on(Q3)) kept->emplace_back(P3, Q3);
-      const K::Point_2 P = pr(P3), Q = pr(Q3);
+      const std::array<EFT, 2> P = pr.exact(P3), Q = pr.exact(Q3);
       // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
-      FT a = P.y() - Q.y(), b = Q.x() - P.x();
+      EFT a = P[1] - Q[1], b = Q[0] - P[0];
       const bool use_y = !CGAL::is_zero(a);  // not horizontal: parametrise by y
-      const FT s = use_y ? a : b;
-      a /= s;
-      b /= s;
-      const FT c = -(a * P.x() + b * P.y());
-      const FT tp = use_y ? P.y() : P.x(), tq = use_y ? Q.y() : Q.x();
+      const EFT sc = use_y ? a : b;
+      a /= sc;
+      b /= sc;
+      EFT c = -(a * P[0] + b * P[1]);
+      const EFT &tp = use_y ? P[1] : P[0], &tq = use_y ? Q[1] : Q[0];
       const int dir = tp < tq ? 1 : -1;
-      auto& ev = lines[{a, b, c}];
+      auto& ev = lines[{std::move(a), std::move(b), std::move(c)}];
       if (dir > 0) {
         ev.push_back({tp, +1, &P3});
         ev.push_back({tq, -1, &Q3});
@@ -264,7 +266,7 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
     auto vertex = [&](int id) {
       auto it = vh.find(id);
       if (it != vh.end()) return it->second;
-      Cdt::Vertex_handle v = cdt.insert(pr(pts[std::size_t(id)]));
+      Cdt::Vertex_handle v = cdt.insert(pr.leaf(pts[std::size_t(id)]));
       v->info() = id;
       vh.emplace(id, v);
       return v;
