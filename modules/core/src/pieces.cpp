@@ -72,6 +72,19 @@ Affine2 left_of(const Point2E& p, const Point2E& q) {
   return {dy, -dx, dx * p.y() - dy * p.x()};
 }
 
+/// plane_le0(lift(f, left_of(p, q))) evaluated on exact values: the same plane, as a lazy
+/// leaf. The label stage interns (evaluates exactly) one per image polygon edge; as a lazy
+/// expression each would be walked node by node.
+K::Plane_3 prism_plane(const Frame& f, const Point2E& p, const Point2E& q) {
+  using EK = K::Exact_kernel;
+  const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
+  const EK::FT dx = Q.x() - P.x(), dy = Q.y() - P.y();
+  const EK::FT c = dx * P.y() - dy * P.x();
+  const EK::Vector_3 g = dy * CGAL::exact(f.u) - dx * CGAL::exact(f.v);
+  const EK::FT k = c - g * (CGAL::exact(f.o) - CGAL::ORIGIN);
+  return K::Plane_3::Rep(EK::Plane_3(g.x(), g.y(), g.z(), k));
+}
+
 /// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
 /// meets the box in less than a polygon.
 Ring2E box_cross_section(const Frame& f, const Box3& b) {
@@ -163,7 +176,7 @@ struct Assembler {
       ip.label = part.label;
       const std::size_t m = part.ring.size();
       for (std::size_t i = 0; i < m; ++i)
-        ip.prism.push_back(plane_le0(lift(f, left_of(part.ring[i], part.ring[(i + 1) % m]))));
+        ip.prism.push_back(prism_plane(f, part.ring[i], part.ring[(i + 1) % m]));
       for (int k = 0; k < 2; ++k) ip.lo[k] = HUGE_VAL, ip.hi[k] = -HUGE_VAL;
       for (const auto& p : part.ring) {
         const auto sx = CGAL::to_interval(p.x()), sy = CGAL::to_interval(p.y());
