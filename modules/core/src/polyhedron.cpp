@@ -21,8 +21,8 @@ OrientedPlane PlaneTable::intern(const K::Plane_3& p) {
     if (!CGAL::is_zero(c[i])) lead = i;
   XSECT_CHECK(lead >= 0, "degenerate plane (zero normal)");
   // Canonical form: the primitive integer coefficient vector with a positive leading
-  // coefficient. Integer coefficients keep later exact work (three-plane vertices, side
-  // tests) free of rational normalisation (gcds), which dominated the exact fallbacks.
+  // coefficient. Integer coefficients spare later exact work (three-plane vertices, side
+  // tests) much of the rational normalisation (gcds) of the exact fallbacks.
   mpz_class l = 1, g = 0;
   for (const EFT& x : c) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
   std::array<EFT, 4> key;

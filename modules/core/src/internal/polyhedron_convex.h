@@ -24,8 +24,9 @@ struct OrientedPlane {
   bool flip = false;
 };
 
-/// Distinct geometric planes, each stored once in canonical form (the first nonzero of
-/// a, b, c equal to 1), so two faces lie on the same plane iff they have the same id.
+/// Distinct geometric planes, each stored once in canonical form (primitive integer
+/// coefficients, the first nonzero of a, b, c positive), so two faces lie on the same plane
+/// iff they have the same id.
 /// intern() evaluates the plane exactly once; the stored planes are lazy leaves holding
 /// their exact canonical coefficients, so later exact fallbacks (vertices, side tests) never
 /// re-evaluate how a plane was constructed.
