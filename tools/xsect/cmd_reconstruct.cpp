@@ -124,9 +124,13 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
                      {"repairs", st.rounding_repairs},
                      {"defects", st.rounding_defects}};
   for (const auto& d : st.rounding_defects) std::fprintf(stderr, "xsect: warning: %s\n", d.c_str());
-  nlohmann::json stages = nlohmann::json::object();
-  for (const auto& sg : st.stages) stages[sg.name] = sg.seconds;
+  nlohmann::json stages = nlohmann::json::object(), stages_cpu = nlohmann::json::object();
+  for (const auto& sg : st.stages) {
+    stages[sg.name] = sg.seconds;
+    stages_cpu[sg.name] = sg.cpu_seconds;
+  }
   rep["stages_s"] = stages;
+  rep["stages_cpu_s"] = stages_cpu;  // process CPU time: the meaningful number on a loaded machine
   // table1 describes the exact partition; "fairing" the step from it to the output meshes.
   rep["fairing"] = fairing_json(r.interfaces, faired, fair_opt);
   rusage ru{};
