@@ -21,7 +21,12 @@
 namespace xsect::core::internal {
 namespace {
 
-using IA = CGAL::Interval_nt<false>;
+// Protected intervals: every operation sets the rounding mode itself, so prism_bbox and the
+// a/w range below are rigorous with no Protect_FPU_rounding scope around them. The
+// unprotected Interval_nt<false> is rigorous only inside such a scope (rounding towards +inf);
+// under the default round-to-nearest its sums and products can exclude the exact value.
+// Measured: no difference on the pieces stage (a few thousand interval operations per run).
+using IA = CGAL::Interval_nt<true>;
 using P3 = K::Point_3;
 using V3 = K::Vector_3;
 
