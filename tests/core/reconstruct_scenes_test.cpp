@@ -241,6 +241,40 @@ TEST(ReconstructScenes, FifteenLabelFullSectionGivesTwoPiecesPerSectionAndLabelC
   EXPECT_EQ(meshing::labels_in(r.interfaces).size(), 15u);
 }
 
+// An input contour vertex exactly inside a straight run of its contour (as in
+// contours_ctr/chick_sparse.contour plane1, mug.contour, chick_dense.contour) must be a mesh
+// vertex: the convex image polygons drop it, conform_mesh puts it back.
+TEST(ReconstructScenes, ContourVertexInsideStraightRunIsAMeshVertex) {
+  // (0, -1) and (3, 0) on the outer ring, (0, 0.5) on the hole: each between two collinear
+  // neighbours.
+  const Ring2 outer{{-2, -1}, {0, -1}, {2, -1}, {2, 1}, {3, 0}, {4, -1}, {4, 2}, {-2, 2}};
+  const Ring2 hole{{-1, -0.5}, {-1, 0.5}, {0, 0.5}, {1, 0.5}, {1, -0.5}};
+  const Box3 box{{-5, -5, -5}, {6, 5, 5}};
+  {
+    auto z = section("z", {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+    z.regions.push_back({1, {outer, {hole}}});
+    const SectionSet s = make_set({z}, box);
+    expect_valid(reconstruct(s), s, "axial");
+  }
+  {  // oblique frame (v not exactly unit): the vertices are lifted exactly like the cells'
+    auto z = section("z", {0.1, 0.2, 0.3}, {1, 0, 0}, {0, 0.6, 0.8});
+    z.regions.push_back({1, {outer, {}}});
+    const SectionSet s = make_set({z}, box);
+    expect_valid(reconstruct(s), s, "oblique");
+  }
+}
+
+// Known failure (not a straight-run vertex; also on main before the fix above): a hole on an
+// oblique frame. Edges of the hole are "not covered by mesh edges": the mesh has two distinct
+// exact vertices within 1e-16 of the hole corner (1, -0.5) on the wall s = 1 (a sliver
+// triangle between them). Not diagnosed (docs/core.md, Known failures).
+TEST(ReconstructScenes, DISABLED_HoleOnObliqueFrameIsInterpolated) {
+  auto z = section("z", {0.1, 0.2, 0.3}, {1, 0, 0}, {0, 0.6, 0.8});
+  z.regions.push_back({1, {{{-2, -1}, {4, -1}, {4, 2}, {-2, 2}}, {{{-1, -0.5}, {-1, 0.5}, {1, 0.5}, {1, -0.5}}}}});
+  const SectionSet s = make_set({z}, Box3{{-5, -5, -5}, {6, 5, 5}});
+  expect_valid(reconstruct(s), s);
+}
+
 // ---------- sphere phantoms ----------
 
 void phantom_case(eval::PlaneFamily f, int count, int segments) {
@@ -266,7 +300,12 @@ TEST(ReconstructScenes, SpherePhantomParallelStackIsValid) { phantom_case(eval::
 // Known failure: 6 self-intersections between labels after rounding (exact complex valid).
 TEST(ReconstructScenes, DISABLED_SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
 TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval::PlaneFamily::oblique, 4, 12); }
-// Known failure: "Unauthorized intersections of constraints" in one group's CDT (conform).
+// Known failure, not in conform: one fan frame already fails (--count 1 --segments 8). The
+// known ring has vertices nearly collinear with their neighbours (turns of ~1e-15 rad where
+// contours meet the fan's straight outer edges, rounded to doubles); the exterior skeleton
+// (pieces_skeleton.cpp) takes its topology from CGAL's Epick skeleton, and the exact
+// recomputation of a vertex of three such edges lands ~1e14 mm away, so the face is not
+// simple and CGAL's convex partition throws "Unauthorized intersections of constraints".
 TEST(ReconstructScenes, DISABLED_SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }
 
 TEST(ReconstructScenes, SLOW_SpherePhantomsAtDefaultSizesAreValid) {

@@ -139,7 +139,8 @@ struct Grid {
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report,
-                                    const std::vector<std::optional<K::Plane_3>>& section_planes) {
+                                    const std::vector<std::optional<K::Plane_3>>& section_planes,
+                                    const std::vector<K::Point_3>& contour_vertices) {
   // 1. Groups: same oriented plane, same (front, back) labels, same owner.
   std::map<std::tuple<int, bool, std::int32_t, std::int32_t, std::int32_t>, std::vector<const InterfaceRegion*>> by_key;
   for (const auto& r : regions) by_key[{r.plane.id, r.plane.flip, r.front, r.back, r.owner}].push_back(&r);
@@ -185,6 +186,13 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
       }
       segs[gi].emplace_back(ids[0], ids[1]);
     }
+  // Input contour vertices that are not segment end points (inside a straight run of a
+  // contour): candidates for the T-junction pass below, ids npts + k; only those that lie
+  // strictly inside some segment become mesh points.
+  const std::size_t npts = pts.size();
+  std::vector<K::Point_3> extra;
+  for (const K::Point_3& p : contour_vertices)
+    if (index.emplace(p, static_cast<int>(npts + extra.size())).second) extra.push_back(p);
   index.clear();
   bnd.clear();
   meshing::InterfaceMesh m;
@@ -193,11 +201,18 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
     return m;
   }
 
-  // 4. T-junctions: welded points strictly inside a segment split it.
-  std::vector<std::array<double, 3>> approx(pts.size());
+  // 4. T-junctions: welded points (and input contour vertices) strictly inside a segment
+  //    split it.
+  auto point = [&](int id) -> const K::Point_3& {
+    return std::size_t(id) < npts ? pts[std::size_t(id)] : extra[std::size_t(id) - npts];
+  };
+  const std::size_t ncand = npts + extra.size();
+  std::vector<std::array<double, 3>> approx(ncand);
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    approx[i] = {CGAL::to_double(pts[i].x()), CGAL::to_double(pts[i].y()), CGAL::to_double(pts[i].z())};
+  for (std::size_t i = 0; i < ncand; ++i) {
+    const K::Point_3& p = point(int(i));
+    approx[i] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+    if (i >= npts) continue;  // the grid spans the segments; farther candidates clamp to it
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], approx[i][a]);
       hi[a] = std::max(hi[a], approx[i][a]);
@@ -216,7 +231,7 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
     g.cell[a] = std::max((hi[a] - lo[a]) / per_axis, pad);
   }
   g.bins.resize(std::size_t(g.n[0]) * g.n[1] * g.n[2]);
-  for (std::size_t i = 0; i < pts.size(); ++i)
+  for (std::size_t i = 0; i < ncand; ++i)
     g.bins[(g.coord(approx[i][2], 2) * g.n[1] + g.coord(approx[i][1], 1)) * g.n[0] + g.coord(approx[i][0], 0)]
         .push_back(static_cast<int>(i));
   std::vector<std::vector<std::vector<int>>> chains(groups.size());
@@ -239,12 +254,12 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
               const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2], d[0] * w[1] - d[1] * w[0]};
               const double c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
               if (c2 > len2 * 1e4 * pad * pad) continue;  // candidate filter only (see above)
-              if (CGAL::collinear(pts[a], pts[b], pts[p]) &&
-                  CGAL::collinear_are_strictly_ordered_along_line(pts[a], pts[p], pts[b]))
+              if (CGAL::collinear(pts[a], pts[b], point(p)) &&
+                  CGAL::collinear_are_strictly_ordered_along_line(pts[a], point(p), pts[b]))
                 on.push_back(p);
             }
       std::sort(on.begin(), on.end(), [&](int p, int q) {
-        return CGAL::has_smaller_distance_to_point(pts[a], pts[p], pts[q]);
+        return CGAL::has_smaller_distance_to_point(pts[a], point(p), point(q));
       });
       std::vector<int> ch{a};
       ch.insert(ch.end(), on.begin(), on.end());
@@ -252,6 +267,24 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
       chains[gi].push_back(std::move(ch));
     }
   });
+  // Contour vertices used by some chain become points (in candidate order: deterministic).
+  {
+    std::vector<int> id(extra.size(), -1);
+    for (const auto& cs : chains)
+      for (const auto& ch : cs)
+        for (int p : ch)
+          if (std::size_t(p) >= npts) id[std::size_t(p) - npts] = 0;
+    for (std::size_t k = 0; k < extra.size(); ++k)
+      if (id[k] == 0) {
+        id[k] = static_cast<int>(pts.size());
+        pts.push_back(extra[k]);
+      }
+    for (auto& cs : chains)
+      for (auto& ch : cs)
+        for (int& p : ch)
+          if (std::size_t(p) >= npts) p = id[std::size_t(p) - npts];
+    extra.clear();
+  }
   progress("conform", 0.4);
 
   // 5. Constrained Delaunay triangulation of each group's polygons with holes; inside =

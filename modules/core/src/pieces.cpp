@@ -157,6 +157,21 @@ struct Assembler {
     image.t_grad = f.v;
     image.t_const = -(f.v * (f.o - CGAL::ORIGIN));
     image.plane = K::Plane_3(f.n.x(), f.n.y(), f.n.z(), -(f.n * (f.o - CGAL::ORIGIN)));
+    // The input vertices in 3D: the point y of the plane with s(y) = s, t(y) = t, solved
+    // exactly (Cramer: rows u, v, n of the frame, nonsingular by make_frame).
+    const V3 cvn = CGAL::cross_product(f.v, f.n), cnu = CGAL::cross_product(f.n, f.u),
+             cuv = CGAL::cross_product(f.u, f.v);
+    const FT det = f.u * cvn, bn = f.n * (f.o - CGAL::ORIGIN);
+    auto add_ring = [&](const Ring2& r) {
+      for (const Point2& q : r) {
+        const FT bs = FT(q.x) - image.s_const, bt = FT(q.y) - image.t_const;
+        image.contour_vertices.push_back(CGAL::ORIGIN + (bs * cvn + bt * cnu + bn * cuv) / det);
+      }
+    };
+    for (const auto& reg : sec.regions) {
+      add_ring(reg.shape.outer);
+      for (const auto& h : reg.shape.holes) add_ring(h);
+    }
     image.polygons.reserve(labelled.size());
     for (auto& part : labelled) {
       ImagePolygon ip;

@@ -50,9 +50,15 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
   clock.lap("interfaces");
   RoundingReport rounding;
   std::vector<std::optional<K::Plane_3>> section_planes(images.size());
+  std::vector<K::Point_3> contour_vertices;
   for (std::size_t i = 0; i < images.size(); ++i)
-    if (!images[i].empty()) section_planes[i] = images[i].plane;
-  out.interfaces = conform_mesh(regions, d.planes, threads, progress, &rounding, section_planes);
+    if (!images[i].empty()) {
+      section_planes[i] = images[i].plane;
+      contour_vertices.insert(contour_vertices.end(), images[i].contour_vertices.begin(),
+                              images[i].contour_vertices.end());
+    }
+  out.interfaces =
+      conform_mesh(regions, d.planes, threads, progress, &rounding, section_planes, contour_vertices);
   out.stats.rounding_merged_vertices = rounding.merged_vertices;
   out.stats.rounding_repairs = rounding.repairs;
   out.stats.rounding_defects = std::move(rounding.defects);

@@ -27,7 +27,11 @@ struct RoundingReport {
 /// on its doubles (degenerate / flipped against its exact plane -> `report->defects`).
 /// Edges of a group lying on its owner section's plane (`section_planes[owner]`: the input
 /// contours live there) are kept as constraints even where they separate two regions of the
-/// group, so every contour edge and vertex stays in the mesh.
+/// group, so every contour edge stays in the mesh. `contour_vertices` (the input contour
+/// vertices, exact) are inserted like T-junction points into every boundary or kept segment
+/// that contains them strictly: an input vertex inside a straight contour run (dropped by
+/// the convex decomposition of the image) is still a mesh vertex; points on no segment are
+/// not added.
 /// Triangles are oriented back -> front (InterfaceMesh convention).
 /// Cost: O(E log E) per group for the union (E region edges), O(V log V) welding, a uniform
 /// grid for the T-junction search (exact tests on candidates), O(n log n) CDT per group.
@@ -36,6 +40,7 @@ struct RoundingReport {
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report = nullptr,
-                                    const std::vector<std::optional<K::Plane_3>>& section_planes = {});
+                                    const std::vector<std::optional<K::Plane_3>>& section_planes = {},
+                                    const std::vector<K::Point_3>& contour_vertices = {});
 
 }  // namespace xsect::core::internal

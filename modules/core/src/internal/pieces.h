@@ -50,6 +50,10 @@ struct ExtendedImage {
   FT s_const, t_const;
   K::Plane_3 plane;              ///< the section plane h = 0 (exact, as the pieces use it)
   std::vector<ImagePolygon> polygons;
+  /// Every vertex of the section's regions (outer rings and holes), exact, on `plane`. The
+  /// convex polygons drop vertices inside straight runs; conform_mesh puts these back into
+  /// the mesh so each input contour vertex is a mesh vertex (docs/core.md, step 4).
+  std::vector<K::Point_3> contour_vertices;
   // grid index
   double glo[2] = {0, 0}, gcell[2] = {1, 1};
   int gn[2] = {0, 0};
