@@ -60,7 +60,7 @@ TEST_P(VolumePipeline, SliceReconstructValidateEvaluateMeetsTheDiceFloor) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = test::run_cli("-q ingest " + q(dir / "frames" / "frames.frames.json") + " -o " + q(dir / "sections.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = test::run_cli("-q reconstruct " + q(dir / "sections.json") + " -o " + q(dir / "rec"));
+  r = test::run_cli("-q reconstruct " + q(dir / "sections.json") + " -o " + q(dir / "rec") + " --fair none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The validator: closed, oriented, no self-intersection, no overlap, every contour interpolated.
   r = test::run_cli("validate " + q(dir / "rec") + " --sections " + q(dir / "sections.json"));
@@ -102,7 +102,7 @@ TEST(MeshPipeline, SlicedMeshesReconstructAndScoreAgainstTheMeshesThemselves) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = test::run_cli("-q ingest " + q(dir / "frames" / "frames.frames.json") + " -o " + q(dir / "s.json"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = test::run_cli("-q reconstruct " + q(dir / "s.json") + " -o " + q(dir / "rec"));
+  r = test::run_cli("-q reconstruct " + q(dir / "s.json") + " -o " + q(dir / "rec") + " --fair none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = test::run_cli("validate " + q(dir / "rec") + " --sections " + q(dir / "s.json"));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

@@ -101,9 +101,9 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_CoarseParallelLight, FairSphere,
                          ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light}),
                          case_name);
 
-// `xsect reconstruct --fair`: light by default, none writes the exact partition, the
+// `xsect reconstruct --fair`: none (the exact partition) by default, light and full fair it, the
 // fairing record is in report.json and both outputs validate with their sections.
-TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
+TEST(ReconstructFairCli, DefaultIsExactLightAndFullFairAndTheRecordIsInTheReport) {
   namespace fs = std::filesystem;
   const fs::path d = test::fresh_dir("reconstruct_fair");
   eval::SpherePhantom ph;
@@ -114,13 +114,13 @@ TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
   po.segments = 16;
   sections::write_sections_json(eval::make_sphere_phantom_sections(ph, po), (d / "in.json").string());
   auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
-  for (const char* level : {"", "none", "full"}) {
+  for (const char* level : {"", "light", "full"}) {
     const fs::path out = d / (std::string("out_") + level);
     const std::string opt = *level ? std::string(" --fair ") + level : std::string();
     const auto r = test::run_cli("-q reconstruct " + q(d / "in.json") + " -o " + q(out) + opt);
     ASSERT_EQ(r.exit_code, 0) << level << r.err;
     const auto rep = nlohmann::json::parse(test::slurp(out / "report.json"));
-    const std::string expect = *level ? level : "light";
+    const std::string expect = *level ? level : "none";
     EXPECT_EQ(rep["options"]["fair"], expect);
     const auto& f = rep.at("fairing");
     EXPECT_EQ(f["options"]["fair"], expect);

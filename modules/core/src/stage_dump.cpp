@@ -1,12 +1,16 @@
 // Display geometry of the stages (internal/stage_dump.h). Exact -> double here is for
-// pictures only: CGAL::to_double of each exact coordinate, never read back.
+// pictures only, never read back: the midpoint of each coordinate's current interval
+// approximation. Deliberately not CGAL::to_double, which forces the exact evaluation of
+// numbers whose interval is wide: that would tighten approximations the later stages'
+// filters see, and the dump must not change the reconstruction (tests/cli/stages_test.cpp).
 #include "internal/stage_dump.h"
 
 namespace xsect::core::internal {
 namespace {
 
 Point3 to_display(const K::Point_3& p) {
-  return {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+  auto mid = [](const auto& x) { return CGAL::to_double(x.approx()); };
+  return {mid(p.x()), mid(p.y()), mid(p.z())};
 }
 
 /// Appends the polygon `loop` (exact points) as new soup vertices; returns nothing.
