@@ -13,6 +13,7 @@
 #include "internal/pieces_2d.h"
 #include "xsect/common/errors.h"
 #include "xsect/core/reconstruct.h"
+#include "xsect/eval/sphere_phantom.h"
 #include "xsect/eval/validate_output.h"
 #include "xsect/sections/io.h"
 
@@ -200,7 +201,9 @@ Image2 image_2d(const sections::Section& s, const Ring2E& domain) {
 
 /// Every part convex CCW inside D; areas add up to D's exactly; a >= 0 and continuous at
 /// every part vertex (all parts containing the vertex agree on a; inside K a = 0).
-void expect_exact_cover_and_continuity(const Image2& im) {
+/// `exactly_continuous` false: a may jump by a relative 1e-12 at a vertex (skeleton vertices
+/// placed on their best-conditioned bisector, docs/core-fronts.md step 5).
+void expect_exact_cover_and_continuity(const Image2& im, bool exactly_continuous = true) {
   FT sum = 0;
   for (const auto& p : im.parts) {
     ASSERT_GE(p.ring.size(), 3u);
@@ -220,7 +223,12 @@ void expect_exact_cover_and_continuity(const Image2& im) {
       EXPECT_GE(av, 0);
       for (const auto& q : im.parts)
         if (contains_closed(q.ring, v)) {
-          EXPECT_EQ(a_of(q, v), av);
+          if (exactly_continuous) {
+            EXPECT_EQ(a_of(q, v), av);
+          } else {
+            const double d = CGAL::to_double(av);
+            EXPECT_NEAR(CGAL::to_double(a_of(q, v)), d, 1e-12 * std::max(1.0, d));
+          }
         }
     }
 }
@@ -509,6 +517,26 @@ TEST(BuildPieces, StaircaseKnownRegionWithDegreeFourSkeletonVerticesIsExact) {
   for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
   for (const auto& d : r.stats.rounding_defects) ADD_FAILURE() << "rounding: " << d;
   EXPECT_GT(r.interfaces.triangles.size(), 0u);
+}
+
+TEST(BuildPieces, FanFramesWithNearlyParallelEdgesGiveSimpleExactSkeletonFaces) {
+  // Regression: on the sphere phantom's fan frames (default 14 frames, 12 segments),
+  // section s07 stopped with CGAL's "Unauthorized intersections of constraints": a skeleton
+  // vertex of a frame edge and two nearly (not exactly) parallel K edges whose rounded
+  // speeds differ in the last bit has its exact common zero far from CGAL's vertex, and a
+  // face folded over. Such vertices are now placed on their best-conditioned bisector
+  // (pieces_skeleton.cpp), where a jumps by a rounding-sized amount. D = [-100, 100]^2 holds
+  // the sections' data and refitted vertices near it.
+  eval::SpherePhantomOptions po;
+  po.planes = eval::PlaneFamily::fan;
+  po.count = eval::default_plane_count(po.planes);
+  po.segments = eval::default_segments(po.planes);
+  const sections::SectionSet set = eval::make_sphere_phantom_sections(eval::default_sphere_phantom(), po);
+  ASSERT_EQ(set.sections.size(), 14u);
+  for (const auto& s : set.sections) {
+    SCOPED_TRACE(s.id);
+    expect_exact_cover_and_continuity(image_2d(s, square_e(100)), false);
+  }
 }
 
 TEST(BuildPieces, RejectsNonPositiveExtensionSpeed) {

@@ -184,7 +184,10 @@ TEST(ReconstructScenes, SpherePhantomParallelStackIsValid) { phantom_case(eval::
 // cos/sin): rounding made slivers there, repaired on the doubles (docs/core.md, rounding).
 TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
 TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval::PlaneFamily::oblique, 4, 12); }
-// Known failure: "Unauthorized intersections of constraints" in one group's CDT (conform).
+// Known failure (docs/core-fronts.md): the pieces stage now passes (the non-simple skeleton
+// face is fixed), but the validator reports 2 interpolation issues: section s01's contour
+// edge between labels 14 and 15, (1.73466, -24.9426, 40.6865)-(-0.49144, -23.8176, 32.1984),
+// is covered by mesh edges only up to t = 0.664 (and its reverse up to t = 0.336).
 TEST(ReconstructScenes, DISABLED_SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }
 
 TEST(ReconstructScenes, SLOW_SpherePhantomsAtDefaultSizesAreValid) {

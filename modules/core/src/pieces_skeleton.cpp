@@ -2,9 +2,12 @@
 // exterior straight skeleton faces, made exact. CGAL computes the skeleton topology (its
 // own Epick kernel, exact predicates on the input); every skeleton vertex is then recomputed
 // exactly as the common zero of the exact offset forms a_e - a_f of its defining edges, and
-// checked to satisfy all of them (docs/core-fronts.md). One CGAL-heavy TU.
+// checked to satisfy all of them; where that makes a face non-simple (nearly parallel edges),
+// the worst-conditioned vertices take CGAL's point instead (docs/core-fronts.md). One
+// CGAL-heavy TU.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Partition_traits_2.h>
+#include <CGAL/Polygon_2.h>
 #include <CGAL/compute_outer_frame_margin.h>
 #include <CGAL/create_straight_skeleton_2.h>
 #include <CGAL/partition_2.h>
@@ -13,6 +16,8 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <set>
+#include <string>
 
 #include "internal/pieces_exterior.h"
 #include "xsect/common/errors.h"
@@ -43,9 +48,9 @@ struct SkeletonInput {
 
 class Builder {
  public:
-  Builder(const Ring2E& domain, std::vector<LabelledConvex2>& out,
+  Builder(const std::string& section, const Ring2E& domain, std::vector<LabelledConvex2>& out,
           std::vector<LabelledConvex2>* faces)
-      : domain_(domain), out_(out), faces_(faces) {}
+      : section_(section), domain_(domain), out_(out), faces_(faces) {}
 
   /// `outer` and `holes` are point rings in skeleton orientation (outer CCW, holes CW);
   /// `edges` gives, for each directed ring edge, its offset form and K edge (if any).
@@ -53,20 +58,53 @@ class Builder {
     auto ss = CGAL::create_interior_straight_skeleton_2(outer.begin(), outer.end(), holes.begin(),
                                                         holes.end(), KI());
     XSECT_CHECK(ss != nullptr, "CGAL straight skeleton construction failed");
+    struct FaceRec {
+      std::vector<Ss::Vertex_handle> vs;
+      const EdgeInfo* info;
+    };
+    std::vector<FaceRec> recs;
     for (auto f = ss->faces_begin(); f != ss->faces_end(); ++f) {
       Ss::Halfedge_handle h0 = f->halfedge();
       while (h0->is_bisector()) h0 = h0->next();
-      const int e = edge_of(h0);
-      const EdgeInfo& info = edges_[std::size_t(e)];
+      const EdgeInfo& info = edges_[std::size_t(edge_of(h0))];
       if (!info.edge) continue;  // frame face: outside D by construction of the frame
-      Ring2E poly;
+      FaceRec rec{{}, &info};
       Ss::Halfedge_handle h = h0;
       do {
-        poly.push_back(exact_vertex(h->vertex()));
+        rec.vs.push_back(h->vertex());
         h = h->next();
       } while (h != h0);
-      emit_face(poly, info);
+      recs.push_back(std::move(rec));
     }
+    auto polygon = [&](const FaceRec& rec) {
+      Ring2E poly;
+      for (const auto& v : rec.vs) poly.push_back(exact_vertex(v));
+      return poly;
+    };
+    // A face whose exact polygon is not simple and counterclockwise has an ill-conditioned
+    // skeleton vertex: the exact common zero of its defining forms is far from the point
+    // CGAL's combinatorics mean (nearly parallel edges whose rounded speeds differ,
+    // docs/core-fronts.md). One vertex per round, the worst-conditioned one of such a face
+    // not yet refitted (an exact minimum, no threshold), takes CGAL's point instead
+    // (exact_vertex; once per vertex, so every face sharing it gets the identical point),
+    // until every face passes or a failing face has no vertex left (emit_face then throws).
+    // Each round refits one more vertex, so it ends.
+    for (;;) {
+      Ss::Vertex_handle worst;
+      FT worst_c;
+      for (const FaceRec& rec : recs) {
+        if (face_simple(polygon(rec))) continue;
+        for (const auto& v : rec.vs) {
+          if (v->is_contour() || refit_.count(v->id())) continue;
+          const FT c = conditioning(difference_rows(v));
+          if (worst == Ss::Vertex_handle() || c < worst_c) worst = v, worst_c = c;
+        }
+      }
+      if (worst == Ss::Vertex_handle()) break;
+      refit_.insert(worst->id());
+      vcache_.erase(worst->id());
+    }
+    for (const FaceRec& rec : recs) emit_face(polygon(rec), *rec.info);
   }
 
   /// Offset form of the skeleton contour edge p -> q (unknown space on its left, so a grows
@@ -129,6 +167,47 @@ class Builder {
     return it->second;
   }
 
+  /// The distinct input edges defining skeleton vertex v (at least 3).
+  std::vector<int> defining_edges(Ss::Vertex_handle v) const {
+    std::vector<int> def;
+    auto c = v->defining_contour_halfedges_begin(), done = c;
+    do {
+      const int e = edge_of(*c);
+      if (std::find(def.begin(), def.end(), e) == def.end()) def.push_back(e);
+    } while (++c != done);
+    XSECT_CHECK(def.size() >= 3, "skeleton vertex with fewer than 3 defining edges");
+    return def;
+  }
+
+  /// The differences a_i - a_j of the forms of v's defining edges, i < j.
+  std::vector<Affine2> difference_rows(Ss::Vertex_handle v) const {
+    const std::vector<int> def = defining_edges(v);
+    std::vector<Affine2> rows;
+    for (std::size_t i = 0; i < def.size(); ++i)
+      for (std::size_t j = i + 1; j < def.size(); ++j) {
+        const Affine2& ai = edges_[std::size_t(def[i])].a;
+        const Affine2& aj = edges_[std::size_t(def[j])].a;
+        rows.push_back({ai.a - aj.a, ai.b - aj.b, ai.c - aj.c});
+      }
+    return rows;
+  }
+
+  /// How well the vertex is fixed by its forms: the largest squared sine of the angle between
+  /// two bisector lines a_i - a_j = 0, exact (0 when all are parallel). A degree-3 vertex of
+  /// two nearly parallel edges has all its bisectors nearly parallel.
+  static FT conditioning(const std::vector<Affine2>& rows) {
+    FT best(0);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      for (std::size_t j = i + 1; j < rows.size(); ++j) {
+        const Affine2 &r1 = rows[i], &r2 = rows[j];
+        const FT n = (r1.a * r1.a + r1.b * r1.b) * (r2.a * r2.a + r2.b * r2.b);
+        if (CGAL::is_zero(n)) continue;
+        const FT det = r1.a * r2.b - r2.a * r1.b;
+        best = std::max(best, det * det / n);
+      }
+    return best;
+  }
+
   Point2E exact_vertex(Ss::Vertex_handle v) {
     const auto it = vcache_.find(v->id());
     if (it != vcache_.end()) return it->second;
@@ -138,22 +217,22 @@ class Builder {
       XSECT_CHECK(c != exact_.end(), "skeleton contour vertex not an input vertex");
       p = c->second;
     } else {
-      std::vector<int> def;
-      auto c = v->defining_contour_halfedges_begin(), done = c;
-      do {
-        const int e = edge_of(*c);
-        if (std::find(def.begin(), def.end(), e) == def.end()) def.push_back(e);
-      } while (++c != done);
-      XSECT_CHECK(def.size() >= 3, "skeleton vertex with fewer than 3 defining edges");
-      // Common zero of the differences a_i - a_j: pick the first independent pair of
-      // differences (collinear edges give identical forms, so not only pairs with def[0]).
-      std::vector<Affine2> rows;
-      for (std::size_t i = 0; i < def.size(); ++i)
-        for (std::size_t j = i + 1; j < def.size(); ++j) {
-          const Affine2& ai = edges_[std::size_t(def[i])].a;
-          const Affine2& aj = edges_[std::size_t(def[j])].a;
-          rows.push_back({ai.a - aj.a, ai.b - aj.b, ai.c - aj.c});
-        }
+      const std::vector<Affine2> rows = difference_rows(v);
+      const double x = v->point().x(), y = v->point().y();
+      if (refit_.count(v->id())) {
+        // CGAL's own point, made exact. Its defining forms agree there only up to rounding,
+        // so `a` may jump by a rounding-sized amount across the skeleton edges of this
+        // vertex; the faces still share this one exact point and tile the unknown space
+        // (checked by face_simple), and each piece carries its own edge's exact form (the
+        // min-diagram over pieces decides where they compete). Deliberately not a point on
+        // one bisector a_i = a_j: when all defining edges are nearly parallel (seen: three
+        // nearly collinear K edges) every bisector's direction is rounding noise.
+        p = Point2E(x, y);
+        vcache_[v->id()] = p;
+        return p;
+      }
+      // Common zero of the differences: pick the first independent pair (collinear edges
+      // give identical forms, so not only pairs with def[0]).
       bool solved = false;
       for (std::size_t i = 0; i < rows.size() && !solved; ++i)
         for (std::size_t j = i + 1; j < rows.size() && !solved; ++j) {
@@ -168,19 +247,15 @@ class Builder {
         // merged into one front meeting an opposite front). The offsets fix the vertex only
         // up to a line, along which every defining a is equal; keep CGAL's position along it,
         // made exact and put exactly on the line.
-        const double x = v->point().x(), y = v->point().y();
         p = Point2E(x, y);
-        for (const Affine2& r : rows) {
-          if (CGAL::is_zero(r.a) && CGAL::is_zero(r.b)) continue;
-          if (CGAL::abs(r.b) >= CGAL::abs(r.a))
-            p = Point2E(FT(x), -(r.a * FT(x) + r.c) / r.b);
-          else
-            p = Point2E(-(r.b * FT(y) + r.c) / r.a, FT(y));
-          solved = true;
-          break;
-        }
-        if (!solved) solved = true;  // all forms identical: any point keeps a continuous
+        for (const Affine2& r : rows)
+          if (!CGAL::is_zero(r.a) || !CGAL::is_zero(r.b)) {
+            p = on_line(r, x, y);
+            break;
+          }
+        // else all forms identical: any point keeps a continuous
       }
+      const std::vector<int> def = defining_edges(v);
       const FT t = edges_[std::size_t(def[0])].a(p);
       for (int e : def)
         XSECT_CHECK(edges_[std::size_t(e)].a(p) == t,
@@ -191,12 +266,47 @@ class Builder {
     return p;
   }
 
-  void emit_face(const Ring2E& poly, const EdgeInfo& info) {
+  /// The point of the line r = 0 (r not constant) at CGAL's (x, y), moved along the axis the
+  /// line is least parallel to, so that it lies exactly on the line.
+  static Point2E on_line(const Affine2& r, double x, double y) {
+    if (CGAL::abs(r.b) >= CGAL::abs(r.a)) return Point2E(FT(x), -(r.a * FT(x) + r.c) / r.b);
+    return Point2E(-(r.b * FT(y) + r.c) / r.a, FT(y));
+  }
+
+  /// The face polygon without repeated consecutive vertices (a skeleton vertex can coincide
+  /// exactly with its neighbour).
+  static Ring2E without_repeats(const Ring2E& poly) {
+    Ring2E r;
+    for (const Point2E& p : poly)
+      if (r.empty() || r.back() != p) r.push_back(p);
+    while (r.size() > 1 && r.front() == r.back()) r.pop_back();
+    return r;
+  }
+
+  /// Exact check that a face polygon is simple and counterclockwise, as CGAL's face
+  /// traversal gives it (CGAL's sweep on the exact points). If every face of one skeleton is,
+  /// the faces tile its polygon: their boundary chains add up to the polygon's, so the
+  /// winding numbers (each 0 or 1) add up to 1 inside it. Degenerate faces, which emit_face
+  /// drops, pass.
+  static bool face_simple(const Ring2E& poly) {
+    const Ring2E r = without_repeats(poly);
+    if (r.size() < 3) return true;
+    CGAL::Polygon_2<K> P(r.begin(), r.end());
+    const CGAL::Sign area = CGAL::sign(P.area());
+    return area == CGAL::ZERO || (area == CGAL::POSITIVE && P.is_simple());
+  }
+
+  void emit_face(const Ring2E& face, const EdgeInfo& info) {
+    const Ring2E poly = without_repeats(face);
     // Skeleton faces are simple (monotone along their edge); decompose into convex parts.
     using PT = CGAL::Partition_traits_2<K>;
     PT::Polygon_2 P(poly.begin(), poly.end());
     if (P.size() < 3 || CGAL::is_zero(P.area())) return;
-    if (P.is_clockwise_oriented()) P.reverse_orientation();
+    if (!face_simple(poly))
+      throw InternalError("internal error: section '" + section_ +
+                          "': an exterior straight-skeleton face is not simple and "
+                          "counterclockwise after exact recomputation of its vertices (" +
+                          std::to_string(P.size()) + " vertices)");
     std::vector<PT::Polygon_2> parts;
     CGAL::approx_convex_partition_2(P.vertices_begin(), P.vertices_end(), std::back_inserter(parts), PT());
     for (const auto& part : parts) {
@@ -214,6 +324,7 @@ class Builder {
     }
   }
 
+  const std::string& section_;
   const Ring2E& domain_;
   std::vector<LabelledConvex2>& out_;
   std::vector<LabelledConvex2>* faces_;
@@ -221,6 +332,7 @@ class Builder {
   std::map<Key, int> edge_index_;
   std::map<std::pair<double, double>, Point2E> exact_;
   std::map<int, Point2E> vcache_;
+  std::set<int> refit_;  ///< skeleton vertices placed at CGAL's point
   struct Direction {
     FT dx, dy, lam;
     double ddx = 0, ddy = 0;
@@ -243,7 +355,6 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
                                                    const std::vector<KnownPolygonRuns>& boundaries,
                                                    const Ring2E& domain,
                                                    std::vector<LabelledConvex2>* faces) {
-  (void)sec;
   std::vector<LabelledConvex2> out;
   // Edges of every K ring, merged straight.
   std::vector<std::vector<StraightEdge>> outer(boundaries.size());
@@ -279,7 +390,7 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
     const double x0 = lo[0] - 2 * margin, y0 = lo[1] - 2 * margin;
     const double x1 = hi[0] + 2 * margin, y1 = hi[1] + 2 * margin;
     const Ring2E frame{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-    Builder b(domain, out, faces);
+    Builder b(sec.id, domain, out, faces);
     std::vector<PI> fr;
     for (std::size_t i = 0; i < 4; ++i) {
       const Point2E &p = frame[i], &q = frame[(i + 1) % 4];
@@ -297,7 +408,7 @@ std::vector<LabelledConvex2> extend_image_skeleton(const sections::Section& sec,
   // 2. Inside every hole of K, minus the K polygons nested in it.
   for (std::size_t k = 0; k < boundaries.size(); ++k)
     for (const auto& hole : holes[k]) {
-      Builder b(domain, out, faces);
+      Builder b(sec.id, domain, out, faces);
       add_ring_edges(b, hole);
       auto inside_ring = [](const std::vector<StraightEdge>& ring, const Point2E& p) {
         Ring2E r;
