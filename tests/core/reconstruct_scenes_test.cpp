@@ -218,12 +218,10 @@ TEST(ReconstructScenes, SpherePhantomParallelStackIsValid) { phantom_case(eval::
 // cos/sin): rounding made slivers there, repaired on the doubles (docs/core.md, rounding).
 TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
 TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval::PlaneFamily::oblique, 4, 12); }
-// Known failure, not in conform: one fan frame already fails (--count 1 --segments 8). The
-// known ring has vertices nearly collinear with their neighbours (turns of ~1e-15 rad where
-// contours meet the fan's straight outer edges, rounded to doubles); the exterior skeleton
-// (pieces_skeleton.cpp) takes its topology from CGAL's Epick skeleton, and the exact
-// recomputation of a vertex of three such edges lands ~1e14 mm away, so the face is not
-// simple and CGAL's convex partition throws "Unauthorized intersections of constraints".
+// Known failure (docs/core-fronts.md): the pieces stage now passes (the non-simple skeleton
+// face is fixed), but the validator reports 2 interpolation issues: section s01's contour
+// edge between labels 14 and 15, (1.73466, -24.9426, 40.6865)-(-0.49144, -23.8176, 32.1984),
+// is covered by mesh edges only up to t = 0.664 (and its reverse up to t = 0.336).
 TEST(ReconstructScenes, DISABLED_SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }
 
 TEST(ReconstructScenes, SLOW_SpherePhantomsAtDefaultSizesAreValid) {
