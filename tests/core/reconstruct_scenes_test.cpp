@@ -185,7 +185,7 @@ TEST(ReconstructScenes, ContourVertexInsideStraightRunIsAMeshVertex) {
 // oblique frame. Edges of the hole are "not covered by mesh edges": the mesh has two distinct
 // exact vertices within 1e-16 of the hole corner (1, -0.5) on the wall s = 1 (a sliver
 // triangle between them). Not diagnosed (docs/core.md, Known failures).
-TEST(ReconstructScenes, DISABLED_HoleOnObliqueFrameIsInterpolated) {
+TEST(ReconstructScenes, HoleOnObliqueFrameIsInterpolated) {
   auto z = section("z", {0.1, 0.2, 0.3}, {1, 0, 0}, {0, 0.6, 0.8});
   z.regions.push_back({1, {{{-2, -1}, {4, -1}, {4, 2}, {-2, 2}}, {{{-1, -0.5}, {-1, 0.5}, {1, 0.5}, {1, -0.5}}}}});
   const SectionSet s = make_set({z}, Box3{{-5, -5, -5}, {6, 5, 5}});
@@ -288,8 +288,7 @@ SectionSet random_scene(unsigned seed) {
 /// Seeds that fail today (kept as DISABLED_ regression tests below; see docs/core.md).
 /// Measured over seeds 1-330.
 bool known_failing(unsigned seed) {
-  for (unsigned f : {44u, 46u, 60u, 68u, 76u, 81u, 100u, 101u, 108u, 115u, 122u, 156u, 160u, 185u, 207u, 212u,
-                     228u, 303u})
+  for (unsigned f : {46u, 60u, 68u, 76u, 100u, 101u, 108u, 115u, 122u, 156u, 160u, 207u, 212u, 228u, 303u})
     if (seed == f) return true;
   return false;
 }
@@ -317,23 +316,33 @@ TEST(ReconstructStress, Seed10RoundingLeavesNoDefect) { stress(10, 11, false); }
 TEST(ReconstructStress, Seed11IsValid) { stress(11, 12, false); }
 TEST(ReconstructStress, Seed16HasNoSelfIntersection) { stress(16, 17, false); }
 
-// Known failure: the rounding repair makes the doubles geometrically valid, but a collapse or
-// flip it chose removes an input contour vertex/edge (interpolation check fails; before the
-// repair existed these seeds self-intersected). The repair does not yet protect contours.
-TEST(ReconstructStress, DISABLED_Seeds44_81_108_122RepairKeepsContours) {
-  for (unsigned s : {44u, 81u, 108u, 122u}) stress(s, s + 1, false);
+// Formerly failing (the repair removed a contour vertex/edge; seed 185: a contour vertex
+// missing): pass since kept contour edges are merged into maximal runs (no cell-fragment
+// vertices 1e-17 apart on the contours any more). Regression tests.
+TEST(ReconstructStress, Seeds44_81_185InterpolateEveryContour) {
+  for (unsigned s : {44u, 81u, 185u}) stress(s, s + 1, false);
 }
-// Known failure, not from rounding (no repair involved, or the exact mesh already misses it):
-// contour vertices/edges of one section are not in the mesh ("contour vertex ... is not a
-// mesh vertex", "contour edge ... not covered"). Not diagnosed.
+
+// Known failure: every remaining failing seed has two sections on planes parallel to 1e-12
+// and coincident in double (the scene's "coincident / near-coincident" planes that the
+// section validation does not reject) with different images (docs/core.md, Known
+// failures). Seeds 108, 122: the rounding repair leaves the geometry valid but drops a
+// contour edge/vertex (122 also keeps a flipped triangle).
+TEST(ReconstructStress, DISABLED_Seeds108_122RepairKeepsContours) {
+  for (unsigned s : {108u, 122u}) stress(s, s + 1, false);
+}
+
+// Known failure (see above: sections coincident in double with different images): "contour
+// vertex ... is not a mesh vertex" for whole regions of one of them, or "contour edge ... not
+// covered".
 TEST(ReconstructStress, DISABLED_Seeds46_60_68_76_100_101_115InterpolateEveryContour) {
   for (unsigned s : {46u, 60u, 68u, 76u, 100u, 101u, 115u}) stress(s, s + 1, false);
 }
 
-// Known failure, found by the SLOW_ test (seeds 131-330): interpolation only ("contour vertex
-// ... is not a mesh vertex"), no geometric defect; whether a repair is involved was not checked.
-TEST(ReconstructStress, DISABLED_Seeds156_160_185_207_212_228_303InterpolateEveryContour) {
-  for (unsigned s : {156u, 160u, 185u, 207u, 212u, 228u, 303u}) stress(s, s + 1, false);
+// Known failure, found by the SLOW_ test (seeds 131-330), same cause as above (coincident
+// sections; 228 and 303 also have planes 1e-9 apart).
+TEST(ReconstructStress, DISABLED_Seeds156_160_207_212_228_303InterpolateEveryContour) {
+  for (unsigned s : {156u, 160u, 207u, 212u, 228u, 303u}) stress(s, s + 1, false);
 }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }

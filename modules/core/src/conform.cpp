@@ -52,6 +52,30 @@ struct Projection {
   }
 };
 
+/// An end point of an edge on a line: the coverage changes by `d` from parameter `t` on.
+struct LineEvent {
+  K::Exact_kernel::FT t;
+  int d;
+  const K::Point_3* p;
+};
+
+/// Sorts `ev` by parameter and calls `f(coverage before, coverage after, point)` once per
+/// distinct parameter (the summed change of all events there); returns the final coverage.
+template <class F>
+int sweep_line(std::vector<LineEvent>& ev, F&& f) {
+  std::sort(ev.begin(), ev.end(), [](const LineEvent& x, const LineEvent& y) { return x.t < y.t; });
+  int cov = 0;
+  for (std::size_t i = 0; i < ev.size();) {
+    std::size_t j = i;
+    int delta = 0;
+    while (j < ev.size() && ev[j].t == ev[i].t) delta += ev[j++].d;
+    f(cov, cov + delta, ev[i].p);
+    cov += delta;
+    i = j;
+  }
+  return cov;
+}
+
 /// The boundary of the union of a group's convex regions (same oriented plane, same labels):
 /// every region edge adds its direction (+1/-1 along its line) to the elementary intervals
 /// it covers; edges shared by two regions of the group cancel (also across T-junctions).
@@ -64,17 +88,14 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
   // lazy expressions: equal lines and equal parameters are the rule here, and comparing
   // equal lazy values forces exact evaluation of every node of their expression DAGs.
   using EFT = K::Exact_kernel::FT;
-  struct Event {
-    EFT t;
-    int d;  // +1 / -1 added from t on
-    const K::Point_3* p;
-  };
+  using Event = LineEvent;
   std::map<std::array<EFT, 3>, std::vector<Event>> lines;  // lexicographic on exact rationals
+  std::map<std::array<EFT, 3>, std::vector<Event>> kept_lines;
   for (const InterfaceRegion* r : group) {
     const std::size_t n = r->loop.size();
     for (std::size_t k = 0; k < n; ++k) {
       const K::Point_3 &P3 = r->loop[k], &Q3 = r->loop[(k + 1) % n];
-      if (keep_plane && keep_plane->has_on(P3) && keep_plane->has_on(Q3)) kept->emplace_back(P3, Q3);
+      const bool keep = keep_plane && keep_plane->has_on(P3) && keep_plane->has_on(Q3);
       const std::array<EFT, 2> P = pr.exact(P3), Q = pr.exact(Q3);
       // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
       EFT a = P[1] - Q[1], b = Q[0] - P[0];
@@ -85,6 +106,13 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
       EFT c = -(a * P[0] + b * P[1]);
       const EFT &tp = use_y ? P[1] : P[0], &tq = use_y ? Q[1] : Q[0];
       const int dir = tp < tq ? 1 : -1;
+      if (keep) {
+        // Kept contour edges: covered or not, whatever the direction (both sides of the
+        // section plane contribute the same edge, in opposite directions).
+        auto& kv = kept_lines[{a, b, c}];
+        kv.push_back({dir > 0 ? tp : tq, +1, dir > 0 ? &P3 : &Q3});
+        kv.push_back({dir > 0 ? tq : tp, -1, dir > 0 ? &Q3 : &P3});
+      }
       auto& ev = lines[{std::move(a), std::move(b), std::move(c)}];
       if (dir > 0) {
         ev.push_back({tp, +1, &P3});
@@ -97,27 +125,31 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
   }
   std::vector<std::pair<K::Point_3, K::Point_3>> out;
   for (auto& [key, ev] : lines) {
-    std::sort(ev.begin(), ev.end(), [](const Event& x, const Event& y) { return x.t < y.t; });
     // Coverage at an elementary interval: sum over edges covering it of their direction.
     // Events of an edge: it covers [min, max]; direction +1 contributes at min (+1) and max
-    // (-1); direction -1 contributes -1 at min and +1 at max.
-    int cov = 0, run = 0;
+    // (-1); direction -1 contributes -1 at min and +1 at max (so the summed change at a
+    // parameter is the coverage change there).
+    int run = 0;
     const K::Point_3* run_start = nullptr;
-    for (std::size_t i = 0; i < ev.size();) {
-      std::size_t j = i;
-      int delta = 0;
-      while (j < ev.size() && ev[j].t == ev[i].t) delta += ev[j++].d;
-      // (the sign convention above makes delta the coverage change at this parameter)
-      const int next = cov + delta;
-      if (next != run) {
-        if (run != 0) out.emplace_back(run > 0 ? *run_start : *ev[i].p, run > 0 ? *ev[i].p : *run_start);
-        run = next;
-        run_start = ev[i].p;
-      }
-      cov = next;
-      i = j;
-    }
+    const int cov = sweep_line(ev, [&](int, int next, const K::Point_3* p) {
+      if (next == run) return;
+      if (run != 0) out.emplace_back(run > 0 ? *run_start : *p, run > 0 ? *p : *run_start);
+      run = next;
+      run_start = p;
+    });
     XSECT_CHECK(cov == 0 && run == 0, "interface region edges do not close up");
+  }
+  // Kept contour edges as maximal straight runs, like the boundary: the vertices where the
+  // group's regions merely meet on the contour (fragments of the cell decomposition, e.g.
+  // planes between cells of one label passing within 1e-16 of a contour vertex) are not
+  // mesh vertices; the contour's own vertices and every vertex another surface needs are
+  // put back by the T-junction pass.
+  for (auto& [key, ev] : kept_lines) {
+    const K::Point_3* start = nullptr;
+    sweep_line(ev, [&](int before, int after, const K::Point_3* p) {
+      if (before == 0 && after > 0) start = p;
+      if (before > 0 && after == 0) kept->emplace_back(*start, *p);
+    });
   }
   return out;
 }
