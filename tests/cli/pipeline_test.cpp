@@ -22,7 +22,9 @@ class PhantomPipeline : public ::testing::TestWithParam<std::string> {};
 TEST_P(PhantomPipeline, ReconstructsValidatesAndRendersThroughTheCli) {
   const std::string family = GetParam();
   const fs::path dir = xsect::test::fresh_dir("pipeline_" + family);
-  auto r = run_cli("phantom spheres --planes " + family + " -o " + q(dir / "phantom"));
+  // The fan family at its default size (14 frames, ~50 s) runs in the slow core tests.
+  const std::string size = family == "fan" ? " --count 4 --segments 12" : "";
+  auto r = run_cli("phantom spheres --planes " + family + size + " -o " + q(dir / "phantom"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_cli("-q reconstruct " + q(dir / "phantom" / "sections.json") + " -o " + q(dir / "rec") +
               " --format stl,ply");
@@ -45,10 +47,7 @@ TEST_P(PhantomPipeline, ReconstructsValidatesAndRendersThroughTheCli) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, PhantomPipeline,
-                         ::testing::Values("parallel", "oblique"));
-// "orthogonal" and "fan" are not listed: the core still fails validation on them (rounding
-// self-intersections; a CDT constraint error), tracked as DISABLED_ tests in tests/core and
-// in the note on issue 3.
+                         ::testing::Values("parallel", "oblique", "orthogonal", "fan"));
 
 TEST(Cli, ListsOnlyRealSubcommandsAndMapsErrorsToExitCodes) {
   auto r = run_cli("--help");

@@ -218,11 +218,9 @@ TEST(ReconstructScenes, SpherePhantomParallelStackIsValid) { phantom_case(eval::
 // cos/sin): rounding made slivers there, repaired on the doubles (docs/core.md, rounding).
 TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
 TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval::PlaneFamily::oblique, 4, 12); }
-// Known failure (docs/core-fronts.md): the pieces stage now passes (the non-simple skeleton
-// face is fixed), but the validator reports 2 interpolation issues: section s01's contour
-// edge between labels 14 and 15, (1.73466, -24.9426, 40.6865)-(-0.49144, -23.8176, 32.1984),
-// is covered by mesh edges only up to t = 0.664 (and its reverse up to t = 0.336).
-TEST(ReconstructScenes, DISABLED_SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }
+// Formerly: a non-simple exterior skeleton face (pieces), then contour edges covered only
+// part of the way (fixed by merging kept contour edges into maximal runs, conform).
+TEST(ReconstructScenes, SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }
 
 void default_size_phantom(eval::PlaneFamily f) {
   if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";
@@ -231,8 +229,7 @@ void default_size_phantom(eval::PlaneFamily f) {
 TEST(ReconstructScenes, SLOW_SpherePhantomParallelAtDefaultSizeIsValid) { default_size_phantom(eval::PlaneFamily::parallel); }
 TEST(ReconstructScenes, SLOW_SpherePhantomOrthogonalAtDefaultSizeIsValid) { default_size_phantom(eval::PlaneFamily::orthogonal); }
 TEST(ReconstructScenes, SLOW_SpherePhantomObliqueAtDefaultSizeIsValid) { default_size_phantom(eval::PlaneFamily::oblique); }
-// Known failure: 24 contour edges covered only part of the way (docs/core.md, fan phantom).
-TEST(ReconstructScenes, DISABLED_SLOW_SpherePhantomFanAtDefaultSizeIsValid) { default_size_phantom(eval::PlaneFamily::fan); }
+TEST(ReconstructScenes, SLOW_SpherePhantomFanAtDefaultSizeIsValid) { default_size_phantom(eval::PlaneFamily::fan); }
 
 // ---------- randomized stress ----------
 
