@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "validate_internal.h"
+#include "xsect/meshing/contour_tolerance.h"
 
 namespace xsect::eval::detail {
 
@@ -115,21 +116,9 @@ std::string fmt(const Point3& p) {
 void check_interpolation(const meshing::InterfaceMesh& m, const sections::SectionSet& secs,
                          IssueSink& sink) {
   // Tolerance for "lies on": 1e-9 of the diagonal of all mesh and contour points.
-  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  auto grow = [&](const Point3& p) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  };
-  for (const Point3& p : m.vertices) grow(p);
-  for (const auto& s : secs.sections)
-    for (const auto& r : s.regions) {
-      for (const auto& p : r.shape.outer) grow(s.to_world(p));
-      for (const auto& h : r.shape.holes)
-        for (const auto& p : h) grow(s.to_world(p));
-    }
-  if (!(hi.x >= lo.x)) return;  // nothing at all
-  const double diag = norm(hi - lo);
-  const double tol = std::max(1e-9 * diag, 1e-300);
+  const std::optional<double> diag = meshing::contour_bbox_diagonal(m, secs);
+  if (!diag) return;  // nothing at all
+  const double tol = std::max(meshing::kContourMatchRelative * *diag, 1e-300);
 
   const VertexGrid grid(m.vertices, tol);
   std::vector<std::vector<std::int32_t>> adj(m.vertices.size());

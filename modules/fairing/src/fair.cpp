@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "internal.h"
+#include "xsect/meshing/contour_tolerance.h"
 #include "xsect/common/errors.h"
 
 namespace xsect::fairing {
@@ -80,20 +81,8 @@ std::uint8_t box_bits(const Point3& p, const Box3& b) {
 /// vertices the validator holds to a contour. Fixing every vertex
 /// within this distance of a known region only fixes more (never frees one on it).
 double interpolation_slack(const InterfaceMesh& m, const sections::SectionSet& s) {
-  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  auto grow = [&](const Point3& p) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  };
-  for (const Point3& p : m.vertices) grow(p);
-  for (const auto& sec : s.sections)
-    for (const auto& r : sec.regions) {
-      for (const auto& p : r.shape.outer) grow(sec.to_world(p));
-      for (const auto& h : r.shape.holes)
-        for (const auto& p : h) grow(sec.to_world(p));
-    }
-  if (!(hi.x >= lo.x)) return 0;
-  return 1e-9 * norm(hi - lo);
+  const std::optional<double> diag = meshing::contour_bbox_diagonal(m, s);
+  return diag ? meshing::kContourMatchRelative * *diag : 0;
 }
 
 /// Classification with the junction-curve neighbours the smoother needs.
