@@ -429,3 +429,33 @@ TEST(LabelVolume, MergedIslandsAreListedStructurallyAndSummarisedByTheCli) {
   EXPECT_EQ(test::slurp(dir / "all.txt"), list);
   fs::remove_all(dir);
 }
+
+TEST_F(FramesFixture, EveryNthFrameIsKeptInManifestOrderAndTheOthersAreNotRead) {
+  // Frames 1 and 3 name images that do not exist: with --every 2 they are not read.
+  const auto p = write_manifest(manifest(frame("a", "f0.png") + "," + frame("b", "missing.png") + "," +
+                                         frame("c", "f1.png") + "," + frame("d", "missing.png") + "," +
+                                         frame("e", "f0.png", ", \"mask\": \"f0_mask.png\"")));
+  IngestOptions o;
+  o.every = 2;
+  const auto set = sections_from_frames(p.string(), o);
+  ASSERT_EQ(set.sections.size(), 3u);
+  EXPECT_EQ(set.sections[0].id, "a");
+  EXPECT_EQ(set.sections[1].id, "c");
+  EXPECT_EQ(set.sections[2].id, "e");
+  o.every = 1;  // all frames: the missing image is an error naming it
+  expect_input_error([&] { sections_from_frames(p.string(), o); }, {"m.frames.json", "missing.png"});
+  o.every = -3;
+  expect_input_error([&] { sections_from_frames(p.string(), o); }, {"m.frames.json", "--every", "-3"});
+
+  // CLI: the same selection; --every 0 is refused as a usage error.
+  const auto q = write_manifest(manifest(frame("a", "f0.png", ", \"mask\": \"f0_mask.png\"") + "," +
+                                         frame("b", "missing.png")), "two.frames.json");
+  const std::string out = (dir / "s.json").string();
+  auto r = test::run_cli("ingest '" + q.string() + "' --every 2 -o '" + out + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(sections::read_sections_json(out).sections.size(), 1u);
+  r = test::run_cli("ingest '" + q.string() + "' -o '" + out + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  r = test::run_cli("ingest '" + q.string() + "' --every 0 -o '" + out + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}

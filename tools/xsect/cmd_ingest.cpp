@@ -56,8 +56,8 @@ int run(IngestArgs& a) {
   if (a.unknown_opt->count()) opt.unknown_value = std::int32_t(a.unknown_value);
   const bool plus = !a.plus_config.empty();
   const bool volume = !plus && ingest::is_label_volume_path(a.input);
-  if (!volume && (!opt.slices.empty() || opt.every || a.axis != "k"))
-    throw CLI::ValidationError("--slices/--every/--axis", "only for label volumes (.nii, .nrrd, .mha, ...)");
+  if (!volume && (!opt.slices.empty() || a.axis != "k"))
+    throw CLI::ValidationError("--slices/--axis", "only for label volumes (.nii, .nrrd, .mha, ...)");
 
   sections::ReadNotes notes;
   std::vector<ingest::MergedIsland> islands;
@@ -117,7 +117,9 @@ xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
       ->capture_default_str();
   sc->add_option("--slices", a->slices, "volume: 'auto' (slices holding a label) or a list 10,20,30")
       ->capture_default_str();
-  sc->add_option("--every", a->opt.every, "volume: keep every N-th of the chosen slices")
+  sc->add_option("--every", a->opt.every,
+                 "keep the 1st, (N+1)th, ... of the chosen volume slices, of the manifest's frames\n"
+                 "(in manifest order) or of the PLUS sequence's tracked frames")
       ->check(CLI::PositiveNumber);
   sc->add_option("--plus-config", a->plus_config,
                  "INPUT is a PLUS sequence (.igs.mha) of label frames; FILE holds the ImageToProbe "

@@ -123,6 +123,7 @@ sections::SectionSet sections_from_frames(const std::string& path, const IngestO
     c.frame = id;
     if (id.empty()) c.fail(f + ".id", "empty frame id");
     if (!ids.insert(id).second) c.fail(f + ".id", "frame id used twice");
+    if (!internal::kept_by_every(fi, opt.every, path)) continue;  // --every N: not read
     if (!fr.contains("image")) c.fail(f + ".image", "missing");
     const LabelVolume img = read_frame_image(c, base, get_string(c, fr["image"], f + ".image"), f + ".image");
     if (img.size[2] != 1)

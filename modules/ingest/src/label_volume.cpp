@@ -68,12 +68,11 @@ sections::SectionSet sections_from_label_volume(const std::string& path, const I
       throw InputError(path, std::nullopt, "image", "no slice along axis " + std::string(1, opt.axis) +
                                                         " holds a non-zero label");
   }
-  if (opt.every > 1) {
+  {
     std::vector<int> kept;
-    for (std::size_t i = 0; i < chosen.size(); i += std::size_t(opt.every)) kept.push_back(chosen[i]);
+    for (std::size_t i = 0; i < chosen.size(); ++i)
+      if (internal::kept_by_every(i, opt.every, path)) kept.push_back(chosen[i]);
     chosen.swap(kept);
-  } else if (opt.every < 0) {
-    throw InputError(path, std::nullopt, "every", "must be >= 1");
   }
 
   const internal::PlanePose axes = internal::pose_from_axes(

@@ -216,7 +216,9 @@ sections::SectionSet sections_from_plus_sequence(const std::string& path, const 
     throw InputError(path, std::nullopt, "DimSize", "header and pixel data disagree on the size");
   sections::SectionSet out;
   std::set<sections::Label> found;
-  for (const PlusFrame& f : poses.frames) {
+  for (std::size_t fi = 0; fi < poses.frames.size(); ++fi) {
+    if (!internal::kept_by_every(fi, opt.every, path)) continue;  // --every N
+    const PlusFrame& f = poses.frames[fi];
     char id[32];
     std::snprintf(id, sizeof id, "frame%04d", f.index);
     LabelImage2D li;

@@ -95,6 +95,12 @@ void finish_traced_sections(sections::SectionSet& out, const std::set<sections::
       out.labels.push_back({l, "label_" + std::to_string(l), default_color(l)});
 }
 
+bool kept_by_every(std::size_t i, int every, const std::string& path) {
+  if (every < 0)
+    throw InputError(path, std::nullopt, "--every", "must be >= 1, got " + std::to_string(every));
+  return every <= 1 || i % std::size_t(every) == 0;
+}
+
 std::array<double, 3> default_color(sections::Label id) {
   // 12 well separated colours (qualitative palette), repeated.
   static const double pal[12][3] = {{0.89, 0.10, 0.11}, {0.22, 0.49, 0.72}, {0.30, 0.69, 0.29},

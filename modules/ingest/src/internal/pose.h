@@ -46,4 +46,8 @@ std::array<double, 3> default_color(sections::Label id);
 void finish_traced_sections(sections::SectionSet& out, const std::set<sections::Label>& found,
                             bool add_labels, const std::string& path);
 
+/// --every N (IngestOptions::every): whether the i-th (0-based) chosen slice or frame is
+/// kept (i % N == 0; N = 0 or 1 keeps all). InputError naming `path` if N < 0.
+bool kept_by_every(std::size_t i, int every, const std::string& path);
+
 }  // namespace xsect::ingest::internal

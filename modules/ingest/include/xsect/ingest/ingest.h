@@ -22,10 +22,14 @@ struct IngestOptions {
   /// round-off of NIfTI headers (~1e-8) and 4-decimal pose files, not real shear.
   double orthogonality_tolerance = 1e-4;
 
+  /// --every N: keep the 1st, (N+1)th, (2N+1)th, ... of the chosen volume slices, of a
+  /// manifest's frames (in manifest order; frames not kept are not read) or of a PLUS
+  /// sequence's valid tracked frames. 0 or 1 = all; negative: InputError.
+  int every = 0;
+
   // Label volumes only.
   char axis = 'k';           ///< --axis i|j|k: slices are planes of constant index on this axis
   std::vector<int> slices;   ///< --slices 10,20,30 (explicit); empty = auto (slices with a label)
-  int every = 0;             ///< --every N: of the chosen slices keep the 1st, (N+1)th, ...; 0 = all
   std::optional<std::int32_t> unknown_value;  ///< --unknown-value V: voxels with V are unknown
 };
 
