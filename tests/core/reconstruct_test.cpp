@@ -141,6 +141,31 @@ TEST(Reconstruct, ThreeOrthogonalDisksGiveAFullyValidDoubleMesh) {
   expect_valid(reconstruct(s), s);
 }
 
+TEST(Reconstruct, CrossingSectionsThatDisagreeOnTheirCommonLineAreValidInput) {
+  // Plane z = 0 says label 1 on the square |x|, |y| <= 1; plane y = 0 says label 2 on
+  // |x| <= 0.6, |z| <= 0.5. On their common line (the x axis) they disagree for |x| <= 0.6
+  // (1 against 2) and for 0.6 < |x| <= 1 (1 against 0). Valid input (issue 3): each plane
+  // keeps its own image, and the 1|2 interface meets the line where plane y = 0's contour
+  // crosses it, at x = +-0.6.
+  Section xy;
+  xy.id = "xy";
+  xy.origin = {0, 0, 0}, xy.u = {1, 0, 0}, xy.v = {0, 1, 0};
+  xy.regions.push_back({1, {{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {}}});
+  Section zx;
+  zx.id = "zx";
+  zx.origin = {0, 0, 0}, zx.u = {0, 0, 1}, zx.v = {1, 0, 0};  // n = u x v = (0, 1, 0)
+  zx.regions.push_back({2, {{{-0.5, -0.6}, {0.5, -0.6}, {0.5, 0.6}, {-0.5, 0.6}}, {}}});
+  const SectionSet s = make_set({xy, zx}, {{-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}});
+  const Reconstruction r = reconstruct(s);
+  expect_valid(r, s);
+  EXPECT_GT(stats(r, 1).volume_mm3, 0);
+  EXPECT_GT(stats(r, 2).volume_mm3, 0);
+  EXPECT_TRUE(has_vertex(r.interfaces, {0.6, 0, 0}));
+  EXPECT_TRUE(has_vertex(r.interfaces, {-0.6, 0, 0}));
+  const int n = 12;
+  EXPECT_GT(xsect::test::compare_on_grid(r, s, 1.0, n, 1e-6), n * n * n * 9 / 10);
+}
+
 TEST(Reconstruct, RejectsANonPositiveExtensionSpeedNamingTheOption) {
   const SectionSet s =
       make_set({full_section("z0", {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 1.0, 1)}, {{-2, -2, -1}, {2, 2, 1}});
