@@ -83,7 +83,8 @@ int sweep_line(std::vector<LineEvent>& ev, F&& f) {
 /// vertices dropped: the T-junction pass re-inserts those other surfaces need).
 std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
     const std::vector<const InterfaceRegion*>& group, const Projection& pr,
-    const K::Plane_3* keep_plane, std::vector<std::pair<K::Point_3, K::Point_3>>* kept) {
+    const std::vector<const K::Plane_3*>& keep_planes,
+    std::vector<std::pair<K::Point_3, K::Point_3>>* kept) {
   // All keys and parameters are computed on the exact values of the vertices (mpq), not as
   // lazy expressions: equal lines and equal parameters are the rule here, and comparing
   // equal lazy values forces exact evaluation of every node of their expression DAGs.
@@ -95,7 +96,8 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
     const std::size_t n = r->loop.size();
     for (std::size_t k = 0; k < n; ++k) {
       const K::Point_3 &P3 = r->loop[k], &Q3 = r->loop[(k + 1) % n];
-      const bool keep = keep_plane && keep_plane->has_on(P3) && keep_plane->has_on(Q3);
+      bool keep = false;
+      for (const K::Plane_3* q : keep_planes) keep = keep || (q->has_on(P3) && q->has_on(Q3));
       const std::array<EFT, 2> P = pr.exact(P3), Q = pr.exact(Q3);
       // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
       EFT a = P[1] - Q[1], b = Q[0] - P[0];
@@ -171,11 +173,11 @@ struct Grid {
 
 ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const PlaneTable& planes,
                         int threads, const Progress& progress,
-                        const std::vector<std::optional<K::Plane_3>>& section_planes,
+                        const std::vector<std::vector<const K::Plane_3*>>& keep_planes,
                         const std::vector<K::Point_3>& contour_vertices) {
-  // 1. Groups: same oriented plane, same (front, back) labels, same owner.
-  std::map<std::tuple<int, bool, std::int32_t, std::int32_t, std::int32_t>, std::vector<const InterfaceRegion*>> by_key;
-  for (const auto& r : regions) by_key[{r.plane.id, r.plane.flip, r.front, r.back, r.owner}].push_back(&r);
+  // 1. Groups: same oriented plane, same (front, back) labels.
+  std::map<std::tuple<int, bool, std::int32_t, std::int32_t>, std::vector<const InterfaceRegion*>> by_key;
+  for (const auto& r : regions) by_key[{r.plane.id, r.plane.flip, r.front, r.back}].push_back(&r);
   std::vector<std::vector<const InterfaceRegion*>> groups;
   groups.reserve(by_key.size());
   for (auto& [k, g] : by_key) groups.push_back(std::move(g));
@@ -185,14 +187,13 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   std::vector<std::vector<std::pair<K::Point_3, K::Point_3>>> bnd(groups.size()), kept(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
     const Projection pr(planes.oriented(groups[gi][0]->plane));
-    const int owner = groups[gi][0]->owner;
-    const K::Plane_3* keep = owner >= 0 && std::size_t(owner) < section_planes.size() && section_planes[std::size_t(owner)]
-                                 ? &*section_planes[std::size_t(owner)]
-                                 : nullptr;
-    // A group on the section plane itself keeps nothing extra (its edges are all on it).
-    if (keep && CGAL::parallel(*keep, planes.canonical(groups[gi][0]->plane.id)) &&
-        keep->has_on(groups[gi][0]->loop[0]))
-      keep = nullptr;
+    const std::size_t id = std::size_t(groups[gi][0]->plane.id);
+    std::vector<const K::Plane_3*> keep;
+    if (id < keep_planes.size())
+      for (const K::Plane_3* q : keep_planes[id])
+        // A group on the section plane itself keeps nothing extra (its edges are all on it).
+        if (!(CGAL::parallel(*q, planes.canonical(int(id))) && q->has_on(groups[gi][0]->loop[0])))
+          keep.push_back(q);
     bnd[gi] = union_boundary(groups[gi], pr, keep, &kept[gi]);
   });
   progress("conform", 0.2);
@@ -423,9 +424,9 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report,
-                                    const std::vector<std::optional<K::Plane_3>>& section_planes,
+                                    const std::vector<std::vector<const K::Plane_3*>>& keep_planes,
                                     const std::vector<K::Point_3>& contour_vertices) {
-  const ExactMesh em = conform_exact(regions, planes, threads, progress, section_planes, contour_vertices);
+  const ExactMesh em = conform_exact(regions, planes, threads, progress, keep_planes, contour_vertices);
   RoundingReport local;
   return round_exact_mesh(em, report ? *report : local);
 }

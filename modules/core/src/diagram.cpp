@@ -4,6 +4,7 @@
 
 #include "internal/diagram_build.h"
 #include "internal/diagram_parallel.h"
+#include "internal/label_cells.h"
 #include "xsect/common/errors.h"
 
 namespace xsect::core::internal {
@@ -27,46 +28,93 @@ struct InsertedPiece {
 };
 
 /// Inserts piece `ip` into cell `c`; returns the replacement cells, or nothing if the
-/// winner region c ∩ Ω ∩ {f < g} is not full-dimensional.
+/// winner region c ∩ Ω ∩ {f < g for every owner g} is not full-dimensional. `diffs` holds
+/// {f <= g} for c.owner, then for each co-owner. `label_on_cell(poly)` is the label the
+/// piece carries on all of poly, or -1 (internal/label_cells.h).
+template <class LabelOn>
 std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const InsertedPiece& ip,
-                                                    const Difference& d, const PlaneTable& t) {
-  if (d.kind == Difference::nowhere) return std::nullopt;
-  bool whole_below = d.kind == Difference::everywhere;
-  if (d.kind == Difference::plane) {
+                                                    const std::vector<Difference>& diffs,
+                                                    const PlaneTable& t, LabelOn&& label_on_cell) {
+  std::vector<OrientedPlane> cut;  // the halfspaces {f < g} that do not contain all of c
+  for (const Difference& d : diffs) {
+    if (d.kind == Difference::nowhere) return std::nullopt;
+    if (d.kind == Difference::everywhere) continue;
     const int s = side_of(c.poly, d.h, t);
     if (s > 0) return std::nullopt;  // f >= g on all of c
-    whole_below = s < 0;
+    if (s == 0) cut.push_back(d.h);
   }
-  for (const auto& b : ip.omega)
-    if (side_of(c.poly, b, t) > 0) return std::nullopt;  // c misses Ω's interior
-
+  std::vector<OrientedPlane> bounds;  // Ω's halfspaces that do not contain all of c
+  for (const auto& b : ip.omega) {
+    const int s = side_of(c.poly, b, t);
+    if (s > 0) return std::nullopt;  // c misses Ω's interior
+    if (s == 0) bounds.push_back(b);
+  }
+  // Envelope: every owner of c and the new piece carry one label on all of c ∩ Ω.
+  if (c.uniform >= 0 && bounds.empty() && label_on_cell(c.poly) == c.uniform) {
+    // c ⊂ Ω: the piece joins the owners; no geometry changes.
+    DiagramCell joined = c;
+    joined.co_owners.push_back(ip.index);
+    return std::vector<DiagramCell>{std::move(joined)};
+  }
+  auto part = [&](ConvexPolyhedron&& p) {
+    DiagramCell r;
+    r.poly = std::move(p);
+    r.owner = c.owner;
+    r.co_owners = c.co_owners;
+    r.uniform = c.uniform;
+    return r;
+  };
   std::vector<DiagramCell> parts;
   ConvexPolyhedron cur = c.poly;
-  for (const auto& b : ip.omega) {
+  for (const auto& b : bounds) {
     ClipResult r = clip(cur, b, t);
     if (!r.inside) return std::nullopt;
-    if (r.outside) parts.push_back({std::move(*r.outside), c.owner});
+    if (r.outside) parts.push_back(part(std::move(*r.outside)));
     cur = std::move(*r.inside);
   }
-  if (!whole_below) {
-    ClipResult r = clip(cur, d.h, t);
+  if (c.uniform >= 0 && !bounds.empty() && label_on_cell(cur) == c.uniform) {
+    // The piece joins the owners on c ∩ Ω, provided it wins somewhere there (else c would
+    // be cut along Ω for nothing).
+    ConvexPolyhedron w = cur;
+    for (const auto& h : cut) {
+      ClipResult r = clip(w, h, t);
+      if (!r.inside) return std::nullopt;
+      w = std::move(*r.inside);
+    }
+    DiagramCell joined = part(std::move(cur));
+    joined.co_owners.push_back(ip.index);
+    parts.push_back(std::move(joined));
+    return parts;
+  }
+  for (const auto& h : cut) {
+    ClipResult r = clip(cur, h, t);
     if (!r.inside) return std::nullopt;
-    if (r.outside) parts.push_back({std::move(*r.outside), c.owner});
+    if (r.outside) parts.push_back(part(std::move(*r.outside)));
     cur = std::move(*r.inside);
   }
-  parts.push_back({std::move(cur), ip.index});
+  DiagramCell winner;
+  winner.uniform = label_on_cell(cur);
+  winner.poly = std::move(cur);
+  winner.owner = ip.index;
+  parts.push_back(std::move(winner));
   return parts;
 }
 
 }  // namespace
 
-Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int threads,
-                      const Progress& progress) {
+Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,
+                      const Box3& box, int threads, const Progress& progress) {
   XSECT_CHECK(!pieces.empty(), "no pieces");
   XSECT_CHECK(pieces[0].bounds.empty(), "the first piece must cover the box");
   Diagram d;
   ConvexPolyhedron box_poly = make_box_polyhedron(box, d.planes, &d.box_planes);
-  d.cells.push_back({box_poly, 0});
+  {
+    DiagramCell all;
+    all.poly = box_poly;
+    all.owner = 0;
+    all.uniform = uniform_piece_label(box_poly, pieces[0], images);
+    d.cells.push_back(std::move(all));
+  }
   d.pieces_used = 1;
 
   std::map<std::pair<int, int>, Difference> differences;
@@ -113,13 +161,19 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int thr
     for (std::size_t ci = 0; ci < d.cells.size(); ++ci)
       if (overlaps(d.cells[ci].poly.bbox, ip.bbox)) candidates.push_back(ci);
     if (candidates.empty()) continue;
-    std::vector<Difference> diffs(candidates.size());
-    for (std::size_t k = 0; k < candidates.size(); ++k)
-      diffs[k] = difference(ip.index, d.cells[candidates[k]].owner);
+    // Differences are interned here (the plane table is not thread-safe for intern()).
+    std::vector<std::vector<Difference>> diffs(candidates.size());
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const DiagramCell& c = d.cells[candidates[k]];
+      diffs[k].push_back(difference(ip.index, c.owner));
+      for (int g : c.co_owners) diffs[k].push_back(difference(ip.index, g));
+    }
 
     std::vector<std::optional<std::vector<DiagramCell>>> out(candidates.size());
     parallel_for(candidates.size(), threads, [&](std::size_t k) {
-      out[k] = insert_into(d.cells[candidates[k]], ip, diffs[k], d.planes);
+      out[k] = insert_into(d.cells[candidates[k]], ip, diffs[k], d.planes, [&](const ConvexPolyhedron& p) {
+        return uniform_piece_label(p, piece, images);
+      });
     });
 
     bool any = false;

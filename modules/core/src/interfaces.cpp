@@ -141,9 +141,11 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
               break;
             }
           }
+          // The section reported for the triangles: a's owner, or b's if a has co-owners
+          // (informational only: conform keeps contour edges by plane, not by owner).
           if (ok)
             out[pl].push_back({std::move(r.v), {static_cast<int>(pl), false}, b.label, a.label,
-                               section_of(a)});
+                               d.cells[std::size_t(a.cell)].co_owners.empty() ? section_of(a) : section_of(b)});
         }
     }
     const std::size_t k = ++done;

@@ -20,6 +20,51 @@ IA eval(const K::Vector_3& g, const FT& c, const K::Point_3& p) {
 
 }  // namespace
 
+std::int32_t uniform_image_label(const ConvexPolyhedron& p, const ExtendedImage& im,
+                                 std::vector<int>* candidates) {
+  double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+  for (const auto& v : p.vertices) {
+    const IA s = eval(im.s_grad, im.s_const, v), t = eval(im.t_grad, im.t_const, v);
+    lo[0] = std::min(lo[0], s.inf());
+    hi[0] = std::max(hi[0], s.sup());
+    lo[1] = std::min(lo[1], t.inf());
+    hi[1] = std::max(hi[1], t.sup());
+  }
+  std::vector<int> cand = im.candidates(lo, hi);
+  std::int32_t label = cand.empty() ? -1 : im.polygons[std::size_t(cand[0])].label;
+  for (int k : cand)
+    if (im.polygons[std::size_t(k)].label != label) label = -1;
+  if (candidates) {
+    *candidates = std::move(cand);
+    return label;
+  }
+  if (label >= 0 || cand.empty()) return label;
+  // Bounding boxes of long convex polygons overlap a lot: drop the candidates whose prism
+  // the cell lies outside of (one prism plane with every vertex on its closed outer side;
+  // filtered exact predicates), then decide again.
+  label = -1;
+  for (int k : cand) {
+    const ImagePolygon& ip = im.polygons[std::size_t(k)];
+    bool outside = false;
+    for (const K::Plane_3& h : ip.prism)
+      if (side_of(p, h) > 0) {
+        outside = true;
+        break;
+      }
+    if (outside) continue;
+    if (label >= 0 && ip.label != label) return -1;
+    label = ip.label;
+  }
+  return label;
+}
+
+std::int32_t uniform_piece_label(const ConvexPolyhedron& p, const Piece& pc,
+                                 const std::vector<ExtendedImage>& images) {
+  const bool has_image = pc.section >= 0 && std::size_t(pc.section) < images.size() &&
+                         !images[std::size_t(pc.section)].empty();
+  return has_image ? uniform_image_label(p, images[std::size_t(pc.section)]) : pc.label;
+}
+
 void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
                        const std::vector<ExtendedImage>& images, int threads) {
   // Intern every prism plane first (the table is not thread-safe for intern()).
@@ -29,31 +74,33 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
     for (std::size_t k = 0; k < images[i].polygons.size(); ++k)
       for (const auto& pl : images[i].polygons[k].prism) prism[i][k].push_back(d.planes.intern(pl));
   }
+  d.prism_sections.assign(d.planes.size(), {});
+  for (std::size_t i = 0; i < images.size(); ++i)
+    for (const auto& poly : prism[i])
+      for (const OrientedPlane& h : poly) {
+        auto& v = d.prism_sections[std::size_t(h.id)];
+        if (v.empty() || v.back() != int(i)) v.push_back(int(i));  // sections in order
+      }
   std::vector<std::vector<DiagramCell>> out(d.cells.size());
   parallel_for(d.cells.size(), threads, [&](std::size_t ci) {
     DiagramCell& c = d.cells[ci];
     const Piece& owner = pieces[std::size_t(c.owner)];
     const bool has_image = owner.section >= 0 && std::size_t(owner.section) < images.size() &&
                            !images[std::size_t(owner.section)].empty();
+    if (c.uniform >= 0) {  // known from the diagram (every owner carries it on all of c)
+      c.label = c.uniform;
+      return;
+    }
     if (!has_image) {
       c.label = owner.label;
       return;
     }
     const ExtendedImage& im = images[std::size_t(owner.section)];
-    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
-    for (const auto& v : c.poly.vertices) {
-      const IA s = eval(im.s_grad, im.s_const, v), t = eval(im.t_grad, im.t_const, v);
-      lo[0] = std::min(lo[0], s.inf());
-      hi[0] = std::max(hi[0], s.sup());
-      lo[1] = std::min(lo[1], t.inf());
-      hi[1] = std::max(hi[1], t.sup());
-    }
-    const std::vector<int> cand = im.candidates(lo, hi);
+    std::vector<int> cand;
+    const std::int32_t uniform = uniform_image_label(c.poly, im, &cand);
     XSECT_CHECK(!cand.empty(), "label cell projects outside its section's extended image");
-    bool uniform = true;
-    for (int k : cand) uniform &= im.polygons[std::size_t(k)].label == im.polygons[std::size_t(cand[0])].label;
-    if (uniform) {
-      c.label = im.polygons[std::size_t(cand[0])].label;
+    if (uniform >= 0) {
+      c.label = uniform;
       return;
     }
     const auto& planes = prism[std::size_t(owner.section)];

@@ -54,7 +54,7 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
                              Reconstruction& out, StageDump* stages) {
   StageClock clock(out.stats);
   const int threads = std::max(1, opt.threads);
-  Diagram d = build_diagram(pieces, box, threads, progress);
+  Diagram d = build_diagram(pieces, images, box, threads, progress);
   out.stats.pieces = d.pieces_used;
   out.stats.diagram_cells = d.cells.size();
   clock.lap("diagram");
@@ -77,16 +77,17 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
     clock.skip();
   }
   RoundingReport rounding;
-  std::vector<std::optional<K::Plane_3>> section_planes(images.size());
+  // Per plane of the table: the planes of the sections with an image prism on it.
+  std::vector<std::vector<const K::Plane_3*>> keep_planes(d.planes.size());
+  for (std::size_t id = 0; id < d.prism_sections.size(); ++id)
+    for (int sec : d.prism_sections[id]) keep_planes[id].push_back(&images[std::size_t(sec)].plane);
   std::vector<K::Point_3> contour_vertices;
   for (std::size_t i = 0; i < images.size(); ++i)
-    if (!images[i].empty()) {
-      section_planes[i] = images[i].plane;
+    if (!images[i].empty())
       contour_vertices.insert(contour_vertices.end(), images[i].contour_vertices.begin(),
                               images[i].contour_vertices.end());
-    }
   out.interfaces =
-      conform_mesh(regions, d.planes, threads, progress, &rounding, section_planes, contour_vertices);
+      conform_mesh(regions, d.planes, threads, progress, &rounding, keep_planes, contour_vertices);
   out.stats.rounding_merged_vertices = rounding.merged_vertices;
   out.stats.rounding_repairs = rounding.repairs;
   out.stats.rounding_defects = std::move(rounding.defects);

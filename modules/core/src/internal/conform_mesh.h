@@ -11,15 +11,17 @@
 
 namespace xsect::core::internal {
 
-/// Groups the regions by (oriented plane, front, back, owner) and merges each group into
+/// Groups the regions by (oriented plane, front, back) and merges each group into
 /// polygons with holes (edges between regions of a group cancel, also across T-junctions),
 /// welds the boundary end points on exact coordinates, inserts every welded point that lies
 /// strictly inside a boundary segment into it (no T-junctions), triangulates each group
 /// with an exact constrained Delaunay triangulation in the plane's projection (inside by
 /// nesting level): the exact mesh, still exact.
-/// Edges of a group lying on its owner section's plane (`section_planes[owner]`: the input
-/// contours live there) are kept as constraints even where they separate two regions of the
-/// group, so every contour edge stays in the mesh. `contour_vertices` (the input contour
+/// Edges of a group lying on one of `keep_planes[id]` (id = the group's plane; the planes of
+/// the sections whose image prisms lie on that plane: a wall over a contour edge of section
+/// Q crosses Q's plane exactly on that contour edge) are kept as constraints even where
+/// they separate two regions of the group, so every contour edge stays in the mesh,
+/// whichever pieces own the cells on either side. `contour_vertices` (the input contour
 /// vertices, exact) are inserted like T-junction points into every boundary or kept segment
 /// that contains them strictly: an input vertex inside a straight contour run (dropped by
 /// the convex decomposition of the image) is still a mesh vertex; points on no segment are
@@ -31,14 +33,14 @@ namespace xsect::core::internal {
 /// InternalError. Vertices of other surfaces touching a group's interior are not inserted.
 ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const PlaneTable& planes,
                         int threads, const Progress& progress,
-                        const std::vector<std::optional<K::Plane_3>>& section_planes = {},
+                        const std::vector<std::vector<const K::Plane_3*>>& keep_planes = {},
                         const std::vector<K::Point_3>& contour_vertices = {});
 
 /// conform_exact, then round_exact_mesh (rounding.h).
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report = nullptr,
-                                    const std::vector<std::optional<K::Plane_3>>& section_planes = {},
+                                    const std::vector<std::vector<const K::Plane_3*>>& keep_planes = {},
                                     const std::vector<K::Point_3>& contour_vertices = {});
 
 }  // namespace xsect::core::internal

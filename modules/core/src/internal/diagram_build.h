@@ -14,8 +14,16 @@ namespace xsect::core::internal {
 
 struct DiagramCell {
   ConvexPolyhedron poly;
-  int owner = 0;  ///< index into the pieces
+  int owner = 0;  ///< index into the pieces (the earliest, if the cell has co-owners)
   std::int32_t label = 0;  ///< set by split_label_cells (the owner piece's label before)
+  /// The label every owner carries on all of the cell, if the diagram knows it; -1: not
+  /// known (the owner's image may change label inside the cell).
+  std::int32_t uniform = -1;
+  /// Envelope cells: further pieces whose fronts compete on this cell. The arrival time on
+  /// the cell is the minimum of the affine times of `owner` and the co-owners, all defined
+  /// on the whole cell and all carrying the label `uniform` on all of it, so the label is
+  /// the same whichever wins and the cell is not split between them.
+  std::vector<int> co_owners;
 };
 
 struct Diagram {
@@ -23,6 +31,9 @@ struct Diagram {
   std::vector<OrientedPlane> box_planes;  ///< outward, x-min, x-max, y-min, y-max, z-min, z-max
   std::vector<DiagramCell> cells;
   std::size_t pieces_used = 0;            ///< full-dimensional pieces inserted
+  /// Per plane id: the sections with an image prism plane on it (sorted; filled by
+  /// split_label_cells, for the contour edges conform_mesh keeps).
+  std::vector<std::vector<int>> prism_sections;
 };
 
 /// Builds the diagram by inserting `pieces` in order into the box (one cell owned by
@@ -31,11 +42,15 @@ struct Diagram {
 /// decomposition of the rest of c); cells where that region is not full-dimensional stay
 /// untouched. Cheap rejection first (bounding boxes, then one exact side test per plane
 /// over the cell's vertices).
+/// Envelopes (docs/core.md, step 2): if every owner of c carries one label L on all of c
+/// and f carries L on all of c ∩ Ω (tested on its section image in `images`,
+/// conservatively), the winner region is not cut out: c ∩ Ω takes f as a co-owner (the
+/// label is L whoever wins), so the diagram refines only where the label may change. A cell with co-owners g_i takes a
+/// new piece where f < min g_i: the intersection of the halfspaces {f < g_i}, still convex.
 /// \pre pieces[0].bounds is empty (a box face: its Ω is the whole box).
 /// Per-cell work runs on `threads` std::threads; the result does not depend on it.
 /// Cost: O(P · C) bounding-box tests plus exact work on the cells each piece touches.
-/// Limitation: cells are never merged, so the count grows with the number of pieces.
-Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int threads,
-                      const Progress& progress);
+Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,
+                      const Box3& box, int threads, const Progress& progress);
 
 }  // namespace xsect::core::internal

@@ -14,7 +14,7 @@ struct InterfaceRegion {
   std::vector<K::Point_3> loop;
   OrientedPlane plane;
   std::int32_t front = 0, back = 0;
-  std::int32_t owner = 0;  ///< section of the back cell's piece (box faces -1..-6)
+  std::int32_t owner = 0;  ///< section of the back cell's piece, or of the front cell's if the back cell has co-owners (box faces -1..-6); informational
 };
 
 /// Overlays, on every plane, the faces of the cells below it with those above it (exact
