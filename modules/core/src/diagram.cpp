@@ -23,6 +23,7 @@ struct Difference {
 
 struct InsertedPiece {
   int index = 0;
+  int section = 0;
   std::vector<OrientedPlane> omega;  ///< halfspaces whose intersection (with the box) is Ω
   CGAL::Bbox_3 bbox;                 ///< of the exact Ω
 };
@@ -50,7 +51,12 @@ std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const 
     if (s == 0) bounds.push_back(b);
   }
   // Envelope: every owner of c and the new piece carry one label on all of c ∩ Ω.
-  if (c.uniform >= 0 && bounds.empty() && label_on_cell(c.poly) == c.uniform) {
+  // Box faces never join: inserted first, they cut the box into its six pyramids (one
+  // owner each), which later insertions clip by one plane each; as co-owners of one cell
+  // they made every later insertion clip by six (parallel phantom: 4,019 diagram cells
+  // against 1,234).
+  const bool may_join = ip.section >= 0;
+  if (may_join && c.uniform >= 0 && bounds.empty() && label_on_cell(c.poly) == c.uniform) {
     // c ⊂ Ω: the piece joins the owners; no geometry changes.
     DiagramCell joined = c;
     joined.co_owners.push_back(ip.index);
@@ -72,7 +78,7 @@ std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const 
     if (r.outside) parts.push_back(part(std::move(*r.outside)));
     cur = std::move(*r.inside);
   }
-  if (c.uniform >= 0 && !bounds.empty() && label_on_cell(cur) == c.uniform) {
+  if (may_join && c.uniform >= 0 && !bounds.empty() && label_on_cell(cur) == c.uniform) {
     // The piece joins the owners on c ∩ Ω, provided it wins somewhere there (else c would
     // be cut along Ω for nothing).
     ConvexPolyhedron w = cur;
@@ -140,6 +146,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     const Piece& piece = pieces[pi];
     InsertedPiece ip;
     ip.index = static_cast<int>(pi);
+    ip.section = piece.section;
     // Exact Ω: drop pieces that are not full-dimensional.
     ConvexPolyhedron omega = box_poly;
     bool full = true;

@@ -2,6 +2,7 @@
 #include <CGAL/Interval_nt.h>
 
 #include <algorithm>
+#include <array>
 
 #include "internal/diagram_parallel.h"
 #include "internal/label_cells.h"
@@ -23,8 +24,11 @@ IA eval(const K::Vector_3& g, const FT& c, const K::Point_3& p) {
 std::int32_t uniform_image_label(const ConvexPolyhedron& p, const ExtendedImage& im,
                                  std::vector<int>* candidates) {
   double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+  std::vector<std::array<IA, 2>> foot;  // interval (s, t) of every vertex
+  foot.reserve(p.vertices.size());
   for (const auto& v : p.vertices) {
     const IA s = eval(im.s_grad, im.s_const, v), t = eval(im.t_grad, im.t_const, v);
+    foot.push_back({s, t});
     lo[0] = std::min(lo[0], s.inf());
     hi[0] = std::max(hi[0], s.sup());
     lo[1] = std::min(lo[1], t.inf());
@@ -39,18 +43,25 @@ std::int32_t uniform_image_label(const ConvexPolyhedron& p, const ExtendedImage&
     return label;
   }
   if (label >= 0 || cand.empty()) return label;
-  // Bounding boxes of long convex polygons overlap a lot: drop the candidates whose prism
-  // the cell lies outside of (one prism plane with every vertex on its closed outer side;
-  // filtered exact predicates), then decide again.
+  // Bounding boxes of long convex polygons overlap a lot: drop the candidates the cell's
+  // projection is certainly outside of (one polygon edge with every projected vertex
+  // strictly on its outer side, in interval arithmetic; an uncertain sign keeps the
+  // candidate), then decide again.
   label = -1;
   for (int k : cand) {
     const ImagePolygon& ip = im.polygons[std::size_t(k)];
     bool outside = false;
-    for (const K::Plane_3& h : ip.prism)
-      if (side_of(p, h) > 0) {
-        outside = true;
-        break;
-      }
+    for (std::size_t e = 0, m = ip.ring.size(); e < m && !outside; ++e) {
+      const K::Point_2 &a = ip.ring[e], &b = ip.ring[(e + 1) % m];
+      const IA ax(CGAL::to_interval(a.x())), ay(CGAL::to_interval(a.y()));
+      const IA dx = IA(CGAL::to_interval(b.x())) - ax, dy = IA(CGAL::to_interval(b.y())) - ay;
+      outside = true;
+      for (const auto& f : foot)
+        if (!CGAL::certainly(dx * (f[1] - ay) - dy * (f[0] - ax) < 0)) {  // not surely right of a->b
+          outside = false;
+          break;
+        }
+    }
     if (outside) continue;
     if (label >= 0 && ip.label != label) return -1;
     label = ip.label;

@@ -47,6 +47,7 @@ struct Diagram {
 /// conservatively), the winner region is not cut out: c ∩ Ω takes f as a co-owner (the
 /// label is L whoever wins), so the diagram refines only where the label may change. A cell with co-owners g_i takes a
 /// new piece where f < min g_i: the intersection of the halfspaces {f < g_i}, still convex.
+/// Box faces (section < 0) never join (they cut the box into its six pyramids).
 /// \pre pieces[0].bounds is empty (a box face: its Ω is the whole box).
 /// Per-cell work runs on `threads` std::threads; the result does not depend on it.
 /// Cost: O(P · C) bounding-box tests plus exact work on the cells each piece touches.
