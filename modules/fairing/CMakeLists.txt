@@ -1,4 +1,4 @@
 # xsect::fairing — DESIGN.md §3 step 7: remesh and smooth the interface mesh as one
-# non-manifold mesh. CGAL stays in two private TUs (constraints.cpp: Epeck section tests;
-# guard.cpp: exact intersection predicates).
+# non-manifold mesh. CGAL stays in one private TU (constraints.cpp: Epeck section tests);
+# the validity guard is meshing::find_soup_defects_of (the validator's predicate).
 xsect_add_module(fairing PUBLIC_LIBS xsect::meshing xsect::sections PRIVATE_LIBS CGAL::CGAL)

@@ -9,6 +9,7 @@
 
 #include "internal.h"
 #include "xsect/meshing/contour_tolerance.h"
+#include "xsect/meshing/soup_defects.h"
 #include "xsect/common/errors.h"
 
 namespace xsect::fairing {
@@ -17,6 +18,10 @@ namespace {
 using meshing::InterfaceMesh;
 using meshing::Tri;
 constexpr double kPi = 3.14159265358979323846;
+/// The guard compares vertex indices (a vertex moved onto another is still two vertices, and
+/// the triangles through them must not touch), as before the guard shared the validator's
+/// predicate.
+constexpr meshing::VertexIdentity kIdentity = meshing::VertexIdentity::index;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -207,7 +212,7 @@ std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, co
     if (splits == 0) break;
     // The rounded midpoints are off their edges by < 1 ulp; keep the pass only if that
     // broke nothing (exactly checked).
-    if (!detail::find_violations(next.vertices, next.triangles, created).empty()) break;
+    if (!meshing::find_soup_defects_of(next.vertices, next.triangles, created, kIdentity).empty()) break;
     m = std::move(next);
     total += splits;
   }
@@ -402,7 +407,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-        for (const auto& [a, b] : detail::find_violations(trial, m.triangles, cand))
+        for (const auto& [a, b] : meshing::find_soup_defects_of(trial, m.triangles, cand, kIdentity))
           for (std::int32_t t : {a, b})
             for (std::int32_t v : m.triangles[t])
               if (scale[v] > 0) bad_vertices.push_back(v);

@@ -5,6 +5,7 @@
 #include "xsect/meshing/soup_defects.h"
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
 
@@ -17,22 +18,31 @@ namespace xsect::meshing {
 
 namespace {
 
-using K = CGAL::Epeck;
-using EP = K::Point_3;
-
-/// A triangle soup with exact points; vertices with equal coordinates share one id.
+/// A triangle soup with exact points. With `weld`, vertices with equal coordinates share one
+/// id (the validator's view of a soup); without, ids are the input indices (the fairing
+/// guard's view: two vertices that happen to coincide are still two vertices).
+template <class K>
 struct ExactSoup {
+  using EP = typename K::Point_3;
   std::vector<EP> points;
   std::vector<std::array<std::size_t, 3>> tris;
   std::vector<char> degenerate;
 
-  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t) {
-    std::map<std::tuple<double, double, double>, std::size_t> ids;
+  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t, bool weld) {
     std::vector<std::size_t> canon(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      auto [it, inserted] = ids.emplace(std::make_tuple(v[i].x, v[i].y, v[i].z), points.size());
-      if (inserted) points.emplace_back(v[i].x, v[i].y, v[i].z);
-      canon[i] = it->second;
+    if (weld) {
+      std::map<std::tuple<double, double, double>, std::size_t> ids;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        auto [it, inserted] = ids.emplace(std::make_tuple(v[i].x, v[i].y, v[i].z), points.size());
+        if (inserted) points.emplace_back(v[i].x, v[i].y, v[i].z);
+        canon[i] = it->second;
+      }
+    } else {
+      points.reserve(v.size());
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        points.emplace_back(v[i].x, v[i].y, v[i].z);
+        canon[i] = i;
+      }
     }
     tris.reserve(t.size());
     degenerate.resize(t.size(), 0);
@@ -43,18 +53,24 @@ struct ExactSoup {
                       CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
     }
   }
-  K::Triangle_3 triangle(std::size_t i) const {
+  typename K::Triangle_3 triangle(std::size_t i) const {
     return {points[tris[i][0]], points[tris[i][1]], points[tris[i][2]]};
+  }
+  CGAL::Bbox_3 bbox(std::size_t i) const {
+    return points[tris[i][0]].bbox() + points[tris[i][1]].bbox() + points[tris[i][2]].bbox();
   }
 };
 
 /// True when the ray from v through a and the ray from v through c overlap beyond v.
+template <class EP>
 bool same_ray(const EP& v, const EP& a, const EP& c) {
   return CGAL::collinear(v, a, c) && (a - v) * (c - v) > 0;
 }
 
 /// Do non-degenerate triangles i and j meet other than in their shared vertices / edge?
-bool improper_intersection(const ExactSoup& s, std::size_t i, std::size_t j) {
+template <class K>
+bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) {
+  using EP = typename K::Point_3;
   const auto& ti = s.tris[i];
   const auto& tj = s.tris[j];
   int shared_i[3], shared_j[3], n = 0;
@@ -80,15 +96,15 @@ bool improper_intersection(const ExactSoup& s, std::size_t i, std::size_t j) {
   const EP& b = P[ti[(shared_i[0] + 2) % 3]];
   const EP& c = P[tj[(shared_j[0] + 1) % 3]];
   const EP& d = P[tj[(shared_j[0] + 2) % 3]];
-  if (CGAL::do_intersect(K::Segment_3(a, b), s.triangle(j))) return true;
-  if (CGAL::do_intersect(K::Segment_3(c, d), s.triangle(i))) return true;
+  if (CGAL::do_intersect(typename K::Segment_3(a, b), s.triangle(j))) return true;
+  if (CGAL::do_intersect(typename K::Segment_3(c, d), s.triangle(i))) return true;
   return same_ray(v, a, c) || same_ray(v, a, d) || same_ray(v, b, c) || same_ray(v, b, d);
 }
 
 }  // namespace
 
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t) {
-  const ExactSoup s(v, t);
+  const ExactSoup<CGAL::Epeck> s(v, t, /*weld=*/true);
   SoupDefects out;
   out.degenerate = s.degenerate;
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
@@ -96,15 +112,44 @@ SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tr
   boxes.reserve(s.tris.size());
   for (std::size_t i = 0; i < s.tris.size(); ++i) {
     if (s.degenerate[i]) continue;
-    const CGAL::Bbox_3 b = s.points[s.tris[i][0]].bbox() + s.points[s.tris[i][1]].bbox() +
-                           s.points[s.tris[i][2]].bbox();
-    boxes.emplace_back(b, i);
+    boxes.emplace_back(s.bbox(i), i);
   }
   CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
     const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
     if (improper_intersection(s, i, j)) out.intersecting.emplace_back(i, j);
   });
   std::sort(out.intersecting.begin(), out.intersecting.end());
+  return out;
+}
+
+std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
+    const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
+    VertexIdentity identity) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> out;
+  if (candidates.empty()) return out;
+  // Epick: only predicates on the double coordinates are evaluated (no construction), and
+  // its filtered predicates are exact, so the answer is that of Epeck without the lazy
+  // exact points (this runs once per fairing step on the whole mesh).
+  const ExactSoup<CGAL::Epick> s(v, t, identity == VertexIdentity::equal_coordinates);
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
+  std::vector<char> is_candidate(t.size(), 0);
+  std::vector<Box> moved, all;
+  for (std::int32_t i : candidates) {
+    if (is_candidate[std::size_t(i)]) continue;
+    is_candidate[std::size_t(i)] = 1;
+    if (s.degenerate[std::size_t(i)]) out.emplace_back(i, i);
+    else moved.emplace_back(s.bbox(std::size_t(i)), i);
+  }
+  if (moved.empty()) return out;
+  all.reserve(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (!s.degenerate[i]) all.emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
+  CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(), [&](const Box& a, const Box& b) {
+    const std::int32_t i = a.info(), j = b.info();
+    if (i == j) return;
+    if (is_candidate[std::size_t(j)] && j < i) return;  // a pair of two candidates is seen twice; keep it once
+    if (improper_intersection(s, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
+  });
   return out;
 }
 

@@ -4,6 +4,7 @@
 /// shared edge. Shared by the validator (xsect::eval) and the rounding repair of the core,
 /// so both judge a mesh by the same predicates. CGAL (Epeck) stays inside the .cpp.
 #include <cstddef>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -26,5 +27,20 @@ struct SoupDefects {
 /// exact predicates. O(T log T + K) for K candidate pairs.
 /// \pre every index of `t` is a valid index of `v`.
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t);
+
+/// Which vertices count as one in find_soup_defects_of.
+enum class VertexIdentity {
+  equal_coordinates,  ///< as find_soup_defects: a soup need not be welded
+  index,              ///< as the fairing guard: two vertices are one only by index
+};
+
+/// The defects involving the triangles in `candidates` only: (t, t) for a degenerate
+/// candidate t, (t, u) for a candidate t meeting any non-degenerate triangle u improperly
+/// (same predicate as find_soup_defects; a pair of two candidates is reported once). Used by
+/// the fairing guard after moving a few vertices. Exact predicates on the doubles (Epick:
+/// no construction is made). O(T log T + K) for K candidate pairs.
+std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
+    const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
+    VertexIdentity identity);
 
 }  // namespace xsect::meshing
