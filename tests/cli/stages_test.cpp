@@ -61,8 +61,10 @@ double polygon_area(const meshing::PolygonSoup& s, const std::vector<std::int32_
 
 TEST(StagesCli, DumpsEveryStageWithItsArraysAndCellsThatTileTheBox) {
   const fs::path dir = test::fresh_dir("stages_dump");
+  // --fair none: the label cells below are compared with the written surfaces, which must be
+  // the exact partition's (the default light fairing moves them, docs/fairing.md).
   auto r = run_cli("-q reconstruct " + q(kExample) + " -o " + q(dir / "rec") +
-                   " --format vtp --dump-stages " + q(dir / "rec" / "stages"));
+                   " --fair none --format vtp --dump-stages " + q(dir / "rec" / "stages"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_cli("validate " + q(dir / "rec") + " --sections " + q(kExample));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

@@ -79,6 +79,26 @@ TEST_P(VolumePipeline, SliceReconstructValidateEvaluateMeetsTheDiceFloor) {
   // Every label is found (none swallowed by a neighbour): Dice > 0.4 for each (smallest measured: 0.58).
   for (const auto& l : e.at("labels")) EXPECT_GT(l.at("dice").get<double>(), 0.4) << l.dump();
   std::cout << "[ measured ] " << c.name << ": mean Dice " << mean << "\n" << r.out;
+
+  // Fairing is accuracy-safe (issue 5, docs/fairing.md "Displacement bound"): the default
+  // light fairing of the same partition stays valid and is not less accurate than it.
+  r = test::run_cli("-q fair " + q(dir / "rec") + " -o " + q(dir / "faired"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run_cli("validate " + q(dir / "faired") + " --sections " + q(dir / "sections.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  r = test::run_cli("evaluate " + q(dir / "faired") + " --truth " + q(dir / "truth.nrrd") + " --json " +
+                    q(dir / "evaluation_faired.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto f = nlohmann::json::parse(test::slurp(dir / "evaluation_faired.json"));
+  auto mean_msd = [](const nlohmann::json& j) {
+    double sum = 0;
+    for (const auto& l : j.at("labels")) sum += l.at("mean_surface_distance_mm").get<double>();
+    return sum / static_cast<double>(j.at("labels").size());
+  };
+  EXPECT_GE(f.at("mean_dice").get<double>(), mean) << r.out;
+  EXPECT_LE(mean_msd(f), mean_msd(e)) << r.out;
+  std::cout << "[ measured ] " << c.name << " light: mean Dice " << f.at("mean_dice").get<double>()
+            << ", mean surface distance " << mean_msd(e) << " -> " << mean_msd(f) << " mm\n";
   fs::remove_all(dir);
 }
 
@@ -114,6 +134,17 @@ TEST(MeshPipeline, SlicedMeshesReconstructAndScoreAgainstTheMeshesThemselves) {
   // simplification and the box margin above and below the block.
   for (const auto& l : e.at("labels")) EXPECT_GT(l.at("dice").get<double>(), 0.99) << l.dump();  // measured 1.0000
   std::cout << "[ measured ] nested boxes: mean Dice " << e.at("mean_dice").get<double>() << "\n" << r.out;
+  // Light fairing keeps the straight prism walls (unbounded Taubin lost half of label 1:
+  // mean Dice 0.595; docs/fairing.md): valid, and every label still above 0.99.
+  r = test::run_cli("-q fair " + q(dir / "rec") + " -o " + q(dir / "faired"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run_cli("validate " + q(dir / "faired") + " --sections " + q(dir / "s.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  r = test::run_cli("evaluate " + q(dir / "faired") + truth + " --spacing 0.5 --within-box --json " + q(dir / "ef.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto ef = nlohmann::json::parse(test::slurp(dir / "ef.json"));
+  for (const auto& l : ef.at("labels")) EXPECT_GT(l.at("dice").get<double>(), 0.99) << l.dump();  // measured 1.0000
+  std::cout << "[ measured ] nested boxes, light: mean Dice " << ef.at("mean_dice").get<double>() << "\n";
 
   // Bad truths: an open mesh names the file; --within-box only with meshes; a volume and a
   // mesh cannot be mixed.

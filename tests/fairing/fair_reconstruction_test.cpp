@@ -91,29 +91,16 @@ INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
                                            SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::full}),
                          case_name);
 
-// Known failure: light (10 Taubin pairs) on the coarse 4-section parallel stack raises Dice
-// (0.9219 -> 0.9225) but makes the mean surface distance worse (0.486 -> 0.547 mm): its few
-// long cap/wall triangles over-smooth (2-4 pairs give 0.448 mm, 20 pairs 0.678 mm), while
-// full (edges split first) improves both. Enable when light adapts its step count or
-// weights to the mesh (docs/fairing.md, "Known failures").
-INSTANTIATE_TEST_SUITE_P(DISABLED_CoarseParallelLight, FairSphere,
-                         ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light}),
+// The coarse 4-section parallel stack: unbounded Taubin made the mean surface distance worse
+// (light 0.486 -> 0.524 mm, full -> 0.505 mm: its few long cap/wall triangles over-smoothed).
+// With the displacement bound (FairOptions::max_move_fraction, docs/fairing.md) both improve
+// (measured: light and full Dice 0.9219 -> 0.933, 0.486 -> 0.446 mm).
+INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
+                         ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light},
+                                           SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::full}),
                          case_name);
 
-// Known failure since the core merges kept contour edges into maximal runs (docs/core.md,
-// conform): the exact partition is unchanged (Dice 0.9219, 0.486 mm) but its mesh no longer
-// has the cell-fragment vertices along the contours, so the contour edges (never split:
-// both ends fixed) and their wall triangles are longer; full then raises Dice (0.9219 ->
-// 0.9281) but worsens the mean surface distance (0.486 -> 0.505 mm; 0.463 mm with the
-// fragment vertices), the over-smoothing of the light case above. Enable when fairing
-// refines along contours or adapts to long triangles (docs/fairing.md, "Known failures").
-INSTANTIATE_TEST_SUITE_P(DISABLED_CoarseParallelFull, FairSphere,
-                         ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::full}),
-                         case_name);
-
-// `xsect reconstruct --fair`: none (the exact partition) by default, light and full fair it, the
-// fairing record is in report.json and both outputs validate with their sections.
-TEST(ReconstructFairCli, DefaultIsExactLightAndFullFairAndTheRecordIsInTheReport) {
+TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
   namespace fs = std::filesystem;
   const fs::path d = test::fresh_dir("reconstruct_fair");
   eval::SpherePhantom ph;
@@ -124,16 +111,19 @@ TEST(ReconstructFairCli, DefaultIsExactLightAndFullFairAndTheRecordIsInTheReport
   po.segments = 16;
   sections::write_sections_json(eval::make_sphere_phantom_sections(ph, po), (d / "in.json").string());
   auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
-  for (const char* level : {"", "light", "full"}) {
+  for (const char* level : {"", "none", "light", "full"}) {
     const fs::path out = d / (std::string("out_") + level);
     const std::string opt = *level ? std::string(" --fair ") + level : std::string();
     const auto r = test::run_cli("-q reconstruct " + q(d / "in.json") + " -o " + q(out) + opt);
     ASSERT_EQ(r.exit_code, 0) << level << r.err;
     const auto rep = nlohmann::json::parse(test::slurp(out / "report.json"));
-    const std::string expect = *level ? level : "none";
+    const std::string expect = *level ? level : "light";  // the default (docs/fairing.md)
     EXPECT_EQ(rep["options"]["fair"], expect);
     const auto& f = rep.at("fairing");
     EXPECT_EQ(f["options"]["fair"], expect);
+    // the displacement bound used is recorded (0 for none: nothing moves)
+    EXPECT_EQ(f["options"]["max_move_fraction"].get<double>(), expect == "none" ? 0.0 : 1.0);
+    EXPECT_EQ(f["options"]["cap_move_fraction"].get<double>(), expect == "none" ? 0.0 : 0.1);
     EXPECT_EQ(f["mesh"]["vertices_in"], rep["table1"]["output_vertices"]);
     if (expect == "none") {
       EXPECT_EQ(f["moves"]["max_mm"].get<double>(), 0.0);

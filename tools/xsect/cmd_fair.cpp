@@ -26,6 +26,20 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
                 "Taubin lambda/mu pairs (0: the level's default, light 10, full 20)")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
+  c->add_option("--fair-max-move", opt.max_move_fraction,
+                "between sections a free vertex moves at most this fraction of its distance to the "
+                "straight line between its interface's nearest contours (0: no bound; docs/fairing.md)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  c->add_option("--fair-curvature", opt.curvature_allowance,
+                "extra move allowed between sections, as a fraction of the distance between the two contours")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  c->add_option("--fair-cap", opt.cap_move_fraction,
+                "beyond the last contour (caps) a free vertex moves at most this fraction of its "
+                "distance to the nearest known region of a section")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
 }
 
 namespace {
@@ -45,7 +59,10 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"mu", st.mu},
                     {"split_factor", opt.split_factor},
                     {"split_passes", opt.split_passes},
-                    {"max_halvings", opt.max_halvings}};
+                    {"max_halvings", opt.max_halvings},
+                    {"max_move_fraction", st.max_move_fraction},
+                    {"curvature_allowance", st.curvature_allowance},
+                    {"cap_move_fraction", st.cap_move_fraction}};
   rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
                  {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
                  {"edges_split", st.edges_split}};
@@ -53,7 +70,8 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                      {"curve", st.curve_vertices}, {"box_face", st.box_face_vertices},
                      {"free", st.free_vertices}};
   rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
-                  {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone}};
+                  {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone},
+                  {"steps_bounded", st.steps_bounded}};
   rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
   rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
   rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},

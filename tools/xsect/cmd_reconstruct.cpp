@@ -44,7 +44,7 @@ struct ReconstructArgs {
   double front_time = -1;  ///< --dump-front-time MM (< 0: default)
   core::ReconstructOptions opt;
   double margin = 0;
-  std::string fair = "none";  ///< --fair none|light|full (docs/fairing.md: why none by default)
+  std::string fair = "light";  ///< --fair none|light|full (docs/fairing.md: why light by default)
   fairing::FairOptions fair_opt;
 };
 

@@ -13,7 +13,8 @@
 
 namespace xsect::cli {
 
-/// Adds --fair LEVEL (bound to `level`, default shown) and --fair-iterations N to `c`.
+/// Adds --fair LEVEL (bound to `level`, default shown), --fair-iterations N and
+/// --fair-max-move F to `c`.
 void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt);
 
 /// The fairing record of `r` = fair_interface_mesh(before, ..., opt).

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <numeric>
 
 #include "internal.h"
@@ -136,6 +138,41 @@ Classified classify(const InterfaceMesh& m, const sections::SectionSet& s) {
   return out;
 }
 
+struct NearestPoint {
+  Point3 p;
+  double dist = std::numeric_limits<double>::infinity();
+};
+
+/// The nearest of `pts` to every query point (dist infinity if none): `pts` sorted by x, each
+/// query scans outward in x until |dx| exceeds the best distance found.
+std::vector<NearestPoint> nearest_points(const std::vector<Point3>& q, std::vector<Point3> pts) {
+  std::vector<NearestPoint> out(q.size());
+  std::sort(pts.begin(), pts.end(), [](const Point3& a, const Point3& b) { return a.x < b.x; });
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Point3& p = q[i];
+    const auto mid = std::lower_bound(pts.begin(), pts.end(), p.x,
+                                      [](const Point3& a, double x) { return a.x < x; }) - pts.begin();
+    double best2 = std::numeric_limits<double>::infinity();
+    std::ptrdiff_t arg = -1;
+    auto try_point = [&](std::ptrdiff_t k) {
+      const Point3 d = pts[k] - p;
+      if (dot(d, d) < best2) { best2 = dot(d, d); arg = k; }
+    };
+    for (std::ptrdiff_t k = mid; k < static_cast<std::ptrdiff_t>(pts.size()); ++k) {
+      const double dx = pts[k].x - p.x;
+      if (dx * dx > best2) break;
+      try_point(k);
+    }
+    for (std::ptrdiff_t k = mid - 1; k >= 0; --k) {
+      const double dx = p.x - pts[k].x;
+      if (dx * dx > best2) break;
+      try_point(k);
+    }
+    if (arg >= 0) out[i] = {pts[arg], std::sqrt(best2)};
+  }
+  return out;
+}
+
 /// Neighbours of every vertex (CSR), unique.
 void vertex_neighbours(std::size_t V, const std::vector<Tri>& t, std::vector<std::int32_t>& start,
                        std::vector<std::int32_t>& nb) {
@@ -217,6 +254,136 @@ std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, co
     total += splits;
   }
   return total;
+}
+
+/// Distance from p to the known region of section `sec` (its plane when the whole plane is
+/// known). Doubles: a step bound, not a decision.
+double known_region_distance(const Point3& p, const sections::Section& sec) {
+  const Vector3 n = sec.normal();
+  const double len = norm(n);
+  if (len == 0) return std::numeric_limits<double>::infinity();
+  const double perp = std::abs(dot(p - sec.origin, n)) / len;
+  if (!sec.known) return perp;
+  const Point2 q = sec.to_plane(p);
+  bool inside = false;  // even-odd over all rings (outer rings and holes)
+  double d2 = std::numeric_limits<double>::infinity();
+  auto ring = [&](const Ring2& r) {
+    for (std::size_t i = 0, m = r.size(); i < m; ++i) {
+      const Point2 &a = r[i], &b = r[(i + 1) % m];
+      if ((a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y)) inside = !inside;
+      const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+      const double t = l2 > 0 ? std::clamp(((q.x - a.x) * ex + (q.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+      const double dx = a.x + t * ex - q.x, dy = a.y + t * ey - q.y;
+      d2 = std::min(d2, dx * dx + dy * dy);
+    }
+  };
+  for (const auto& poly : *sec.known) {
+    ring(poly.outer);
+    for (const auto& h : poly.holes) ring(h);
+  }
+  return inside ? perp : std::sqrt(perp * perp + d2);
+}
+
+/// Distance from p to the nearest known region of any section.
+double known_distance(const Point3& p, const sections::SectionSet& s) {
+  double dmin = std::numeric_limits<double>::infinity();
+  for (const auto& sec : s.sections) dmin = std::min(dmin, known_region_distance(p, sec));
+  return dmin;
+}
+
+/// The displacement bound of every free vertex (FairOptions::max_move_fraction; -1 =
+/// unbounded; fixed vertices are not set). `tstart`/`tv`: triangles around each vertex (CSR).
+/// Between two sections that see its interface, a vertex p may move
+///   max_move_fraction × dist(p, [qa, qb]) + curvature_allowance × |qa − qb|,
+/// qa = the nearest contour vertex of p's interface (label pair), qb = the nearest one on
+/// another section: the exact partition's deviation from the straight interpolation of the
+/// two contours (staircase, spike) is what smoothing may remove; a wall already straight
+/// between its contours (a prism) stays. Beyond the contours (p not between qa and qb along
+/// qa→qb: a cap toward the box or an empty section), or on an interface seen by at most one
+/// section, p may move cap_move_fraction × its distance to the nearest known region.
+/// Doubles only: this bounds step lengths; validity stays the exact guard's decision.
+/// Cost: O(V·(S + known-region edges)) distances + per (pair, section) an x-sorted nearest-point sweep.
+std::vector<double> move_radii(const InterfaceMesh& m, const sections::SectionSet& s, const Classified& cl,
+                               const std::vector<std::int32_t>& tstart, const std::vector<std::int32_t>& tv,
+                               const FairOptions& opt) {
+  const std::size_t V = m.vertices.size(), S = s.sections.size();
+  std::vector<double> radius(V, -1);
+  if (opt.max_move_fraction <= 0 || S == 0) return radius;
+  auto known_dist = [&](const Point3& p) { return known_distance(p, s); };
+    // Contour vertices (fixed on a section), grouped by the label pair of their incident
+    // triangles and the section plane they are on: a vertex is bounded by the contours of
+    // its own interface, not by a neighbouring label's.
+    auto pair_key = [&](std::int32_t t) {
+      const auto lo = std::min(m.label_front[t], m.label_back[t]), hi = std::max(m.label_front[t], m.label_back[t]);
+      return (static_cast<std::int64_t>(lo) << 32) | static_cast<std::uint32_t>(hi);
+    };
+    std::map<std::int64_t, std::vector<std::vector<Point3>>> on_plane;  // pair -> section -> points
+    for (std::size_t i = 0; i < V; ++i) {
+      if (!cl.c[i].on_section) continue;
+      std::size_t best = 0;
+      double bd = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < S; ++k) {
+        const Vector3 n = s.sections[k].normal();
+        const double d = std::abs(dot(m.vertices[i] - s.sections[k].origin, n)) / norm(n);
+        if (d < bd) { bd = d; best = k; }
+      }
+      std::vector<std::int64_t> keys;
+      for (int k = tstart[i]; k < tstart[i + 1]; ++k) keys.push_back(pair_key(tv[k]));
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      for (std::int64_t key : keys) {
+        auto& per = on_plane[key];
+        if (per.empty()) per.resize(S);
+        per[best].push_back(m.vertices[i]);
+      }
+    }
+    // Free vertices by the pair of their first triangle (all their triangles have it,
+    // except on junction curves, where it is one of the curve's pairs).
+    std::map<std::int64_t, std::vector<std::int32_t>> queries;
+    for (std::size_t i = 0; i < V; ++i)
+      if (!cl.c[i].fixed() && tstart[i + 1] > tstart[i]) queries[pair_key(tv[tstart[i]])].push_back(static_cast<std::int32_t>(i));
+    for (const auto& [key, ids] : queries) {
+      auto it = on_plane.find(key);
+      if (it == on_plane.end()) {  // an interface no section sees: bounded like a cap
+        for (std::int32_t i : ids) radius[i] = opt.cap_move_fraction * known_dist(m.vertices[i]);
+        continue;
+      }
+      std::vector<Point3> qp;
+      for (std::int32_t i : ids) qp.push_back(m.vertices[i]);
+      std::vector<std::vector<NearestPoint>> near(S);
+      for (std::size_t k = 0; k < S; ++k) near[k] = nearest_points(qp, it->second[k]);
+      for (std::size_t j = 0; j < ids.size(); ++j) {
+        const std::int32_t i = ids[j];
+        // qa: the nearest contour vertex of the interface; qb: the nearest on another section.
+        std::size_t ka = S, kb = S;
+        const double inf = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < S; ++k)
+          if (near[k][j].dist < (ka < S ? near[ka][j].dist : inf)) ka = k;
+        for (std::size_t k = 0; k < S; ++k)
+          if (k != ka && near[k][j].dist < (kb < S ? near[kb][j].dist : inf)) kb = k;
+        const Point3 p = m.vertices[i];
+        if (kb == S) {  // the interface is seen on one section only
+          radius[i] = opt.cap_move_fraction * known_dist(p);
+          continue;
+        }
+        const Point3 qa = near[ka][j].p, qb = near[kb][j].p;
+        // Distance from p to the segment qa-qb: how far the exact partition is from the
+        // straight interpolation between the two contours (the staircase, the spike);
+        // plus an allowance for the curvature of a true surface between them.
+        const Point3 ab = qb - qa;
+        const double L2 = dot(ab, ab);
+        const double t = L2 > 0 ? dot(p - qa, ab) / L2 : -1.0;
+        if (t < 0 || t > 1) {
+          // Beyond the contours (a cap toward the box or an empty section): bounded by
+          // its distance to the nearest known region.
+          radius[i] = opt.cap_move_fraction * known_dist(p);
+          continue;
+        }
+        const double dev = norm(p - (qa + t * ab));
+        radius[i] = opt.max_move_fraction * dev + opt.curvature_allowance * std::sqrt(L2);
+      }
+    }
+  return radius;
 }
 
 }  // namespace
@@ -342,6 +509,13 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         for (int k = 0; k < 3; ++k) tv[fill[m.triangles[t][k]]++] = static_cast<std::int32_t>(t);
     }
 
+    // Displacement bound (FairOptions::max_move_fraction) around the start position.
+    const std::vector<double> radius = move_radii(m, s, cl, tstart, tv, opt);
+    const std::vector<Point3> start_pos = m.vertices;
+    st.max_move_fraction = opt.max_move_fraction;
+    st.curvature_allowance = opt.max_move_fraction > 0 ? opt.curvature_allowance : 0;
+    st.cap_move_fraction = opt.max_move_fraction > 0 ? opt.cap_move_fraction : 0;
+
     t0 = std::chrono::steady_clock::now();
     std::vector<Point3> d(V), trial(V);
     std::vector<double> scale(V);
@@ -395,6 +569,16 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         for (std::int32_t i : active) {
           trial[i] = m.vertices[i] + scale[i] * d[i];
           if (scale[i] == 0) continue;
+          if (radius[i] >= 0) {
+            // Pull back toward the start along the segment: a coordinate equal to the start's
+            // (box face, axis-aligned section plane) stays bit-identical.
+            const Point3 off = trial[i] - start_pos[i];
+            const double r = norm(off);
+            if (r > radius[i]) {
+              trial[i] = start_pos[i] + (radius[i] / r) * off;
+              if (scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
+            }
+          }
           // A vertex never changes its side of a section plane: the labels seen on every
           // section (inside and outside its known region) stay those of the input.
           sides.clear();

@@ -47,6 +47,18 @@ struct FairOptions {
   /// A vertex whose step makes a triangle degenerate or intersecting is halved this many
   /// times, then left where it was for that step.
   int max_halvings = 4;
+  /// Accuracy bound (docs/fairing.md, "Displacement bound"): a free vertex never ends
+  /// farther from where the exact partition put it than the data leave open, whatever the
+  /// iteration count. Between two sections that see its interface (label pair): at most
+  /// max_move_fraction × its distance to the segment joining its nearest contour vertex to
+  /// the nearest contour vertex on another section, + curvature_allowance × that segment's
+  /// length (a staircase step or a spike may be smoothed away, a wall already straight
+  /// between its contours stays). Beyond the last contour (caps toward the box or an empty
+  /// section) or on an interface seen by one section at most: cap_move_fraction × its
+  /// distance to the nearest known region of a section (the plane if wholly known). max_move_fraction = 0: no bound (pure Taubin).
+  double max_move_fraction = 1.0;
+  double curvature_allowance = 0.0;
+  double cap_move_fraction = 0.1;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
@@ -97,6 +109,8 @@ struct FairingStats {
   std::size_t edges_split = 0;
   std::size_t steps_halved = 0;   ///< vertex steps halved by the validity guard
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
+  double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
+  std::size_t steps_bounded = 0;  ///< vertex steps shortened by the displacement bound
   double max_move_mm = 0, mean_move_mm = 0;  ///< final displacement of input vertices
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
   MinAngleStats angles_before, angles_after;          ///< mesh quality
