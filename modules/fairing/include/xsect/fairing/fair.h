@@ -11,6 +11,8 @@
 ///  - no step may create a degenerate triangle or an improper intersection (self-
 ///    intersection or overlap of two labels): offending vertices get their step halved,
 ///    then undone (exact predicates on the double coordinates).
+///  - accuracy: a free vertex never moves farther from the exact partition than the data
+///    leave open (FairOptions::max_move_fraction), whatever the iteration count.
 /// Plain types only; CGAL lives in src/.
 #include <cstdint>
 #include <string>
@@ -24,7 +26,8 @@ namespace xsect::fairing {
 
 /// --fair none|light|full.
 ///  none:  the identity (the exact piecewise-planar reconstruction).
-///  light: Taubin λ/μ smoothing on the mesh as it is (default: no new vertices, cheap).
+///  light: Taubin λ/μ smoothing on the mesh as it is, within the displacement bound
+///         (the default of `xsect fair` and `xsect reconstruct`: no new vertices, cheap).
 ///  full:  first split long edges (longer than `split_factor` × median edge length) so the
 ///         long skinny triangles of the exact result can bend, then smooth.
 enum class FairLevel { none, light, full };
