@@ -11,6 +11,8 @@
 ///  - no step may create a degenerate triangle or an improper intersection (self-
 ///    intersection or overlap of two labels): offending vertices get their step halved,
 ///    then undone (exact predicates on the double coordinates).
+///  - accuracy: a free vertex never moves farther from the exact partition than the data
+///    leave open (FairOptions::max_move_fraction), whatever the iteration count.
 /// Plain types only; CGAL lives in src/.
 #include <cstdint>
 #include <string>
@@ -24,7 +26,8 @@ namespace xsect::fairing {
 
 /// --fair none|light|full.
 ///  none:  the identity (the exact piecewise-planar reconstruction).
-///  light: Taubin λ/μ smoothing on the mesh as it is (default: no new vertices, cheap).
+///  light: Taubin λ/μ smoothing on the mesh as it is, within the displacement bound
+///         (the default of `xsect fair` and `xsect reconstruct`: no new vertices, cheap).
 ///  full:  first split long edges (longer than `split_factor` × median edge length) so the
 ///         long skinny triangles of the exact result can bend, then smooth.
 enum class FairLevel { none, light, full };
@@ -47,6 +50,18 @@ struct FairOptions {
   /// A vertex whose step makes a triangle degenerate or intersecting is halved this many
   /// times, then left where it was for that step.
   int max_halvings = 4;
+  /// Accuracy bound (docs/fairing.md, "Displacement bound"): a free vertex never ends
+  /// farther from where the exact partition put it than the data leave open, whatever the
+  /// iteration count. Between two sections that see its interface (label pair): at most
+  /// max_move_fraction × its distance to the segment joining its nearest contour vertex to
+  /// the nearest contour vertex on another section, + curvature_allowance × that segment's
+  /// length (a staircase step or a spike may be smoothed away, a wall already straight
+  /// between its contours stays). Beyond the last contour (caps toward the box or an empty
+  /// section) or on an interface seen by one section at most: cap_move_fraction × its
+  /// distance to the nearest known region of a section (the plane if wholly known). max_move_fraction = 0: no bound (pure Taubin).
+  double max_move_fraction = 1.0;
+  double curvature_allowance = 0.0;
+  double cap_move_fraction = 0.1;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
@@ -97,6 +112,8 @@ struct FairingStats {
   std::size_t edges_split = 0;
   std::size_t steps_halved = 0;   ///< vertex steps halved by the validity guard
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
+  double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
+  std::size_t steps_bounded = 0;  ///< vertex steps shortened by the displacement bound
   double max_move_mm = 0, mean_move_mm = 0;  ///< final displacement of input vertices
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
   MinAngleStats angles_before, angles_after;          ///< mesh quality
