@@ -180,13 +180,15 @@ TEST(StagesCli, WritesNoStagesUnlessAskedAndHonoursTheFrontTime) {
   for (std::size_t i = 0; i < fronts.polygons.size(); ++i)
     if ((*fronts.cell_array("owner"))[i] == 1)  // "top", the full plane z = 12
       for (std::int32_t v : fronts.polygons[i]) EXPECT_NEAR(std::abs(fronts.vertices[v].z - 12), 2.5, 1e-9);
-  // The same partition with and without the dump. Not byte-identical meshes: the dump's
-  // exact work tightens interval approximations that the label-cell candidate filter reads,
-  // so a redundant same-label split may differ (label_cells 574 vs 575 here) and the CDT
-  // may order vertices differently (docs/core.md "Known failures": determinism).
+  // The same result with and without the dump, byte for byte: the dump's exact work
+  // tightens the interval approximations that the label-cell candidate filter reads, but
+  // the decomposition is decided exactly (docs/core.md, determinism). Before, a redundant
+  // same-label split differed (label_cells 574 vs 575 here) and so did the meshes.
   const auto plain = nlohmann::json::parse(test::slurp(dir / "plain" / "report.json"));
-  for (const char* k : {"arrangement_cells", "output_triangles", "output_vertices", "overlays", "pieces"})
+  for (const char* k : {"arrangement_cells", "label_cells", "output_triangles", "output_vertices", "overlays", "pieces"})
     EXPECT_EQ(rep["table1"][k], plain["table1"][k]) << k;
+  for (const char* f : {"interfaces.vtp", "label_1.stl", "label_2.stl"})
+    EXPECT_TRUE(test::slurp(dir / "rec" / f) == test::slurp(dir / "plain" / f)) << f << " differs";
   ASSERT_EQ(rep["labels"].size(), plain["labels"].size());
   for (std::size_t i = 0; i < rep["labels"].size(); ++i)
     for (const char* k : {"volume_mm3", "area_mm2"}) {

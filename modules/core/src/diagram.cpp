@@ -2,6 +2,7 @@
 #include <map>
 #include <optional>
 
+#include "internal/cell_merge.h"
 #include "internal/diagram_build.h"
 #include "internal/diagram_parallel.h"
 #include "xsect/common/errors.h"
@@ -86,9 +87,8 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int thr
     return r;
   };
 
-  const std::size_t np = pieces.size();
-  for (std::size_t pi = 1; pi < np; ++pi) {
-    progress("diagram", double(pi) / double(np));
+  // Inserts piece pi (nothing if it is not full-dimensional or wins nowhere).
+  auto insert_piece = [&](std::size_t pi) {
     const Piece& piece = pieces[pi];
     InsertedPiece ip;
     ip.index = static_cast<int>(pi);
@@ -105,14 +105,14 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int thr
       if (r.outside) ip.omega.push_back(h);  // redundant bounds are skipped
       omega = std::move(*r.inside);
     }
-    if (!full) continue;
+    if (!full) return;
     ++d.pieces_used;
     ip.bbox = omega.bbox;
 
     std::vector<std::size_t> candidates;
     for (std::size_t ci = 0; ci < d.cells.size(); ++ci)
       if (overlaps(d.cells[ci].poly.bbox, ip.bbox)) candidates.push_back(ci);
-    if (candidates.empty()) continue;
+    if (candidates.empty()) return;
     std::vector<Difference> diffs(candidates.size());
     for (std::size_t k = 0; k < candidates.size(); ++k)
       diffs[k] = difference(ip.index, d.cells[candidates[k]].owner);
@@ -124,7 +124,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int thr
 
     bool any = false;
     for (const auto& o : out) any |= o.has_value();
-    if (!any) continue;
+    if (!any) return;
     std::vector<DiagramCell> next;
     next.reserve(d.cells.size() + candidates.size() * 2);
     std::size_t k = 0;
@@ -140,6 +140,22 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int thr
       next.push_back(std::move(d.cells[ci]));
     }
     d.cells = std::move(next);
+  };
+
+  // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
+  // has grown by half since the last merge, so the peak cell count drops too: same-owner
+  // neighbours with a convex union become one cell (insertion splits cells, never joins).
+  const std::size_t np = pieces.size();
+  std::size_t merged_count = d.cells.size();
+  for (std::size_t pi = 1; pi < np; ++pi) {
+    progress("diagram", double(pi) / double(np));
+    insert_piece(pi);
+    const bool section_done = pi + 1 == np || pieces[pi + 1].section != pieces[pi].section;
+    if (section_done || 2 * d.cells.size() > 3 * merged_count) {
+      const MergeStats ms = merge_cells(d.cells, box_poly, d.planes, threads);
+      d.merges += ms.merges;
+      merged_count = d.cells.size();
+    }
   }
   progress("diagram", 1.0);
   return d;

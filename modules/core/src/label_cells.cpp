@@ -83,6 +83,16 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
       if (cur) out[ci].push_back({std::move(*cur), c.owner, im.polygons[std::size_t(k)].label});
     }
     XSECT_CHECK(!out[ci].empty(), "label split of a cell lost all of it");
+    // The candidates came from interval boxes, whose width depends on which exact values
+    // were evaluated before (e.g. by a stage dump): polygons that merely touch the cell
+    // make it non-uniform above. The exact parts decide: a cell whose full-dimensional parts
+    // all have one label is not split, so the decomposition is the same in every run.
+    bool one_label = true;
+    for (const auto& part : out[ci]) one_label &= part.label == out[ci][0].label;
+    if (one_label) {
+      c.label = out[ci][0].label;
+      out[ci].clear();
+    }
   });
   std::vector<DiagramCell> cells;
   cells.reserve(d.cells.size());

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "internal/cell_merge.h"
 #include "internal/conform_mesh.h"
 #include "internal/diagram_build.h"
 #include "internal/diagram_reconstruct.h"
@@ -63,6 +64,13 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
     clock.skip();
   }
   split_label_cells(d, pieces, images, threads);
+  {
+    // Same-label neighbours of one owner with a convex union become one cell (the image
+    // prisms split cells along every edge of the convex image polygons, most of them
+    // between polygons of one label).
+    const ConvexPolyhedron box_poly = make_box_polyhedron(box, d.planes);
+    d.merges += merge_cells(d.cells, box_poly, d.planes, threads).merges;
+  }
   out.stats.label_cells = d.cells.size();
   clock.lap("labels");
   if (stages) {

@@ -1,0 +1,235 @@
+// Merging adjacent same-owner, same-label convex cells (internal/cell_merge.h).
+#include <algorithm>
+#include <tuple>
+#include <unordered_set>
+
+#include "internal/cell_merge.h"
+#include "internal/diagram_parallel.h"
+#include "xsect/common/errors.h"
+
+namespace xsect::core::internal {
+namespace {
+
+/// The faces of `p` adjacent to face `f` along its edges, as sorted (plane id, flip).
+std::vector<std::pair<int, bool>> edge_neighbours(const ConvexPolyhedron& p, int f) {
+  const auto& lf = p.faces[std::size_t(f)].loop;
+  std::vector<std::pair<int, bool>> out;
+  for (std::size_t g = 0; g < p.faces.size(); ++g) {
+    if (int(g) == f) continue;
+    const auto& lg = p.faces[g].loop;
+    bool adjacent = false;
+    for (std::size_t k = 0; k < lg.size() && !adjacent; ++k) {
+      const int x = lg[k], y = lg[(k + 1) % lg.size()];
+      for (std::size_t m = 0; m < lf.size() && !adjacent; ++m)
+        adjacent = lf[m] == y && lf[(m + 1) % lf.size()] == x;
+    }
+    if (adjacent) out.emplace_back(p.faces[g].plane.id, p.faces[g].plane.flip);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// Every vertex of `b` selected by `test` is on the closed inner side of every face plane of
+/// `a` except face `fa`.
+bool inside_other_planes(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b,
+                         const std::vector<char>& test, const PlaneTable& t) {
+  for (std::size_t g = 0; g < a.faces.size(); ++g) {
+    if (int(g) == fa) continue;
+    const OrientedPlane h = a.faces[g].plane;
+    const int fs = face_side(b, h);  // b has a face on this plane: decided by ids
+    if (fs < 0) continue;
+    if (fs > 0) return false;
+    const K::Plane_3& H = t.oriented(h);
+    for (std::size_t v = 0; v < b.vertices.size(); ++v)
+      if (test[v] && H.oriented_side(b.vertices[v]) == CGAL::ON_POSITIVE_SIDE) return false;
+  }
+  return true;
+}
+
+std::vector<char> loop_mask(const ConvexPolyhedron& p, int f) {
+  std::vector<char> m(p.vertices.size(), 0);
+  for (int v : p.faces[std::size_t(f)].loop) m[std::size_t(v)] = 1;
+  return m;
+}
+
+struct FaceEntry {
+  int plane, owner;
+  std::int32_t label;
+  bool flip;
+  int cell, face, nverts;
+  CGAL::Bbox_3 bbox;
+};
+
+bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
+  return a.xmin() <= b.xmax() && b.xmin() <= a.xmax() && a.ymin() <= b.ymax() &&
+         b.ymin() <= a.ymax() && a.zmin() <= b.zmax() && b.zmin() <= a.zmax();
+}
+
+struct Pair {
+  int a, fa, b, fb;  // a < b (cell indices)
+};
+
+/// Candidate pairs, sorted by (a, b, fa, fb), duplicates removed.
+std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
+  // Only groups (plane, owner, label, face size) holding a face of an unchecked cell can
+  // give a new pair: index those alone.
+  using Key = std::tuple<int, int, std::int32_t, int>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = std::hash<int>()(std::get<0>(k));
+      for (std::size_t x : {std::size_t(std::get<1>(k)), std::size_t(std::get<2>(k)), std::size_t(std::get<3>(k))})
+        h = h * 1000003u ^ x;
+      return h;
+    }
+  };
+  auto key_of = [&](const DiagramCell& c, const PolyFace& f) {
+    return Key(f.plane.id, c.owner, c.label, int(f.loop.size()));
+  };
+  std::unordered_set<Key, KeyHash> live;
+  for (const DiagramCell& c : cells)
+    if (!c.merge_checked)
+      for (const PolyFace& f : c.poly.faces) live.insert(key_of(c, f));
+  std::vector<FaceEntry> e;
+  if (live.empty()) return {};
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+    const ConvexPolyhedron& p = cells[ci].poly;
+    for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
+      const PolyFace& f = p.faces[fi];
+      if (!live.count(key_of(cells[ci], f))) continue;
+      CGAL::Bbox_3 bb = p.vertices[std::size_t(f.loop[0])].bbox();
+      for (int v : f.loop) bb += p.vertices[std::size_t(v)].bbox();
+      e.push_back({f.plane.id, cells[ci].owner, cells[ci].label, f.plane.flip, int(ci), int(fi),
+                   int(f.loop.size()), bb});
+    }
+  }
+  auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
+  std::sort(e.begin(), e.end(), [&](const FaceEntry& x, const FaceEntry& y) {
+    if (group(x) != group(y)) return group(x) < group(y);
+    if (x.bbox.xmin() != y.bbox.xmin()) return x.bbox.xmin() < y.bbox.xmin();
+    return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
+  });
+  std::vector<Pair> out;
+  std::vector<std::size_t> active[2];
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i;
+    while (j < e.size() && group(e[j]) == group(e[i])) ++j;
+    // Sweep in x over [i, j): pair each face with the active faces of the other orientation.
+    active[0].clear();
+    active[1].clear();
+    for (std::size_t k = i; k < j; ++k) {
+      const FaceEntry& x = e[k];
+      auto& other = active[x.flip ? 0 : 1];
+      std::size_t w = 0;
+      for (std::size_t o : other) {
+        if (e[o].bbox.xmax() < x.bbox.xmin()) continue;  // no later face overlaps it either
+        other[w++] = o;
+        if (overlaps(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
+            !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked)) {
+          const FaceEntry& y = e[o];
+          if (x.cell < y.cell) out.push_back({x.cell, x.face, y.cell, y.face});
+          else out.push_back({y.cell, y.face, x.cell, x.face});
+        }
+      }
+      other.resize(w);
+      active[x.flip ? 1 : 0].push_back(k);
+    }
+    i = j;
+  }
+  std::sort(out.begin(), out.end(), [](const Pair& x, const Pair& y) {
+    return std::tie(x.a, x.b, x.fa, x.fb) < std::tie(y.a, y.b, y.fa, y.fb);
+  });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const Pair& x, const Pair& y) {
+                          return std::tie(x.a, x.b, x.fa, x.fb) == std::tie(y.a, y.b, y.fa, y.fb);
+                        }),
+            out.end());
+  return out;
+}
+
+}  // namespace
+
+bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
+                     const PlaneTable& t) {
+  const PolyFace& A = a.faces[std::size_t(fa)];
+  const PolyFace& B = b.faces[std::size_t(fb)];
+  XSECT_CHECK(A.plane.id == B.plane.id && A.plane.flip != B.plane.flip,
+              "merge test of faces not on one plane with opposite orientations");
+  // A ⊆ p⁻ and B ⊆ p⁺, so A ∪ B = H_A ∩ H_B (the other halfspaces of both) iff B ⊆ H_A
+  // and A ⊆ H_B: vertex side tests. Off-plane vertices first (cheap rejections). The
+  // vertices on p: the common face must be one polygon. If the faces' edges lie on the same
+  // oriented neighbour planes they are (a convex polygon is the intersection of its edges'
+  // half-planes), decided by plane ids; otherwise (the union creases along an edge on p)
+  // their vertices are tested too, which evaluates those on a plane exactly.
+  const std::vector<char> on_a = loop_mask(a, fa), on_b = loop_mask(b, fb);
+  std::vector<char> off_a(on_a.size()), off_b(on_b.size());
+  for (std::size_t i = 0; i < on_a.size(); ++i) off_a[i] = !on_a[i];
+  for (std::size_t i = 0; i < on_b.size(); ++i) off_b[i] = !on_b[i];
+  if (!inside_other_planes(a, fa, b, off_b, t) || !inside_other_planes(b, fb, a, off_a, t)) return false;
+  if (edge_neighbours(a, fa) == edge_neighbours(b, fb)) return true;
+  return inside_other_planes(a, fa, b, on_b, t) && inside_other_planes(b, fb, a, on_a, t);
+}
+
+ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
+                             const ConvexPolyhedron& box, const PlaneTable& t) {
+  std::vector<OrientedPlane> planes;
+  for (const auto& [p, skip] : {std::make_pair(&a, fa), std::make_pair(&b, fb)})
+    for (std::size_t g = 0; g < p->faces.size(); ++g)
+      if (int(g) != skip) planes.push_back(p->faces[g].plane);
+  ConvexPolyhedron cur = box;
+  std::vector<std::pair<int, bool>> seen;
+  for (const OrientedPlane& h : planes) {
+    if (std::find(seen.begin(), seen.end(), std::make_pair(h.id, h.flip)) != seen.end()) continue;
+    seen.emplace_back(h.id, h.flip);
+    ClipResult r = clip(cur, h, t);
+    XSECT_CHECK(r.inside, "merged cell is empty");
+    cur = std::move(*r.inside);
+  }
+  return cur;
+}
+
+MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
+                       const PlaneTable& t, int threads, int max_passes) {
+  MergeStats st;
+  while (st.passes < std::size_t(max_passes)) {
+    ++st.passes;
+    const std::vector<Pair> pairs = candidate_pairs(cells);
+    st.candidates += pairs.size();
+    std::vector<char> ok(pairs.size(), 0);
+    parallel_for(pairs.size(), threads, [&](std::size_t k) {
+      const Pair& q = pairs[k];
+      ok[k] = union_is_convex(cells[std::size_t(q.a)].poly, q.fa, cells[std::size_t(q.b)].poly, q.fb, t);
+    });
+    std::vector<char> used(cells.size(), 0);
+    std::vector<Pair> chosen;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Pair& q = pairs[k];
+      if (!ok[k] || used[std::size_t(q.a)] || used[std::size_t(q.b)]) continue;
+      used[std::size_t(q.a)] = used[std::size_t(q.b)] = 1;
+      chosen.push_back(q);
+    }
+    for (auto& c : cells) c.merge_checked = true;
+    if (chosen.empty()) break;
+    std::vector<ConvexPolyhedron> merged(chosen.size());
+    parallel_for(chosen.size(), threads, [&](std::size_t k) {
+      const Pair& q = chosen[k];
+      merged[k] = merge_union(cells[std::size_t(q.a)].poly, q.fa, cells[std::size_t(q.b)].poly, q.fb, box, t);
+    });
+    std::vector<char> gone(cells.size(), 0);
+    for (std::size_t k = 0; k < chosen.size(); ++k) {
+      cells[std::size_t(chosen[k].a)].poly = std::move(merged[k]);
+      cells[std::size_t(chosen[k].a)].merge_checked = false;
+      gone[std::size_t(chosen[k].b)] = 1;
+    }
+    std::size_t w = 0;
+    for (std::size_t ci = 0; ci < cells.size(); ++ci)
+      if (!gone[ci]) {
+        if (w != ci) cells[w] = std::move(cells[ci]);
+        ++w;
+      }
+    cells.resize(w);
+    st.merges += chosen.size();
+  }
+  return st;
+}
+
+}  // namespace xsect::core::internal

@@ -1,0 +1,48 @@
+#pragma once
+// PRIVATE to xsect::core. Merging adjacent convex cells of one owner and label whose union
+// is convex (fewer cells in the diagram and the label cells: less time and memory in every
+// later stage; the partition does not change).
+#include <cstddef>
+#include <vector>
+
+#include "internal/diagram_build.h"
+
+namespace xsect::core::internal {
+
+/// Exact test: is A ∪ B convex, for convex A with face `fa` and B with face `fb` on the same
+/// plane with opposite orientations (A and B on opposite sides of it)?
+/// True iff the two faces are the same polygon (same vertex set; identical vertex handles or
+/// exactly equal points) and every vertex of B off that plane is on the closed inner side of
+/// every other face plane of A, and vice versa; then A ∪ B is the intersection of all those
+/// halfspaces. Faces whose loops differ only by collinear vertices are rejected
+/// (conservative: never a wrong merge).
+/// Cost: O(k²) vertex matching on the common face (k its vertex count), then
+/// O(F_A·V_B + F_B·V_A) filtered side tests.
+bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
+                     const PlaneTable& t);
+
+/// A ∪ B for a pair accepted by union_is_convex: `box` (a polyhedron containing both, e.g.
+/// the diagram's box) clipped by the face planes of A and B other than the common one, so
+/// every ConvexPolyhedron invariant holds (vertices from three table planes).
+/// Cost: one clip per distinct plane.
+ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
+                             const ConvexPolyhedron& box, const PlaneTable& t);
+
+struct MergeStats {
+  std::size_t passes = 0, candidates = 0, merges = 0;
+};
+
+/// Repeatedly merges pairs of cells with equal owner and label whose union is convex
+/// (union_is_convex), until a pass merges nothing or `max_passes` passes ran. Candidate
+/// pairs come from a face index (same plane id, owner and label, opposite orientations, same
+/// face vertex count, overlapping face bounding boxes; a sweep per plane, never all pairs of
+/// cells); the exact test decides. In each pass a cell merges at most once; pairs are taken
+/// in a fixed order, so the result depends on the cells and their order only (not on
+/// interval approximations, nor on `threads`). The order of the other cells is kept; a
+/// merged cell takes the place of the first of its two cells.
+/// Cost per pass: O(C·F log) for the index, the exact tests on candidates (parallel on
+/// `threads`), one merge_union per merge.
+MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
+                       const PlaneTable& t, int threads, int max_passes = 16);
+
+}  // namespace xsect::core::internal
