@@ -2,6 +2,7 @@
 // tile the box, the label cells agree with the reconstruction (docs/output.md, algorithm.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -180,15 +181,34 @@ TEST(StagesCli, WritesNoStagesUnlessAskedAndHonoursTheFrontTime) {
   for (std::size_t i = 0; i < fronts.polygons.size(); ++i)
     if ((*fronts.cell_array("owner"))[i] == 1)  // "top", the full plane z = 12
       for (std::int32_t v : fronts.polygons[i]) EXPECT_NEAR(std::abs(fronts.vertices[v].z - 12), 2.5, 1e-9);
-  // The same result with and without the dump, byte for byte: the dump's exact work
-  // tightens the interval approximations that the label-cell candidate filter reads, but
-  // the decomposition is decided exactly (docs/core.md, determinism). Before, a redundant
-  // same-label split differed (label_cells 574 vs 575 here) and so did the meshes.
+  // The same decomposition and the same triangles with and without the dump: the dump's
+  // exact work tightens the interval approximations that the label-cell candidate filter
+  // reads, but the split is decided exactly (docs/core.md, determinism). Before, a
+  // redundant same-label split differed (label_cells 574 vs 575 here) and so did the
+  // triangles. Compared as sets of triangles (exact doubles, labels, orientation), not as
+  // bytes: the triangle order still depends on the process (docs/core.md "Known failures").
   const auto plain = nlohmann::json::parse(test::slurp(dir / "plain" / "report.json"));
   for (const char* k : {"arrangement_cells", "label_cells", "output_triangles", "output_vertices", "overlays", "pieces"})
     EXPECT_EQ(rep["table1"][k], plain["table1"][k]) << k;
-  for (const char* f : {"interfaces.vtp", "label_1.stl", "label_2.stl"})
-    EXPECT_TRUE(test::slurp(dir / "rec" / f) == test::slurp(dir / "plain" / f)) << f << " differs";
+  auto triangle_set = [](const fs::path& vtp) {
+    const meshing::InterfaceMesh m = io::read_interface_vtp(vtp.string());
+    std::set<std::vector<double>> out;
+    for (std::size_t i = 0; i < m.triangles.size(); ++i) {
+      std::vector<std::vector<double>> c;
+      for (int k = 0; k < 3; ++k) {
+        const Point3& p = m.vertices[std::size_t(m.triangles[i][std::size_t(k)])];
+        c.push_back({p.x, p.y, p.z});
+      }
+      std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());  // keeps orientation
+      std::vector<double> key{double(m.label_front[i]), double(m.label_back[i])};
+      for (const auto& q : c) key.insert(key.end(), q.begin(), q.end());
+      out.insert(key);
+    }
+    return out;
+  };
+  const auto tri_rec = triangle_set(dir / "rec" / "interfaces.vtp");
+  EXPECT_EQ(tri_rec.size(), rep["table1"]["output_triangles"].get<std::size_t>());
+  EXPECT_TRUE(tri_rec == triangle_set(dir / "plain" / "interfaces.vtp"));
   ASSERT_EQ(rep["labels"].size(), plain["labels"].size());
   for (std::size_t i = 0; i < rep["labels"].size(); ++i)
     for (const char* k : {"volume_mm3", "area_mm2"}) {

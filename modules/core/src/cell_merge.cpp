@@ -1,5 +1,9 @@
 // Merging adjacent same-owner, same-label convex cells (internal/cell_merge.h).
 #include <algorithm>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <unordered_map>
 #include <tuple>
 #include <unordered_set>
 
@@ -169,8 +173,135 @@ bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& 
   return inside_other_planes(a, fa, b, on_b, t) && inside_other_planes(b, fb, a, on_a, t);
 }
 
+namespace {
+
+std::uint64_t dkey(int x, int y) {
+  return (std::uint64_t(std::uint32_t(x)) << 32) | std::uint32_t(y);
+}
+
+/// For each vertex position i of face f's loop: the plane ids of the faces across its
+/// incoming and outgoing edges. Empty if an edge has no neighbour (not a closed polyhedron).
+std::vector<std::pair<int, int>> corner_planes(const ConvexPolyhedron& p, int f) {
+  const auto& lf = p.faces[std::size_t(f)].loop;
+  std::unordered_map<std::uint64_t, int> across;  // directed edge of f -> neighbour plane id
+  for (std::size_t g = 0; g < p.faces.size(); ++g) {
+    if (int(g) == f) continue;
+    const auto& lg = p.faces[g].loop;
+    for (std::size_t k = 0; k < lg.size(); ++k)
+      across.emplace(dkey(lg[(k + 1) % lg.size()], lg[k]), p.faces[g].plane.id);
+  }
+  const std::size_t n = lf.size();
+  std::vector<std::pair<int, int>> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto in = across.find(dkey(lf[(i + n - 1) % n], lf[i]));
+    auto outg = across.find(dkey(lf[i], lf[(i + 1) % n]));
+    if (in == across.end() || outg == across.end()) return {};
+    out[i] = {in->second, outg->second};
+  }
+  return out;
+}
+
+/// A ∪ B built from the two cells' own vertices (no new construction), for the case where
+/// the common faces have the same neighbour planes: B's vertex on the face is the A vertex
+/// between the same two neighbour planes. Coplanar faces of A and B are joined (their common
+/// edges cancel); points of the old common face left on fewer than three faces (now inside
+/// an edge) are dropped. Returns nothing where the correspondence is ambiguous (collinear
+/// vertices); the caller then clips.
+std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b,
+                                            int fb) {
+  const auto ca = corner_planes(a, fa), cb = corner_planes(b, fb);
+  const auto& la = a.faces[std::size_t(fa)].loop;
+  const auto& lb = b.faces[std::size_t(fb)].loop;
+  if (ca.empty() || cb.empty() || ca.size() != cb.size()) return std::nullopt;
+  // B's loop runs the other way round: A's corner (in g1, out g2) is B's (in g2, out g1).
+  std::map<std::pair<int, int>, int> corner_a;
+  for (std::size_t i = 0; i < ca.size(); ++i)
+    if (!corner_a.emplace(std::make_pair(ca[i].second, ca[i].first), la[i]).second) return std::nullopt;
+  std::vector<int> map_b(b.vertices.size(), -1);
+  ConvexPolyhedron out;
+  out.vertices = a.vertices;
+  for (std::size_t i = 0; i < cb.size(); ++i) {
+    auto it = corner_a.find(cb[i]);
+    if (it == corner_a.end() || map_b[std::size_t(lb[i])] >= 0) return std::nullopt;
+    map_b[std::size_t(lb[i])] = it->second;
+  }
+  for (std::size_t v = 0; v < b.vertices.size(); ++v)
+    if (map_b[v] < 0) {
+      map_b[v] = int(out.vertices.size());
+      out.vertices.push_back(b.vertices[v]);
+    }
+  // Faces; coplanar pairs joined by cancelling opposite directed edges.
+  std::map<std::pair<int, bool>, std::vector<int>> edges_of;  // plane -> directed edges (pairs)
+  std::vector<std::pair<int, bool>> order;
+  auto add = [&](const PolyFace& f, const std::vector<int>* remap) {
+    const std::pair<int, bool> key(f.plane.id, f.plane.flip);
+    auto [it, fresh] = edges_of.try_emplace(key);
+    if (fresh) order.push_back(key);
+    const std::size_t n = f.loop.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      int x = f.loop[k], y = f.loop[(k + 1) % n];
+      if (remap) x = (*remap)[std::size_t(x)], y = (*remap)[std::size_t(y)];
+      it->second.push_back(x);
+      it->second.push_back(y);
+    }
+  };
+  for (std::size_t g = 0; g < a.faces.size(); ++g)
+    if (int(g) != fa) add(a.faces[g], nullptr);
+  for (std::size_t g = 0; g < b.faces.size(); ++g)
+    if (int(g) != fb) add(b.faces[g], &map_b);
+  std::vector<int> faces_at(out.vertices.size(), 0);
+  for (const auto& key : order) {
+    const std::vector<int>& e = edges_of[key];
+    std::unordered_map<std::uint64_t, int> count;
+    for (std::size_t k = 0; k < e.size(); k += 2) ++count[dkey(e[k], e[k + 1])];
+    std::unordered_map<int, int> next;
+    for (std::size_t k = 0; k < e.size(); k += 2) {
+      if (count.count(dkey(e[k + 1], e[k]))) continue;  // shared by the two joined faces
+      if (!next.emplace(e[k], e[k + 1]).second) return std::nullopt;
+    }
+    if (next.size() < 3) return std::nullopt;
+    PolyFace f{{key.first, key.second}, {}};
+    int v = next.begin()->first;
+    // Start at the smallest vertex index for a deterministic loop.
+    for (const auto& [x, y] : next) v = std::min(v, x);
+    const int start = v;
+    do {
+      f.loop.push_back(v);
+      auto it = next.find(v);
+      if (it == next.end() || f.loop.size() > next.size()) return std::nullopt;
+      v = it->second;
+    } while (v != start);
+    if (f.loop.size() != next.size()) return std::nullopt;
+    for (int x : f.loop) ++faces_at[std::size_t(x)];
+    out.faces.push_back(std::move(f));
+  }
+  // Points on fewer than three faces are inside an edge now: drop them, then compact.
+  std::vector<int> remap(out.vertices.size(), -1);
+  std::vector<K::Point_3> verts;
+  for (auto& f : out.faces) {
+    std::vector<int> loop;
+    for (int x : f.loop)
+      if (faces_at[std::size_t(x)] >= 3) {
+        if (remap[std::size_t(x)] < 0) {
+          remap[std::size_t(x)] = int(verts.size());
+          verts.push_back(out.vertices[std::size_t(x)]);
+        }
+        loop.push_back(remap[std::size_t(x)]);
+      }
+    if (loop.size() < 3) return std::nullopt;
+    f.loop = std::move(loop);
+  }
+  out.vertices = std::move(verts);
+  out.update_bbox();
+  return out;
+}
+
+}  // namespace
+
 ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                              const ConvexPolyhedron& box, const PlaneTable& t) {
+  if (edge_neighbours(a, fa) == edge_neighbours(b, fb))
+    if (auto j = join_direct(a, fa, b, fb)) return std::move(*j);
   std::vector<OrientedPlane> planes;
   for (const auto& [p, skip] : {std::make_pair(&a, fa), std::make_pair(&b, fb)})
     for (std::size_t g = 0; g < p->faces.size(); ++g)

@@ -21,10 +21,14 @@ namespace xsect::core::internal {
 bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                      const PlaneTable& t);
 
-/// A ∪ B for a pair accepted by union_is_convex: `box` (a polyhedron containing both, e.g.
-/// the diagram's box) clipped by the face planes of A and B other than the common one, so
-/// every ConvexPolyhedron invariant holds (vertices from three table planes).
-/// Cost: one clip per distinct plane.
+/// A ∪ B for a pair accepted by union_is_convex. If the common faces have the same
+/// neighbour planes (the usual case: two parts of one clipped cell), it is built from A's and
+/// B's own vertices (the handles are shared with the neighbours, nothing is constructed):
+/// coplanar faces joined, the points left inside an edge dropped. Otherwise (a crease
+/// along the common face, or collinear vertices) `box` (a polyhedron containing both, e.g.
+/// the diagram's box) is clipped by the face planes of A and B other than the common one.
+/// Either way every ConvexPolyhedron invariant holds (vertices from three table planes).
+/// Cost: O(V + E log E) for the direct join; else one clip per distinct plane.
 ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                              const ConvexPolyhedron& box, const PlaneTable& t);
 
