@@ -1,5 +1,6 @@
 // Merging adjacent same-owner, same-label convex cells (internal/cell_merge.h).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -109,7 +110,6 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
   auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
   std::sort(e.begin(), e.end(), [&](const FaceEntry& x, const FaceEntry& y) {
     if (group(x) != group(y)) return group(x) < group(y);
-    if (x.bbox.xmin() != y.bbox.xmin()) return x.bbox.xmin() < y.bbox.xmin();
     return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
   });
   std::vector<Pair> out;
@@ -117,7 +117,23 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
   for (std::size_t i = 0; i < e.size();) {
     std::size_t j = i;
     while (j < e.size() && group(e[j]) == group(e[i])) ++j;
-    // Sweep in x over [i, j): pair each face with the active faces of the other orientation.
+    // Sweep over [i, j) along the axis in which the group's faces spread most (a plane
+    // x = c would put every face at the same x): pair each face with the active faces of
+    // the other orientation.
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (std::size_t k = i; k < j; ++k)
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = std::min(lo[d], e[k].bbox.min(d));
+        hi[d] = std::max(hi[d], e[k].bbox.max(d));
+      }
+    int axis = 0;
+    for (int d = 1; d < 3; ++d)
+      if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
+    std::sort(e.begin() + std::ptrdiff_t(i), e.begin() + std::ptrdiff_t(j),
+              [axis](const FaceEntry& x, const FaceEntry& y) {
+                if (x.bbox.min(axis) != y.bbox.min(axis)) return x.bbox.min(axis) < y.bbox.min(axis);
+                return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
+              });
     active[0].clear();
     active[1].clear();
     for (std::size_t k = i; k < j; ++k) {
@@ -125,7 +141,7 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
       auto& other = active[x.flip ? 0 : 1];
       std::size_t w = 0;
       for (std::size_t o : other) {
-        if (e[o].bbox.xmax() < x.bbox.xmin()) continue;  // no later face overlaps it either
+        if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
         other[w++] = o;
         if (overlaps(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
             !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked)) {
