@@ -234,9 +234,12 @@ void expect_exact_cover_and_continuity(const Image2& im, bool exactly_continuous
 }
 
 std::map<Label, FT> area_by_label(const Image2& im, bool inside_k) {
+  // Not m[label] += ...: a default-constructed FT (Lazy_exact_nt) has exact value 0 but, in
+  // a build without CGAL assertions, an uninitialised interval, so sums of it compared
+  // wrongly depending on the heap (these tests failed in some binaries, e.g. 758 vs 750).
   std::map<Label, FT> m;
   for (const auto& p : im.parts)
-    if (p.offset.has_value() != inside_k) m[p.label] += area2(p.ring);
+    if (p.offset.has_value() != inside_k) m.try_emplace(p.label, FT(0)).first->second += area2(p.ring);
   return m;
 }
 

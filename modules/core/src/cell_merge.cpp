@@ -91,16 +91,23 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
     return Key(f.plane.id, c.owner, c.label, int(f.loop.size()));
   };
   std::unordered_set<Key, KeyHash> live;
+  std::vector<char> live_plane;  // by plane id: a cheap first filter before the hash
   for (const DiagramCell& c : cells)
     if (!c.merge_checked)
-      for (const PolyFace& f : c.poly.faces) live.insert(key_of(c, f));
+      for (const PolyFace& f : c.poly.faces) {
+        live.insert(key_of(c, f));
+        if (std::size_t(f.plane.id) >= live_plane.size()) live_plane.resize(std::size_t(f.plane.id) + 1, 0);
+        live_plane[std::size_t(f.plane.id)] = 1;
+      }
   std::vector<FaceEntry> e;
   if (live.empty()) return {};
   for (std::size_t ci = 0; ci < cells.size(); ++ci) {
     const ConvexPolyhedron& p = cells[ci].poly;
     for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
       const PolyFace& f = p.faces[fi];
-      if (!live.count(key_of(cells[ci], f))) continue;
+      if (std::size_t(f.plane.id) >= live_plane.size() || !live_plane[std::size_t(f.plane.id)] ||
+          !live.count(key_of(cells[ci], f)))
+        continue;
       CGAL::Bbox_3 bb = p.vertices[std::size_t(f.loop[0])].bbox();
       for (int v : f.loop) bb += p.vertices[std::size_t(v)].bbox();
       e.push_back({f.plane.id, cells[ci].owner, cells[ci].label, f.plane.flip, int(ci), int(fi),
@@ -335,7 +342,8 @@ ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPoly
 }
 
 MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
-                       const PlaneTable& t, int threads, int max_passes) {
+                       const PlaneTable& t, int threads, int max_passes,
+                       std::size_t min_merges) {
   MergeStats st;
   while (st.passes < std::size_t(max_passes)) {
     ++st.passes;
@@ -375,6 +383,7 @@ MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& 
       }
     cells.resize(w);
     st.merges += chosen.size();
+    if (chosen.size() < min_merges) break;  // the rest stays unchecked for a later call
   }
   return st;
 }

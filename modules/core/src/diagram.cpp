@@ -1,4 +1,5 @@
 // The exact minimization diagram of the front pieces (internal/diagram_build.h).
+#include <algorithm>
 #include <map>
 #include <optional>
 
@@ -152,7 +153,11 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const Box3& box, int thr
     insert_piece(pi);
     const bool section_done = pi + 1 == np || pieces[pi + 1].section != pieces[pi].section;
     if (section_done || 2 * d.cells.size() > 3 * merged_count) {
-      const MergeStats ms = merge_cells(d.cells, box_poly, d.planes, threads);
+      // Passes that merge less than 1% of the cells are left to the next call (each pass
+      // scans every cell's faces); the last call runs to the end.
+      const bool last = pi + 1 == np;
+      const MergeStats ms = merge_cells(d.cells, box_poly, d.planes, threads, 16,
+                                        last ? 1 : std::max<std::size_t>(1, d.cells.size() / 100));
       d.merges += ms.merges;
       merged_count = d.cells.size();
     }

@@ -37,7 +37,9 @@ struct MergeStats {
 };
 
 /// Repeatedly merges pairs of cells with equal owner and label whose union is convex
-/// (union_is_convex), until a pass merges nothing or `max_passes` passes ran. Candidate
+/// (union_is_convex), until a pass merges nothing (or fewer than `min_merges` pairs: cells
+/// merged in that pass stay unchecked, so a later call continues) or `max_passes` passes
+/// ran. Candidate
 /// pairs come from a face index (same plane id, owner and label, opposite orientations, same
 /// face vertex count, overlapping face bounding boxes; a sweep per plane, never all pairs of
 /// cells); the exact test decides. In each pass a cell merges at most once; pairs are taken
@@ -47,6 +49,7 @@ struct MergeStats {
 /// Cost per pass: O(C·F log) for the index, the exact tests on candidates (parallel on
 /// `threads`), one merge_union per merge.
 MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
-                       const PlaneTable& t, int threads, int max_passes = 16);
+                       const PlaneTable& t, int threads, int max_passes = 16,
+                       std::size_t min_merges = 1);
 
 }  // namespace xsect::core::internal
