@@ -65,11 +65,6 @@ struct FaceEntry {
   CGAL::Bbox_3 bbox;
 };
 
-bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
-  return a.xmin() <= b.xmax() && b.xmin() <= a.xmax() && a.ymin() <= b.ymax() &&
-         b.ymin() <= a.ymax() && a.zmin() <= b.zmax() && b.zmin() <= a.zmax();
-}
-
 struct Pair {
   int a, fa, b, fb;  // a < b (cell indices)
 };
@@ -150,7 +145,7 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
       for (std::size_t o : other) {
         if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
         other[w++] = o;
-        if (overlaps(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
+        if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
             !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked)) {
           const FaceEntry& y = e[o];
           if (x.cell < y.cell) out.push_back({x.cell, x.face, y.cell, y.face});
