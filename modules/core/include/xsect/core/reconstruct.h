@@ -47,8 +47,8 @@ struct ReconstructStats {
   std::size_t sections = 0;        ///< input sections (box faces not counted)
   std::size_t input_vertices = 0;
   std::size_t pieces = 0;          ///< affine front pieces inserted (box faces included)
-  std::size_t diagram_cells = 0;   ///< cells of the minimization diagram
-  std::size_t label_cells = 0;     ///< diagram cells split by the extended images (step 3)
+  std::size_t diagram_cells = 0;   ///< cells of the minimization diagram (after merging)
+  std::size_t label_cells = 0;     ///< diagram cells split by the extended images (step 3), merged
   std::size_t overlays = 0;        ///< planes on which an overlay was computed
   std::size_t output_vertices = 0, output_triangles = 0;
   /// Rounding to double (no tolerance): vertices whose doubles coincide are merged; then each
