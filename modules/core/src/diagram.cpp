@@ -1,7 +1,9 @@
 // The exact minimization diagram of the front pieces (internal/diagram_build.h).
+#include <algorithm>
 #include <map>
 #include <optional>
 
+#include "internal/cell_merge.h"
 #include "internal/diagram_build.h"
 #include "internal/diagram_parallel.h"
 #include "internal/label_cells.h"
@@ -140,9 +142,8 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     return r;
   };
 
-  const std::size_t np = pieces.size();
-  for (std::size_t pi = 1; pi < np; ++pi) {
-    progress("diagram", double(pi) / double(np));
+  // Inserts piece pi (nothing if it is not full-dimensional or wins nowhere).
+  auto insert_piece = [&](std::size_t pi) {
     const Piece& piece = pieces[pi];
     InsertedPiece ip;
     ip.index = static_cast<int>(pi);
@@ -160,14 +161,14 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       if (r.outside) ip.omega.push_back(h);  // redundant bounds are skipped
       omega = std::move(*r.inside);
     }
-    if (!full) continue;
+    if (!full) return;
     ++d.pieces_used;
     ip.bbox = omega.bbox;
 
     std::vector<std::size_t> candidates;
     for (std::size_t ci = 0; ci < d.cells.size(); ++ci)
       if (overlaps(d.cells[ci].poly.bbox, ip.bbox)) candidates.push_back(ci);
-    if (candidates.empty()) continue;
+    if (candidates.empty()) return;
     // Differences are interned here (the plane table is not thread-safe for intern()).
     std::vector<std::vector<Difference>> diffs(candidates.size());
     for (std::size_t k = 0; k < candidates.size(); ++k) {
@@ -185,7 +186,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
 
     bool any = false;
     for (const auto& o : out) any |= o.has_value();
-    if (!any) continue;
+    if (!any) return;
     std::vector<DiagramCell> next;
     next.reserve(d.cells.size() + candidates.size() * 2);
     std::size_t k = 0;
@@ -201,6 +202,26 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       next.push_back(std::move(d.cells[ci]));
     }
     d.cells = std::move(next);
+  };
+
+  // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
+  // has grown by half since the last merge, so the peak cell count drops too: same-owner
+  // neighbours with a convex union become one cell (insertion splits cells, never joins).
+  const std::size_t np = pieces.size();
+  std::size_t merged_count = d.cells.size();
+  for (std::size_t pi = 1; pi < np; ++pi) {
+    progress("diagram", double(pi) / double(np));
+    insert_piece(pi);
+    const bool section_done = pi + 1 == np || pieces[pi + 1].section != pieces[pi].section;
+    if (section_done || 2 * d.cells.size() > 3 * merged_count) {
+      // Passes that merge less than 1% of the cells are left to the next call (each pass
+      // scans every cell's faces); the last call runs to the end.
+      const bool last = pi + 1 == np;
+      const MergeStats ms = merge_cells(d.cells, box_poly, d.planes, threads, 16,
+                                        last ? 1 : std::max<std::size_t>(1, d.cells.size() / 100));
+      d.merges += ms.merges;
+      merged_count = d.cells.size();
+    }
   }
   progress("diagram", 1.0);
   return d;

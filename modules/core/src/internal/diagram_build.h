@@ -24,6 +24,9 @@ struct DiagramCell {
   /// on the whole cell and all carrying the label `uniform` on all of it, so the label is
   /// the same whichever wins and the cell is not split between them.
   std::vector<int> co_owners;
+  /// Set by merge_cells: no merge with another such cell is possible (pairs of two checked
+  /// cells are not tested again). New cells start unchecked.
+  bool merge_checked = false;
 };
 
 struct Diagram {
@@ -34,6 +37,7 @@ struct Diagram {
   /// Per plane id: the sections with an image prism plane on it (sorted; filled by
   /// split_label_cells, for the contour edges conform_mesh keeps).
   std::vector<std::vector<int>> prism_sections;
+  std::size_t merges = 0;                 ///< pairs of cells merged (cell_merge.h)
 };
 
 /// Builds the diagram by inserting `pieces` in order into the box (one cell owned by
@@ -49,6 +53,9 @@ struct Diagram {
 /// new piece where f < min g_i: the intersection of the halfspaces {f < g_i}, still convex.
 /// Box faces (section < 0) never join (they cut the box into its six pyramids).
 /// \pre pieces[0].bounds is empty (a box face: its Ω is the whole box).
+/// After every section's pieces (and whenever the count grew by half) adjacent cells of one
+/// owner whose union is convex are merged (merge_cells), which keeps the count and the
+/// peak memory down; the diagram (owner at every point) does not change.
 /// Per-cell work runs on `threads` std::threads; the result does not depend on it.
 /// Cost: O(P · C) bounding-box tests plus exact work on the cells each piece touches.
 Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,

@@ -1,0 +1,404 @@
+// Merging adjacent same-owner, same-label convex cells (internal/cell_merge.h).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <unordered_map>
+#include <tuple>
+#include <unordered_set>
+
+#include "internal/cell_merge.h"
+#include "internal/diagram_parallel.h"
+#include "xsect/common/errors.h"
+
+namespace xsect::core::internal {
+namespace {
+
+/// The faces of `p` adjacent to face `f` along its edges, as sorted (plane id, flip).
+std::vector<std::pair<int, bool>> edge_neighbours(const ConvexPolyhedron& p, int f) {
+  const auto& lf = p.faces[std::size_t(f)].loop;
+  std::vector<std::pair<int, bool>> out;
+  for (std::size_t g = 0; g < p.faces.size(); ++g) {
+    if (int(g) == f) continue;
+    const auto& lg = p.faces[g].loop;
+    bool adjacent = false;
+    for (std::size_t k = 0; k < lg.size() && !adjacent; ++k) {
+      const int x = lg[k], y = lg[(k + 1) % lg.size()];
+      for (std::size_t m = 0; m < lf.size() && !adjacent; ++m)
+        adjacent = lf[m] == y && lf[(m + 1) % lf.size()] == x;
+    }
+    if (adjacent) out.emplace_back(p.faces[g].plane.id, p.faces[g].plane.flip);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// Every vertex of `b` selected by `test` is on the closed inner side of every face plane of
+/// `a` except face `fa`.
+bool inside_other_planes(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b,
+                         const std::vector<char>& test, const PlaneTable& t) {
+  for (std::size_t g = 0; g < a.faces.size(); ++g) {
+    if (int(g) == fa) continue;
+    const OrientedPlane h = a.faces[g].plane;
+    const int fs = face_side(b, h);  // b has a face on this plane: decided by ids
+    if (fs < 0) continue;
+    if (fs > 0) return false;
+    const K::Plane_3& H = t.oriented(h);
+    for (std::size_t v = 0; v < b.vertices.size(); ++v)
+      if (test[v] && H.oriented_side(b.vertices[v]) == CGAL::ON_POSITIVE_SIDE) return false;
+  }
+  return true;
+}
+
+std::vector<char> loop_mask(const ConvexPolyhedron& p, int f) {
+  std::vector<char> m(p.vertices.size(), 0);
+  for (int v : p.faces[std::size_t(f)].loop) m[std::size_t(v)] = 1;
+  return m;
+}
+
+struct FaceEntry {
+  int plane, owner;
+  std::int32_t label;
+  bool flip;
+  int cell, face, nverts;
+  CGAL::Bbox_3 bbox;
+};
+
+struct Pair {
+  int a, fa, b, fb;  // a < b (cell indices)
+};
+
+/// Candidate pairs, sorted by (a, b, fa, fb), duplicates removed.
+std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
+  // Only groups (plane, owner, label, face size) holding a face of an unchecked cell can
+  // give a new pair: index those alone.
+  using Key = std::tuple<int, int, std::int32_t, int>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = std::hash<int>()(std::get<0>(k));
+      for (std::size_t x : {std::size_t(std::get<1>(k)), std::size_t(std::get<2>(k)), std::size_t(std::get<3>(k))})
+        h = h * 1000003u ^ x;
+      return h;
+    }
+  };
+  // Cells merge only with the same owners: the owner, or for an envelope cell its owner set
+  // and known label (diagram_build.h), numbered here.
+  std::vector<int> owners_id(cells.size());
+  {
+    std::map<std::tuple<int, std::vector<int>, std::int32_t>, int> ids;
+    for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+      const DiagramCell& c = cells[ci];
+      if (c.co_owners.empty()) {
+        owners_id[ci] = c.owner;  // plain owners keep their piece index
+        continue;
+      }
+      auto it = ids.emplace(std::make_tuple(c.owner, c.co_owners, c.uniform), -2 - int(ids.size())).first;
+      owners_id[ci] = it->second;  // negative: never a piece index
+    }
+  }
+  auto key_of = [&](std::size_t ci, const PolyFace& f) {
+    return Key(f.plane.id, owners_id[ci], cells[ci].label, int(f.loop.size()));
+  };
+  std::unordered_set<Key, KeyHash> live;
+  std::vector<char> live_plane;  // by plane id: a cheap first filter before the hash
+  for (std::size_t ci = 0; ci < cells.size(); ++ci)
+    if (!cells[ci].merge_checked)
+      for (const PolyFace& f : cells[ci].poly.faces) {
+        live.insert(key_of(ci, f));
+        if (std::size_t(f.plane.id) >= live_plane.size()) live_plane.resize(std::size_t(f.plane.id) + 1, 0);
+        live_plane[std::size_t(f.plane.id)] = 1;
+      }
+  std::vector<FaceEntry> e;
+  if (live.empty()) return {};
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+    const ConvexPolyhedron& p = cells[ci].poly;
+    for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
+      const PolyFace& f = p.faces[fi];
+      if (std::size_t(f.plane.id) >= live_plane.size() || !live_plane[std::size_t(f.plane.id)] ||
+          !live.count(key_of(ci, f)))
+        continue;
+      CGAL::Bbox_3 bb = p.vertices[std::size_t(f.loop[0])].bbox();
+      for (int v : f.loop) bb += p.vertices[std::size_t(v)].bbox();
+      e.push_back({f.plane.id, owners_id[ci], cells[ci].label, f.plane.flip, int(ci), int(fi),
+                   int(f.loop.size()), bb});
+    }
+  }
+  auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
+  std::sort(e.begin(), e.end(), [&](const FaceEntry& x, const FaceEntry& y) {
+    if (group(x) != group(y)) return group(x) < group(y);
+    return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
+  });
+  std::vector<Pair> out;
+  std::vector<std::size_t> active[2];
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i;
+    while (j < e.size() && group(e[j]) == group(e[i])) ++j;
+    // Sweep over [i, j) along the axis in which the group's faces spread most (a plane
+    // x = c would put every face at the same x): pair each face with the active faces of
+    // the other orientation.
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (std::size_t k = i; k < j; ++k)
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = std::min(lo[d], e[k].bbox.min(d));
+        hi[d] = std::max(hi[d], e[k].bbox.max(d));
+      }
+    int axis = 0;
+    for (int d = 1; d < 3; ++d)
+      if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
+    std::sort(e.begin() + std::ptrdiff_t(i), e.begin() + std::ptrdiff_t(j),
+              [axis](const FaceEntry& x, const FaceEntry& y) {
+                if (x.bbox.min(axis) != y.bbox.min(axis)) return x.bbox.min(axis) < y.bbox.min(axis);
+                return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
+              });
+    active[0].clear();
+    active[1].clear();
+    for (std::size_t k = i; k < j; ++k) {
+      const FaceEntry& x = e[k];
+      auto& other = active[x.flip ? 0 : 1];
+      std::size_t w = 0;
+      for (std::size_t o : other) {
+        if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
+        other[w++] = o;
+        if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
+            !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked)) {
+          const FaceEntry& y = e[o];
+          if (x.cell < y.cell) out.push_back({x.cell, x.face, y.cell, y.face});
+          else out.push_back({y.cell, y.face, x.cell, x.face});
+        }
+      }
+      other.resize(w);
+      active[x.flip ? 1 : 0].push_back(k);
+    }
+    i = j;
+  }
+  std::sort(out.begin(), out.end(), [](const Pair& x, const Pair& y) {
+    return std::tie(x.a, x.b, x.fa, x.fb) < std::tie(y.a, y.b, y.fa, y.fb);
+  });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const Pair& x, const Pair& y) {
+                          return std::tie(x.a, x.b, x.fa, x.fb) == std::tie(y.a, y.b, y.fa, y.fb);
+                        }),
+            out.end());
+  return out;
+}
+
+}  // namespace
+
+bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
+                     const PlaneTable& t) {
+  const PolyFace& A = a.faces[std::size_t(fa)];
+  const PolyFace& B = b.faces[std::size_t(fb)];
+  XSECT_CHECK(A.plane.id == B.plane.id && A.plane.flip != B.plane.flip,
+              "merge test of faces not on one plane with opposite orientations");
+  // A ⊆ p⁻ and B ⊆ p⁺, so A ∪ B = H_A ∩ H_B (the other halfspaces of both) iff B ⊆ H_A
+  // and A ⊆ H_B: vertex side tests. Off-plane vertices first (cheap rejections). The
+  // vertices on p: the common face must be one polygon. If the faces' edges lie on the same
+  // oriented neighbour planes they are (a convex polygon is the intersection of its edges'
+  // half-planes), decided by plane ids; otherwise (the union creases along an edge on p)
+  // their vertices are tested too, which evaluates those on a plane exactly.
+  const std::vector<char> on_a = loop_mask(a, fa), on_b = loop_mask(b, fb);
+  std::vector<char> off_a(on_a.size()), off_b(on_b.size());
+  for (std::size_t i = 0; i < on_a.size(); ++i) off_a[i] = !on_a[i];
+  for (std::size_t i = 0; i < on_b.size(); ++i) off_b[i] = !on_b[i];
+  if (!inside_other_planes(a, fa, b, off_b, t) || !inside_other_planes(b, fb, a, off_a, t)) return false;
+  if (edge_neighbours(a, fa) == edge_neighbours(b, fb)) return true;
+  return inside_other_planes(a, fa, b, on_b, t) && inside_other_planes(b, fb, a, on_a, t);
+}
+
+namespace {
+
+std::uint64_t dkey(int x, int y) {
+  return (std::uint64_t(std::uint32_t(x)) << 32) | std::uint32_t(y);
+}
+
+/// For each vertex position i of face f's loop: the plane ids of the faces across its
+/// incoming and outgoing edges. Empty if an edge has no neighbour (not a closed polyhedron).
+std::vector<std::pair<int, int>> corner_planes(const ConvexPolyhedron& p, int f) {
+  const auto& lf = p.faces[std::size_t(f)].loop;
+  std::unordered_map<std::uint64_t, int> across;  // directed edge of f -> neighbour plane id
+  for (std::size_t g = 0; g < p.faces.size(); ++g) {
+    if (int(g) == f) continue;
+    const auto& lg = p.faces[g].loop;
+    for (std::size_t k = 0; k < lg.size(); ++k)
+      across.emplace(dkey(lg[(k + 1) % lg.size()], lg[k]), p.faces[g].plane.id);
+  }
+  const std::size_t n = lf.size();
+  std::vector<std::pair<int, int>> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto in = across.find(dkey(lf[(i + n - 1) % n], lf[i]));
+    auto outg = across.find(dkey(lf[i], lf[(i + 1) % n]));
+    if (in == across.end() || outg == across.end()) return {};
+    out[i] = {in->second, outg->second};
+  }
+  return out;
+}
+
+/// A ∪ B built from the two cells' own vertices (no new construction), for the case where
+/// the common faces have the same neighbour planes: B's vertex on the face is the A vertex
+/// between the same two neighbour planes. Coplanar faces of A and B are joined (their common
+/// edges cancel); points of the old common face left on fewer than three faces (now inside
+/// an edge) are dropped. Returns nothing where the correspondence is ambiguous (collinear
+/// vertices); the caller then clips.
+std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b,
+                                            int fb) {
+  const auto ca = corner_planes(a, fa), cb = corner_planes(b, fb);
+  const auto& la = a.faces[std::size_t(fa)].loop;
+  const auto& lb = b.faces[std::size_t(fb)].loop;
+  if (ca.empty() || cb.empty() || ca.size() != cb.size()) return std::nullopt;
+  // B's loop runs the other way round: A's corner (in g1, out g2) is B's (in g2, out g1).
+  std::map<std::pair<int, int>, int> corner_a;
+  for (std::size_t i = 0; i < ca.size(); ++i)
+    if (!corner_a.emplace(std::make_pair(ca[i].second, ca[i].first), la[i]).second) return std::nullopt;
+  std::vector<int> map_b(b.vertices.size(), -1);
+  ConvexPolyhedron out;
+  out.vertices = a.vertices;
+  for (std::size_t i = 0; i < cb.size(); ++i) {
+    auto it = corner_a.find(cb[i]);
+    if (it == corner_a.end() || map_b[std::size_t(lb[i])] >= 0) return std::nullopt;
+    map_b[std::size_t(lb[i])] = it->second;
+  }
+  for (std::size_t v = 0; v < b.vertices.size(); ++v)
+    if (map_b[v] < 0) {
+      map_b[v] = int(out.vertices.size());
+      out.vertices.push_back(b.vertices[v]);
+    }
+  // Faces; coplanar pairs joined by cancelling opposite directed edges.
+  std::map<std::pair<int, bool>, std::vector<int>> edges_of;  // plane -> directed edges (pairs)
+  std::vector<std::pair<int, bool>> order;
+  auto add = [&](const PolyFace& f, const std::vector<int>* remap) {
+    const std::pair<int, bool> key(f.plane.id, f.plane.flip);
+    auto [it, fresh] = edges_of.try_emplace(key);
+    if (fresh) order.push_back(key);
+    const std::size_t n = f.loop.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      int x = f.loop[k], y = f.loop[(k + 1) % n];
+      if (remap) x = (*remap)[std::size_t(x)], y = (*remap)[std::size_t(y)];
+      it->second.push_back(x);
+      it->second.push_back(y);
+    }
+  };
+  for (std::size_t g = 0; g < a.faces.size(); ++g)
+    if (int(g) != fa) add(a.faces[g], nullptr);
+  for (std::size_t g = 0; g < b.faces.size(); ++g)
+    if (int(g) != fb) add(b.faces[g], &map_b);
+  std::vector<int> faces_at(out.vertices.size(), 0);
+  for (const auto& key : order) {
+    const std::vector<int>& e = edges_of[key];
+    std::unordered_map<std::uint64_t, int> count;
+    for (std::size_t k = 0; k < e.size(); k += 2) ++count[dkey(e[k], e[k + 1])];
+    std::unordered_map<int, int> next;
+    for (std::size_t k = 0; k < e.size(); k += 2) {
+      if (count.count(dkey(e[k + 1], e[k]))) continue;  // shared by the two joined faces
+      if (!next.emplace(e[k], e[k + 1]).second) return std::nullopt;
+    }
+    if (next.size() < 3) return std::nullopt;
+    PolyFace f{{key.first, key.second}, {}};
+    int v = next.begin()->first;
+    // Start at the smallest vertex index for a deterministic loop.
+    for (const auto& [x, y] : next) v = std::min(v, x);
+    const int start = v;
+    do {
+      f.loop.push_back(v);
+      auto it = next.find(v);
+      if (it == next.end() || f.loop.size() > next.size()) return std::nullopt;
+      v = it->second;
+    } while (v != start);
+    if (f.loop.size() != next.size()) return std::nullopt;
+    for (int x : f.loop) ++faces_at[std::size_t(x)];
+    out.faces.push_back(std::move(f));
+  }
+  // Points on fewer than three faces are inside an edge now: drop them, then compact.
+  std::vector<int> remap(out.vertices.size(), -1);
+  std::vector<K::Point_3> verts;
+  for (auto& f : out.faces) {
+    std::vector<int> loop;
+    for (int x : f.loop)
+      if (faces_at[std::size_t(x)] >= 3) {
+        if (remap[std::size_t(x)] < 0) {
+          remap[std::size_t(x)] = int(verts.size());
+          verts.push_back(out.vertices[std::size_t(x)]);
+        }
+        loop.push_back(remap[std::size_t(x)]);
+      }
+    if (loop.size() < 3) return std::nullopt;
+    f.loop = std::move(loop);
+  }
+  out.vertices = std::move(verts);
+  out.update_bbox();
+  return out;
+}
+
+}  // namespace
+
+ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
+                             const ConvexPolyhedron& box, const PlaneTable& t) {
+  if (edge_neighbours(a, fa) == edge_neighbours(b, fb))
+    if (auto j = join_direct(a, fa, b, fb)) return std::move(*j);
+  std::vector<OrientedPlane> planes;
+  for (const auto& [p, skip] : {std::make_pair(&a, fa), std::make_pair(&b, fb)})
+    for (std::size_t g = 0; g < p->faces.size(); ++g)
+      if (int(g) != skip) planes.push_back(p->faces[g].plane);
+  ConvexPolyhedron cur = box;
+  std::vector<std::pair<int, bool>> seen;
+  for (const OrientedPlane& h : planes) {
+    if (std::find(seen.begin(), seen.end(), std::make_pair(h.id, h.flip)) != seen.end()) continue;
+    seen.emplace_back(h.id, h.flip);
+    ClipResult r = clip(cur, h, t);
+    XSECT_CHECK(r.inside, "merged cell is empty");
+    cur = std::move(*r.inside);
+  }
+  return cur;
+}
+
+MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
+                       const PlaneTable& t, int threads, int max_passes,
+                       std::size_t min_merges) {
+  MergeStats st;
+  while (st.passes < std::size_t(max_passes)) {
+    ++st.passes;
+    const std::vector<Pair> pairs = candidate_pairs(cells);
+    st.candidates += pairs.size();
+    std::vector<char> ok(pairs.size(), 0);
+    parallel_for(pairs.size(), threads, [&](std::size_t k) {
+      const Pair& q = pairs[k];
+      ok[k] = union_is_convex(cells[std::size_t(q.a)].poly, q.fa, cells[std::size_t(q.b)].poly, q.fb, t);
+    });
+    std::vector<char> used(cells.size(), 0);
+    std::vector<Pair> chosen;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Pair& q = pairs[k];
+      if (!ok[k] || used[std::size_t(q.a)] || used[std::size_t(q.b)]) continue;
+      used[std::size_t(q.a)] = used[std::size_t(q.b)] = 1;
+      chosen.push_back(q);
+    }
+    for (auto& c : cells) c.merge_checked = true;
+    if (chosen.empty()) break;
+    std::vector<ConvexPolyhedron> merged(chosen.size());
+    parallel_for(chosen.size(), threads, [&](std::size_t k) {
+      const Pair& q = chosen[k];
+      merged[k] = merge_union(cells[std::size_t(q.a)].poly, q.fa, cells[std::size_t(q.b)].poly, q.fb, box, t);
+    });
+    std::vector<char> gone(cells.size(), 0);
+    for (std::size_t k = 0; k < chosen.size(); ++k) {
+      DiagramCell& a = cells[std::size_t(chosen[k].a)];
+      a.poly = std::move(merged[k]);
+      a.merge_checked = false;
+      // Same owners; a label known on both parts stays known, else it is not known.
+      if (a.uniform != cells[std::size_t(chosen[k].b)].uniform) a.uniform = -1;
+      gone[std::size_t(chosen[k].b)] = 1;
+    }
+    std::size_t w = 0;
+    for (std::size_t ci = 0; ci < cells.size(); ++ci)
+      if (!gone[ci]) {
+        if (w != ci) cells[w] = std::move(cells[ci]);
+        ++w;
+      }
+    cells.resize(w);
+    st.merges += chosen.size();
+    if (chosen.size() < min_merges) break;  // the rest stays unchecked for a later call
+  }
+  return st;
+}
+
+}  // namespace xsect::core::internal
