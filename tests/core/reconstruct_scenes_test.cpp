@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <iostream>
 #include <random>
+#include <set>
 
 #include "common/design_reference.h"
 #include "xsect/common/errors.h"
@@ -238,7 +239,18 @@ Vector3 unit(Vector3 v) { return (1 / norm(v)) * v; }
 /// A random scene: 1-4 planes (some coincident, near-coincident, or through a vertex of an
 /// earlier section), full or partial known regions (convex, or nonconvex with a hole), and
 /// random multi-label images of disjoint polygons inside K.
-SectionSet random_scene(unsigned seed) {
+/// Coincident with an earlier section e (`kind` < 15 of the section's draws):
+///   kind 0-3: exactly e's plane: e's origin and e's axes turned in the plane by kind x 90
+///             degrees ((u, v), (v, -u), (-u, -v), (-v, u): u x v is the same doubles), so
+///             the same-plane rule of validate_sections applies (the known regions of
+///             such scenes overlap: rejected, InputError);
+///   kind 4-7: e's origin, axes rebuilt from e's unit normal: u, v and the normal differ
+///             from e's by ~1e-16 (different planes through one point) or, by chance, are
+///             the same doubles (the same plane again);
+///   kind 8-14: as 4-7, shifted by 1e-9 along the normal.
+/// `legacy` = the generator before 2026-12-13 (kind 0-7 all rebuilt from the normal): the
+/// scenes of the seeds kept as regression tests below.
+SectionSet random_scene(unsigned seed, bool legacy = false) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(-1, 1);
   std::uniform_int_distribution<int> I(0, 99);
@@ -248,16 +260,24 @@ SectionSet random_scene(unsigned seed) {
     Vector3 n = unit({U(rng), U(rng), U(rng)});
     Point3 o{U(rng) * 2, U(rng) * 2, U(rng) * 2};
     const int kind = I(rng);
+    std::optional<std::pair<Vector3, Vector3>> same_plane_axes;
     if (!secs.empty() && kind < 15) {  // coincident / near-coincident with an earlier plane
       const Section& e = secs[std::size_t(I(rng)) % secs.size()];
       n = unit(e.normal());
       o = e.origin + (kind < 8 ? 0.0 : 1e-9) * n;
+      const Vector3 eu = e.u, ev = e.v;
+      if (!legacy && kind < 4)
+        same_plane_axes = kind == 0 ? std::pair{eu, ev}
+                          : kind == 1 ? std::pair{ev, -1.0 * eu}
+                          : kind == 2 ? std::pair{-1.0 * eu, -1.0 * ev}
+                                      : std::pair{-1.0 * ev, eu};
     } else if (!secs.empty() && kind < 30 && !secs.back().regions.empty()) {  // through a vertex
       const Section& e = secs.back();
       o = e.to_world(e.regions[0].shape.outer[0]);
     }
     Vector3 a = std::abs(n.x) < 0.9 ? Vector3{1, 0, 0} : Vector3{0, 1, 0};
-    const Vector3 u = unit(cross(n, a)), v = cross(n, u);
+    const Vector3 u = same_plane_axes ? same_plane_axes->first : unit(cross(n, a));
+    const Vector3 v = same_plane_axes ? same_plane_axes->second : cross(n, u);
     Section s = section("r" + std::to_string(i), o, u, v);
     const int kk = I(rng) % 3;
     double lo = -4, hi = 4;
@@ -283,23 +303,23 @@ SectionSet random_scene(unsigned seed) {
   return make_set(std::move(secs), Box3{{-5, -5, -5}, {5, 5, 5}});
 }
 
-/// Seeds that fail today (kept as DISABLED_ regression tests below; see docs/core.md).
-/// Measured over seeds 1-330.
+/// Seeds of random_scene (not legacy) that fail today: skipped by the stress ranges, kept as
+/// DISABLED_ regression tests below (docs/core.md). None: seeds 1-600 all pass or are
+/// refused as input (measured 2026-12-13).
 bool known_failing(unsigned seed) {
-  for (unsigned f : {46u, 60u, 68u, 76u, 100u, 101u, 108u, 115u, 122u, 156u, 160u, 207u, 212u, 228u, 303u})
-    if (seed == f) return true;
-  return false;
+  static const std::set<unsigned> kFailing{};
+  return kFailing.count(seed) > 0;
 }
 
-void stress(unsigned from, unsigned to, bool skip_known = true) {
+void stress(unsigned from, unsigned to, bool skip_known = true, bool legacy = false) {
   std::vector<unsigned> failed;
   for (unsigned seed = from; seed < to; ++seed) {
     if (skip_known && known_failing(seed)) continue;
     SectionSet s;
     try {
-      s = random_scene(seed);
+      s = random_scene(seed, legacy);
     } catch (const InputError&) {
-      continue;  // a random scene the section validation rejects (e.g. coincident overlap)
+      continue;  // a random scene the section validation rejects (e.g. two sections on one plane)
     }
     const Reconstruction r = reconstruct(s);
     if (!expect_valid(r, s, "seed " + std::to_string(seed), /*may_be_empty=*/true))  // label-0 scenes
@@ -309,38 +329,68 @@ void stress(unsigned from, unsigned to, bool skip_known = true) {
 }
 
 // Formerly failing after rounding (degenerate/flipped triangles across a group boundary;
-// self-intersections): repaired on the doubles now. Kept as regression tests.
-TEST(ReconstructStress, Seed10RoundingLeavesNoDefect) { stress(10, 11, false); }
-TEST(ReconstructStress, Seed11IsValid) { stress(11, 12, false); }
-TEST(ReconstructStress, Seed16HasNoSelfIntersection) { stress(16, 17, false); }
+// self-intersections): repaired on the doubles now. Kept as regression tests (on the
+// scenes they were found on: the legacy generator).
+TEST(ReconstructStress, Seed10RoundingLeavesNoDefect) { stress(10, 11, false, true); }
+TEST(ReconstructStress, Seed11IsValid) { stress(11, 12, false, true); }
+TEST(ReconstructStress, Seed16HasNoSelfIntersection) { stress(16, 17, false, true); }
 
 // Formerly failing (the repair removed a contour vertex/edge; seed 185: a contour vertex
 // missing): pass since kept contour edges are merged into maximal runs (no cell-fragment
-// vertices 1e-17 apart on the contours any more). Regression tests.
+// vertices 1e-17 apart on the contours any more). Regression tests (legacy generator).
 TEST(ReconstructStress, Seeds44_81_185InterpolateEveryContour) {
-  for (unsigned s : {44u, 81u, 185u}) stress(s, s + 1, false);
+  for (unsigned s : {44u, 81u, 185u}) stress(s, s + 1, false, true);
 }
 
-// Known failure: every remaining failing seed has two sections on planes parallel to 1e-12
-// and coincident in double (the scene's "coincident / near-coincident" planes that the
-// section validation does not reject) with different images (docs/core.md, Known
-// failures). Seeds 108, 122: the rounding repair leaves the geometry valid but drops a
-// contour edge/vertex (122 also keeps a flipped triangle).
-TEST(ReconstructStress, DISABLED_Seeds108_122RepairKeepsContours) {
-  for (unsigned s : {108u, 122u}) stress(s, s + 1, false);
+// Formerly failing (legacy generator): two sections on planes through one point whose
+// normals differ by ~1e-16 (exactly different planes). The exact mesh was right: where the
+// two planes cross a third section's contour edge they give two exact mesh vertices on it
+// ~1e-17 apart, whose doubles land at the same (or swapped) position along the edge; the
+// validator's coverage walk demanded strictly increasing positions ("contour edge ... not
+// covered", up to t = 0.461 / 0.746). It now moves "forward" at its output precision.
+TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour) {
+  for (unsigned s : {108u, 115u}) stress(s, s + 1, false, true);
 }
 
-// Known failure (see above: sections coincident in double with different images): "contour
-// vertex ... is not a mesh vertex" for whole regions of one of them, or "contour edge ... not
-// covered".
-TEST(ReconstructStress, DISABLED_Seeds46_60_68_76_100_101_115InterpolateEveryContour) {
-  for (unsigned s : {46u, 60u, 68u, 76u, 100u, 101u, 115u}) stress(s, s + 1, false);
+// Known failure (legacy generator): three sections through one point with normals 1e-17 to
+// 6e-17 apart (exactly different planes); after rounding, 1 flipped triangle between labels
+// 0 and 3 is left and the repair removed contour vertex (-0.565612, 0.307704, 0.187647) of
+// section r2 ("contour vertex ... is not a mesh vertex", region 0 edges 7 and 8). The
+// rounding repair does not know the input contours (rounding.cpp, docs/core.md).
+TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
+
+// Formerly "failing" (legacy generator), now refused as input: each scene has two sections
+// on exactly the same plane (unit normals identical in double, same origin) whose known
+// regions overlap, with different images; the earlier section won on both known regions,
+// so the later one's contours were missing from the mesh. validate_sections now names the
+// two sections (docs/sections.md, "Sections on one plane").
+TEST(ReconstructStress, FormerlyFailingSeedsWithTwoSectionsOnOnePlaneAreRejected) {
+  for (unsigned seed : {46u, 60u, 68u, 76u, 100u, 101u, 156u, 160u, 207u, 212u, 228u, 303u}) {
+    try {
+      (void)random_scene(seed, true);
+      ADD_FAILURE() << "seed " << seed << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(e.problem.find("lies on the same plane as section 'r"), std::string::npos)
+          << "seed " << seed << ": " << e.what();
+    }
+  }
 }
 
-// Known failure, found by the SLOW_ test (seeds 131-330), same cause as above (coincident
-// sections; 228 and 303 also have planes 1e-9 apart).
-TEST(ReconstructStress, DISABLED_Seeds156_160_207_212_228_303InterpolateEveryContour) {
-  for (unsigned s : {156u, 160u, 207u, 212u, 228u, 303u}) stress(s, s + 1, false);
+// Two partial sections on one plane, frames reflected ((u, v) and (v, u): opposite normals)
+// and origins apart, known regions touching along world x = 0, different images: valid
+// input, and both images are interpolated.
+TEST(ReconstructScenes, SectionsOnOnePlaneWithDisjointKnownRegionsAreValid) {
+  auto a = section("a", {0, 0, 0.5}, {1, 0, 0}, {0, 1, 0});
+  a.known = std::vector<Polygon2WithHoles>{{rect(0, -2, 4, 2), {}}};
+  a.regions.push_back({1, {rect(1, -1, 3, 1), {}}});
+  auto b = section("b", {-1, 0, 0.5}, {0, 1, 0}, {1, 0, 0});  // world x = -1 + t, y = s
+  b.known = std::vector<Polygon2WithHoles>{{rect(-2, -3, 2, 1), {}}};
+  b.regions.push_back({2, {rect(-1, -2, 1, 0), {}}});
+  auto c = section("c", {0, 0, -2}, {1, 0, 0}, {0, 1, 0});  // a parallel full section
+  c.regions.push_back({1, {ngon({2, 0}, 1, 6), {}}});
+  const SectionSet s = make_set({a, b, c}, Box3{{-5, -5, -5}, {5, 5, 5}});
+  const Reconstruction r = reconstruct(s);
+  expect_valid(r, s, "one plane");
 }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }

@@ -170,3 +170,65 @@ TEST(ValidateSections, SplitsPinchedRingsIntoTouchingRingsAndReportsIt) {
   ASSERT_EQ(notes.messages.size(), 1u);
   EXPECT_NE(notes.messages[0].find("pinched rings split"), std::string::npos) << notes.messages[0];
 }
+
+namespace {
+/// Two partial sections on the plane z = 1: a with the standard frame, known [0, 4]^2; b
+/// with the reflected frame (u, v) = (y, x) from origin (2, 0, 1), known s in [0, 4] (world
+/// y), t in [t0, t1] (world x = 2 + t).
+SectionSet one_plane(double t0, double t1) {
+  SectionSet s;
+  s.labels = {{1, "a", {1, 0, 0}}};
+  Section a;
+  a.id = "a";
+  a.origin = {0, 0, 1};
+  a.known = std::vector<Polygon2WithHoles>{{{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}};
+  a.regions.push_back({1, {{{1, 1}, {2, 1}, {2, 2}}, {}}});
+  Section b;
+  b.id = "b";
+  b.origin = {2, 0, 1};
+  b.u = {0, 1, 0};
+  b.v = {1, 0, 0};
+  b.known = std::vector<Polygon2WithHoles>{{{{0, t0}, {4, t0}, {4, t1}, {0, t1}}, {}}};
+  s.sections = {a, b};
+  return s;
+}
+}  // namespace
+
+TEST(ValidateSections, SectionsOnOnePlaneNeedDisjointKnownRegions) {
+  // Touching along world x = 0: interiors disjoint, accepted.
+  SectionSet ok = one_plane(-6, -2);
+  EXPECT_NO_THROW(validate_sections(ok, "mem"));
+  // Overlapping (world x in [-3, 1] against [0, 4]): refused, naming both sections.
+  SectionSet bad = one_plane(-5, -1);
+  try {
+    validate_sections(bad, "mem");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    ASSERT_TRUE(e.section_id.has_value());
+    EXPECT_EQ(*e.section_id, "b");
+    EXPECT_EQ(e.field, "known");
+    EXPECT_NE(e.problem.find("same plane as section 'a'"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem.find("known regions overlap"), std::string::npos) << e.what();
+  }
+  // A full section on the plane overlaps any known region.
+  SectionSet full = one_plane(-6, -2);
+  full.sections[0].known.reset();
+  try {
+    validate_sections(full, "mem");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.problem.find("'a' is a full section"), std::string::npos) << e.what();
+  }
+  // The same overlap on a plane one ulp higher is another plane: accepted (no tolerance).
+  SectionSet apart = one_plane(-5, -1);
+  apart.sections[1].origin.z = std::nextafter(1.0, 2.0);
+  EXPECT_NO_THROW(validate_sections(apart, "mem"));
+  // Same origin, axes turned by 90 degrees in the plane ((v, -u): u x v is the same doubles).
+  SectionSet turned = one_plane(-5, -1);
+  turned.sections[1].origin = {0, 0, 1};
+  turned.sections[1].u = {0, 1, 0};
+  turned.sections[1].v = {-1, 0, 0};
+  // world (x, y) = (-t, s): s in [0, 1], t in [-1, 0] is the unit square inside a's known.
+  turned.sections[1].known = std::vector<Polygon2WithHoles>{{{{0, -1}, {1, -1}, {1, 0}, {0, 0}}, {}}};
+  EXPECT_THROW(validate_sections(turned, "mem"), InputError);
+}

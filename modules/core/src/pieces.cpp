@@ -41,10 +41,9 @@ Frame make_frame(const sections::Section& sec) {
   f.o = P3(sec.origin.x, sec.origin.y, sec.origin.z);
   f.u = V3(sec.u.x, sec.u.y, sec.u.z);
   f.v = V3(sec.v.x, sec.v.y, sec.v.z);
-  const Vector3 nd = sec.normal();
-  const double l = norm(nd);
-  XSECT_CHECK(l > 0, "section axes are parallel (validation missed it)");
-  f.n = V3(nd.x / l, nd.y / l, nd.z / l);
+  XSECT_CHECK(norm(sec.normal()) > 0, "section axes are parallel (validation missed it)");
+  const Vector3 nd = sec.unit_normal();  // the same doubles validate_sections' same-plane rule uses
+  f.n = V3(nd.x, nd.y, nd.z);
   // Exact inverse of M (rows u, v, n), then rigorous intervals of its entries.
   const std::array<V3, 3> r{f.u, f.v, f.n};
   const FT det = CGAL::determinant(r[0], r[1], r[2]);

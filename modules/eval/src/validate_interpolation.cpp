@@ -202,7 +202,10 @@ void check_interpolation(const meshing::InterfaceMesh& m, const sections::Sectio
         param(v, tv);
         for (std::int32_t w : adj[v]) {
           double tw;
-          if (seen.count(w) || !param(w, tw) || tw <= tv) continue;
+          // "Further along" at the output precision: distinct exact vertices on the contour
+          // closer together than it (e.g. where two planes 1e-16 apart cross the contour)
+          // can round to the same or swapped positions along the segment.
+          if (seen.count(w) || !param(w, tw) || tw < tv - tol) continue;
           // Any mesh vertex at Q counts (within tol), and the walk starts at every vertex
           // at P: exact vertices closer together than the output precision stay distinct
           // mesh vertices, and `vp`, `vq` are just the nearest of them.

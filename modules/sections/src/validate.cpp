@@ -67,10 +67,20 @@ std::string fmt(const EPoint& p) {
 
 EPoint to_exact(const Point2& p) { return EPoint(p.x, p.y); }
 
-/// One oriented ring (interior on its left) with its coverage weights.
+/// An exact affine map of (x, y) in one section's frame to (s, t) in another's.
+struct InPlaneMap {
+  K::FT m[2][3];  ///< s = m[0][0] x + m[0][1] y + m[0][2], t likewise with m[1]
+  EPoint operator()(const Point2& p) const {
+    const K::FT x(p.x), y(p.y);
+    return EPoint(m[0][0] * x + m[0][1] * y + m[0][2], m[1][0] * x + m[1][1] * y + m[1][2]);
+  }
+};
+
+/// One oriented ring (interior on its left, after `map` if any) with its coverage weights.
 struct WeightedRing {
   const Ring2* ring;
   Weight w;
+  const InPlaneMap* map = nullptr;  ///< vertices taken through it (default: as given)
 };
 
 /// Faces whose coverage `bad(a, b)` rejects: returns a point on the boundary of the first
@@ -85,8 +95,10 @@ std::optional<EPoint> find_bad_face(const std::vector<WeightedRing>& rings, Bad 
   for (const auto& r : rings) {
     const Ring2& ring = *r.ring;
     for (std::size_t i = 0; i < ring.size(); ++i) {
-      const EPoint p = to_exact(ring[i]);
-      const EPoint q = to_exact(ring[(i + 1) % ring.size()]);
+      const Point2& a = ring[i];
+      const Point2& b = ring[(i + 1) % ring.size()];
+      const EPoint p = r.map ? (*r.map)(a) : to_exact(a);
+      const EPoint q = r.map ? (*r.map)(b) : to_exact(b);
       const bool left_to_right = CGAL::compare_xy(p, q) == CGAL::SMALLER;
       const Weight w = left_to_right ? r.w : Weight{-r.w.a, -r.w.b};
       curves.emplace_back(ESegment(p, q), w);
@@ -376,9 +388,10 @@ bool boxes_overlap(const Bbox2& a, const Bbox2& b) {
   return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }
 
-void push_rings(std::vector<WeightedRing>& out, const Polygon2WithHoles& p, Weight w) {
-  out.push_back({&p.outer, w});
-  for (const auto& h : p.holes) out.push_back({&h, w});
+void push_rings(std::vector<WeightedRing>& out, const Polygon2WithHoles& p, Weight w,
+                const InPlaneMap* map = nullptr) {
+  out.push_back({&p.outer, w, map});
+  for (const auto& h : p.holes) out.push_back({&h, w, map});
 }
 
 /// Regions interior-disjoint, known polygons interior-disjoint, regions inside known.
@@ -507,6 +520,72 @@ void check_in_box(const Ctx& c, const Section& s, const Box3& box) {
       check_poly((*s.known)[j], "known[" + std::to_string(j) + "]");
 }
 
+using V3 = K::Vector_3;
+V3 exact(const Vector3& a) { return V3(a.x, a.y, a.z); }
+
+/// Exactly the same plane as the core builds it (pieces.cpp make_frame): the planes
+/// { unit_normal()·(y - origin) = 0 } of a and b coincide, the unit normals (doubles taken
+/// as exact) being parallel and b's origin on a's plane. No tolerance: planes that differ
+/// in the last bit are different planes (docs/sections.md).
+bool same_plane(const Section& a, const Section& b) {
+  const V3 na = exact(a.unit_normal()), nb = exact(b.unit_normal());
+  if (CGAL::cross_product(na, nb) != CGAL::NULL_VECTOR) return false;
+  return CGAL::is_zero(na * (exact(b.origin - a.origin)));
+}
+
+/// The exact map of b's (x, y) to a's (s, t) for two sections on the same plane: the point
+/// of b's plane with s_b = x, t_b = y, h_b = 0 (the core's lifting, pieces.cpp) taken to
+/// s_a = u_a·(y - o_a), t_a = v_a·(y - o_a). `reverses` when the map flips orientation.
+InPlaneMap in_plane_map(const Section& a, const Section& b, bool& reverses) {
+  const V3 u = exact(b.u), v = exact(b.v), n = exact(b.unit_normal());
+  const K::FT det = CGAL::determinant(u, v, n);
+  // Columns of the inverse of the matrix with rows u, v, n: (v x n, n x u, u x v) / det.
+  const V3 c0 = CGAL::cross_product(v, n) / det, c1 = CGAL::cross_product(n, u) / det;
+  const V3 d = exact(b.origin - a.origin), ua = exact(a.u), va = exact(a.v);
+  InPlaneMap m;
+  m.m[0][0] = ua * c0, m.m[0][1] = ua * c1, m.m[0][2] = ua * d;
+  m.m[1][0] = va * c0, m.m[1][1] = va * c1, m.m[1][2] = va * d;
+  reverses = CGAL::is_negative(m.m[0][0] * m.m[1][1] - m.m[0][1] * m.m[1][0]);
+  return m;
+}
+
+/// Two sections on exactly the same plane must have interior-disjoint known regions (a
+/// full section's is the whole plane): the core lets the earlier one win where both are
+/// known, so the later one's image there would silently not be interpolated.
+/// Cost: one exact (filtered) parallelism test per pair of sections; a coverage
+/// arrangement only for pairs on the same plane.
+void check_same_plane(const Ctx& c, const SectionSet& s) {
+  const auto n = s.sections.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Section &a = s.sections[i], &b = s.sections[j];
+      if (!same_plane(a, b)) continue;
+      std::optional<Point3> at;
+      if (!a.known || !b.known) {
+        // A full section overlaps any known region: name a vertex of the other's.
+        const Section& p = a.known ? a : b;
+        at = p.known ? p.to_world(p.known->front().outer.front()) : a.origin;
+      } else {
+        bool reverses = false;
+        const InPlaneMap m = in_plane_map(a, b, reverses);
+        std::vector<WeightedRing> rings;
+        for (const auto& k : *a.known) push_rings(rings, k, {1, 0});
+        for (const auto& k : *b.known) push_rings(rings, k, {reverses ? -1 : 1, 0}, &m);
+        if (auto q = find_bad_face(rings, [](int x, int) { return x > 1; }))
+          at = a.to_world({CGAL::to_double(q->x()), CGAL::to_double(q->y())});
+      }
+      if (!at) continue;
+      const std::string full = !a.known && !b.known ? "both are full sections"
+                               : !a.known           ? "'" + a.id + "' is a full section"
+                               : !b.known           ? "'" + b.id + "' is a full section"
+                                                    : "their known regions overlap";
+      c.fail(b.id, b.known ? "known" : "origin",
+             "lies on the same plane as section '" + a.id + "' (exactly, after normalising u x v) and " +
+                 full + " (near world " + fmt(at->x) + ", " + fmt(at->y) + ", " + fmt(at->z) + ")",
+             "on one plane give one section (one image), or known regions with disjoint interiors");
+    }
+}
+
 }  // namespace
 
 void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes* notes,
@@ -579,6 +658,7 @@ void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes*
       c.note(m);
     }
   }
+  check_same_plane(c, s);
   if (empty_sections)
     c.note(std::to_string(empty_sections) + " section(s) without regions: all background (label 0)");
 }

@@ -38,6 +38,14 @@ struct Section {
   std::vector<Region> regions;
 
   Vector3 normal() const { return cross(u, v); }
+  /// u x v divided by its length, in double: THE normal of the section's plane. The core
+  /// takes these doubles as exact (DESIGN §3); the plane is { y : unit_normal()·(y - origin)
+  /// = 0 } exactly, and validate_sections decides "same plane" on it (docs/sections.md).
+  Vector3 unit_normal() const {
+    const Vector3 n = normal();
+    const double l = norm(n);
+    return {n.x / l, n.y / l, n.z / l};
+  }
   Point3 to_world(const Point2& p) const { return origin + p.x * u + p.y * v; }
   Point2 to_plane(const Point3& p) const {
     const Point3 d = p - origin;
