@@ -19,7 +19,7 @@
 // touch strictly drops, so the total count falls with every repair and the loop ends.
 // What remains is reported, never hidden.
 // Limitation: the repair does not know the input contours; a collapse or flip can remove a
-// contour vertex or edge (stress seeds 44, 81, 108, 122; docs/core.md "Known failures").
+// contour vertex or edge (stress seeds 44 and 81 formerly, 122 still: docs/core.md "Known failures").
 // Cost: one full-mesh defect search per pass (box intersection + exact tests, like one
 // validator pass), and per candidate a linear bounding-box scan of the triangles plus
 // exact tests on the few that meet it.
