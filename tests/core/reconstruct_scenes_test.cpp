@@ -393,6 +393,23 @@ TEST(ReconstructScenes, SectionsOnOnePlaneWithDisjointKnownRegionsAreValid) {
   expect_valid(r, s, "one plane");
 }
 
+// The same partial section twice on one plane, the second in the reflected frame (world
+// x = t, y = s): overlapping known regions with identical images are valid input (e.g.
+// repeated frames of an unmoved probe) and reconstruct valid.
+TEST(ReconstructScenes, SectionsOnOnePlaneWithTheSameImageWhereTheyOverlapAreValid) {
+  auto a = section("a", {0, 0, 0.5}, {1, 0, 0}, {0, 1, 0});
+  a.known = std::vector<Polygon2WithHoles>{{rect(0, -2, 4, 2), {}}};
+  a.regions.push_back({1, {rect(1, -1, 3, 1), {}}});
+  auto b = section("b", {0, 0, 0.5}, {0, 1, 0}, {1, 0, 0});
+  b.known = std::vector<Polygon2WithHoles>{{rect(-2, 0, 2, 4), {}}};
+  b.regions.push_back({1, {rect(-1, 1, 1, 3), {}}});
+  auto c = section("c", {0, 0, -2}, {1, 0, 0}, {0, 1, 0});
+  c.regions.push_back({1, {ngon({2, 0}, 1, 6), {}}});
+  const SectionSet s = make_set({a, b, c}, Box3{{-5, -5, -5}, {5, 5, 5}});
+  const Reconstruction r = reconstruct(s);
+  expect_valid(r, s, "one plane, same image");
+}
+
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 TEST(ReconstructStress, SLOW_HundredsOfRandomScenesAreValid) {
   if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";

@@ -194,12 +194,24 @@ SectionSet one_plane(double t0, double t1) {
 }
 }  // namespace
 
-TEST(ValidateSections, SectionsOnOnePlaneNeedDisjointKnownRegions) {
+/// A square region of label `l` in b's frame, s in [s0, s0 + 1], t in [t0, t0 + 1].
+void add_b_region(SectionSet& s, Label l, double s0, double t0) {
+  s.sections[1].regions.push_back({l, {{{s0, t0}, {s0 + 1, t0}, {s0 + 1, t0 + 1}, {s0, t0 + 1}}, {}}});
+}
+
+TEST(ValidateSections, SectionsOnOnePlaneMustAgreeWhereBothAreKnown) {
   // Touching along world x = 0: interiors disjoint, accepted.
   SectionSet ok = one_plane(-6, -2);
+  add_b_region(ok, 1, 1, -5);
   EXPECT_NO_THROW(validate_sections(ok, "mem"));
-  // Overlapping (world x in [-3, 1] against [0, 4]): refused, naming both sections.
+  // Overlapping (world x in [-3, 1] against [0, 4]) with the same image there (label 0 on
+  // both: a's triangle lies in x >= 1): accepted.
+  SectionSet same = one_plane(-5, -1);
+  EXPECT_NO_THROW(validate_sections(same, "mem"));
+  // b's label-1 square at world x in [0.2, 0.8], y in [1, 2] is label 0 in a: refused,
+  // naming both sections.
   SectionSet bad = one_plane(-5, -1);
+  bad.sections[1].regions.push_back({1, {{{1, -1.8}, {2, -1.8}, {2, -1.2}, {1, -1.2}}, {}}});
   try {
     validate_sections(bad, "mem");
     FAIL() << "accepted";
@@ -208,27 +220,37 @@ TEST(ValidateSections, SectionsOnOnePlaneNeedDisjointKnownRegions) {
     EXPECT_EQ(*e.section_id, "b");
     EXPECT_EQ(e.field, "known");
     EXPECT_NE(e.problem.find("same plane as section 'a'"), std::string::npos) << e.what();
-    EXPECT_NE(e.problem.find("known regions overlap"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem.find("known regions overlap and their images differ"), std::string::npos) << e.what();
   }
-  // A full section on the plane overlaps any known region.
+  // The same section twice in reflected frames (a's triangle mapped into b's (s, t) =
+  // (y, x - 2)): identical images, accepted.
+  SectionSet twice = one_plane(-2, 2);
+  twice.sections[1].regions.push_back({1, {{{1, -1}, {1, 0}, {2, 0}}, {}}});
+  EXPECT_NO_THROW(validate_sections(twice, "mem"));
+  // A full section on the plane: its image must agree with b's on all of b's known region.
   SectionSet full = one_plane(-6, -2);
   full.sections[0].known.reset();
+  EXPECT_NO_THROW(validate_sections(full, "mem"));  // label 0 on both
+  add_b_region(full, 1, 1, -5);
   try {
     validate_sections(full, "mem");
     FAIL() << "accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(e.problem.find("'a' is a full section"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem.find("'a' is a full section and their images differ"), std::string::npos) << e.what();
   }
-  // The same overlap on a plane one ulp higher is another plane: accepted (no tolerance).
-  SectionSet apart = one_plane(-5, -1);
+  // The conflicting overlap on a plane one ulp higher is another plane: accepted (no tolerance).
+  SectionSet apart = bad;
   apart.sections[1].origin.z = std::nextafter(1.0, 2.0);
   EXPECT_NO_THROW(validate_sections(apart, "mem"));
-  // Same origin, axes turned by 90 degrees in the plane ((v, -u): u x v is the same doubles).
+  // Same origin, axes turned by 90 degrees in the plane ((v, -u): u x v is the same
+  // doubles); world (x, y) = (-t, s): s in [0, 1], t in [-1, 0] is the unit square inside
+  // a's known, label 2 in b, 0 in a: refused.
   SectionSet turned = one_plane(-5, -1);
+  turned.labels.push_back({2, "b", {0, 1, 0}});
   turned.sections[1].origin = {0, 0, 1};
   turned.sections[1].u = {0, 1, 0};
   turned.sections[1].v = {-1, 0, 0};
-  // world (x, y) = (-t, s): s in [0, 1], t in [-1, 0] is the unit square inside a's known.
   turned.sections[1].known = std::vector<Polygon2WithHoles>{{{{0, -1}, {1, -1}, {1, 0}, {0, 0}}, {}}};
+  turned.sections[1].regions.push_back({2, {{{0, -1}, {1, -1}, {1, 0}, {0, 0}}, {}}});
   EXPECT_THROW(validate_sections(turned, "mem"), InputError);
 }

@@ -549,40 +549,53 @@ InPlaneMap in_plane_map(const Section& a, const Section& b, bool& reverses) {
   return m;
 }
 
-/// Two sections on exactly the same plane must have interior-disjoint known regions (a
-/// full section's is the whole plane): the core lets the earlier one win where both are
-/// known, so the later one's image there would silently not be interpolated.
-/// Cost: one exact (filtered) parallelism test per pair of sections; a coverage
-/// arrangement only for pairs on the same plane.
+/// Two sections on exactly the same plane must agree where both are known (a full
+/// section's known region is the whole plane): the core lets the earlier one win there, so
+/// a different image of the later one would silently not be interpolated. Identical images
+/// on the overlap (e.g. repeated frames of an unmoved probe) are accepted.
+/// Cost: one exact (filtered) parallelism test per pair of sections; one coverage
+/// arrangement of both sections' rings only for pairs on the same plane.
 void check_same_plane(const Ctx& c, const SectionSet& s) {
   const auto n = s.sections.size();
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
       const Section &a = s.sections[i], &b = s.sections[j];
       if (!same_plane(a, b)) continue;
-      std::optional<Point3> at;
-      if (!a.known || !b.known) {
-        // A full section overlaps any known region: name a vertex of the other's.
-        const Section& p = a.known ? a : b;
-        at = p.known ? p.to_world(p.known->front().outer.front()) : a.origin;
-      } else {
-        bool reverses = false;
-        const InPlaneMap m = in_plane_map(a, b, reverses);
-        std::vector<WeightedRing> rings;
-        for (const auto& k : *a.known) push_rings(rings, k, {1, 0});
-        for (const auto& k : *b.known) push_rings(rings, k, {reverses ? -1 : 1, 0}, &m);
-        if (auto q = find_bad_face(rings, [](int x, int) { return x > 1; }))
-          at = a.to_world({CGAL::to_double(q->x()), CGAL::to_double(q->y())});
-      }
-      if (!at) continue;
-      const std::string full = !a.known && !b.known ? "both are full sections"
-                               : !a.known           ? "'" + a.id + "' is a full section"
-                               : !b.known           ? "'" + b.id + "' is a full section"
-                                                    : "their known regions overlap";
+      // Coverage weights: channel a holds section a's label (regions are disjoint, so the
+      // sum over the regions covering a face is its label; labels renumbered 1..k, 0 stays
+      // 0) plus M on a's known region; channel b likewise for section b, mapped into a's
+      // frame. A face known to both with different labels is a conflict.
+      std::map<Label, int> code{{0, 0}};
+      for (const Section* x : {&a, &b})
+        for (const auto& r : x->regions) code.emplace(r.label, int(code.size()));
+      const int M = int(code.size());
+      bool reverses = false;
+      const InPlaneMap m = in_plane_map(a, b, reverses);
+      const int sb = reverses ? -1 : 1;
+      std::vector<WeightedRing> rings;
+      for (const auto& r : a.regions) push_rings(rings, r.shape, {code[r.label], 0});
+      for (const auto& r : b.regions) push_rings(rings, r.shape, {0, sb * code[r.label]}, &m);
+      if (a.known)
+        for (const auto& k : *a.known) push_rings(rings, k, {M, 0});
+      if (b.known)
+        for (const auto& k : *b.known) push_rings(rings, k, {0, sb * M}, &m);
+      const bool full_a = !a.known, full_b = !b.known;
+      auto conflict = [M, full_a, full_b](int x, int y) {
+        const bool ka = full_a || x >= M, kb = full_b || y >= M;
+        return ka && kb && (x >= M ? x - M : x) != (y >= M ? y - M : y);
+      };
+      const std::optional<EPoint> q = find_bad_face(rings, conflict);
+      if (!q) continue;
+      const Point3 at = a.to_world({CGAL::to_double(q->x()), CGAL::to_double(q->y())});
+      const std::string full = full_a && full_b ? "both are full sections"
+                               : full_a         ? "'" + a.id + "' is a full section"
+                               : full_b         ? "'" + b.id + "' is a full section"
+                                                : "their known regions overlap";
       c.fail(b.id, b.known ? "known" : "origin",
-             "lies on the same plane as section '" + a.id + "' (exactly, after normalising u x v) and " +
-                 full + " (near world " + fmt(at->x) + ", " + fmt(at->y) + ", " + fmt(at->z) + ")",
-             "on one plane give one section (one image), or known regions with disjoint interiors");
+             "lies on the same plane as section '" + a.id + "' (exactly, after normalising u x v), " +
+                 full + " and their images differ there (near world " + fmt(at.x) + ", " +
+                 fmt(at.y) + ", " + fmt(at.z) + ")",
+             "on one plane give one image: merge the sections, or make their known regions disjoint");
     }
 }
 
