@@ -243,7 +243,7 @@ Vector3 unit(Vector3 v) { return (1 / norm(v)) * v; }
 ///   kind 0-3: exactly e's plane: e's origin and e's axes turned in the plane by kind x 90
 ///             degrees ((u, v), (v, -u), (-u, -v), (-v, u): u x v is the same doubles), so
 ///             the same-plane rule of validate_sections applies (the known regions of
-///             such scenes overlap: rejected, InputError);
+///             such scenes overlap: rejected, InputError, unless the images agree there);
 ///   kind 4-7: e's origin, axes rebuilt from e's unit normal: u, v and the normal differ
 ///             from e's by ~1e-16 (different planes through one point) or, by chance, are
 ///             the same doubles (the same plane again);

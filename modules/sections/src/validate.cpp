@@ -528,9 +528,14 @@ V3 exact(const Vector3& a) { return V3(a.x, a.y, a.z); }
 /// as exact) being parallel and b's origin on a's plane. No tolerance: planes that differ
 /// in the last bit are different planes (docs/sections.md).
 bool same_plane(const Section& a, const Section& b) {
-  const V3 na = exact(a.unit_normal()), nb = exact(b.unit_normal());
-  if (CGAL::cross_product(na, nb) != CGAL::NULL_VECTOR) return false;
-  return CGAL::is_zero(na * (exact(b.origin - a.origin)));
+  const Vector3 da = a.unit_normal(), db = b.unit_normal();
+  const V3 na = exact(da), nb = exact(db);
+  // Equal or opposite doubles are parallel (the common case: parallel stacks, repeated
+  // frames) without exact evaluation; anything else is decided exactly.
+  const bool equal = (da.x == db.x && da.y == db.y && da.z == db.z) ||
+                     (da.x == -db.x && da.y == -db.y && da.z == -db.z);
+  if (!equal && CGAL::cross_product(na, nb) != CGAL::NULL_VECTOR) return false;
+  return CGAL::is_zero(na * (exact(b.origin) - exact(a.origin)));
 }
 
 /// The exact map of b's (x, y) to a's (s, t) for two sections on the same plane: the point
@@ -541,7 +546,7 @@ InPlaneMap in_plane_map(const Section& a, const Section& b, bool& reverses) {
   const K::FT det = CGAL::determinant(u, v, n);
   // Columns of the inverse of the matrix with rows u, v, n: (v x n, n x u, u x v) / det.
   const V3 c0 = CGAL::cross_product(v, n) / det, c1 = CGAL::cross_product(n, u) / det;
-  const V3 d = exact(b.origin - a.origin), ua = exact(a.u), va = exact(a.v);
+  const V3 d = exact(b.origin) - exact(a.origin), ua = exact(a.u), va = exact(a.v);
   InPlaneMap m;
   m.m[0][0] = ua * c0, m.m[0][1] = ua * c1, m.m[0][2] = ua * d;
   m.m[1][0] = va * c0, m.m[1][1] = va * c1, m.m[1][2] = va * d;
