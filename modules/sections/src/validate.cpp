@@ -22,6 +22,7 @@
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Interval_nt.h>
 #include <CGAL/Polygon_2_algorithms.h>
 #include <CGAL/Surface_sweep_2_algorithms.h>
 
@@ -528,14 +529,24 @@ V3 exact(const Vector3& a) { return V3(a.x, a.y, a.z); }
 /// as exact) being parallel and b's origin on a's plane. No tolerance: planes that differ
 /// in the last bit are different planes (docs/sections.md).
 bool same_plane(const Section& a, const Section& b) {
+  using IA = CGAL::Interval_nt<true>;  // sets its own rounding mode: rigorous bounds
   const Vector3 da = a.unit_normal(), db = b.unit_normal();
-  const V3 na = exact(da), nb = exact(db);
-  // Equal or opposite doubles are parallel (the common case: parallel stacks, repeated
-  // frames) without exact evaluation; anything else is decided exactly.
+  const IA ax(da.x), ay(da.y), az(da.z), bx(db.x), by(db.y), bz(db.z);
+  auto excludes_zero = [](const IA& x) { return x.inf() > 0 || x.sup() < 0; };
+  // Rigorous interval filters decide most pairs (an interval that excludes 0 is a proof,
+  // not a tolerance); only pairs they cannot decide are evaluated exactly. Equal or
+  // opposite doubles (parallel stacks, repeated frames) are parallel.
   const bool equal = (da.x == db.x && da.y == db.y && da.z == db.z) ||
                      (da.x == -db.x && da.y == -db.y && da.z == -db.z);
-  if (!equal && CGAL::cross_product(na, nb) != CGAL::NULL_VECTOR) return false;
-  return CGAL::is_zero(na * (exact(b.origin) - exact(a.origin)));
+  if (!equal) {
+    if (excludes_zero(ay * bz - az * by) || excludes_zero(az * bx - ax * bz) || excludes_zero(ax * by - ay * bx))
+      return false;
+    if (CGAL::cross_product(exact(da), exact(db)) != CGAL::NULL_VECTOR) return false;
+  }
+  const IA h = ax * (IA(b.origin.x) - IA(a.origin.x)) + ay * (IA(b.origin.y) - IA(a.origin.y)) +
+               az * (IA(b.origin.z) - IA(a.origin.z));
+  if (excludes_zero(h)) return false;
+  return CGAL::is_zero(exact(da) * (exact(b.origin) - exact(a.origin)));
 }
 
 /// The exact map of b's (x, y) to a's (s, t) for two sections on the same plane: the point
@@ -558,8 +569,8 @@ InPlaneMap in_plane_map(const Section& a, const Section& b, bool& reverses) {
 /// section's known region is the whole plane): the core lets the earlier one win there, so
 /// a different image of the later one would silently not be interpolated. Identical images
 /// on the overlap (e.g. repeated frames of an unmoved probe) are accepted.
-/// Cost: one exact (filtered) parallelism test per pair of sections; one coverage
-/// arrangement of both sections' rings only for pairs on the same plane.
+/// Cost: per pair of sections an interval test (exact only where it cannot decide); one
+/// coverage arrangement of both sections' rings only for pairs on the same plane.
 void check_same_plane(const Ctx& c, const SectionSet& s) {
   const auto n = s.sections.size();
   for (std::size_t i = 0; i < n; ++i)
