@@ -22,6 +22,7 @@
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Interval_nt.h>
 #include <CGAL/Polygon_2_algorithms.h>
 #include <CGAL/Surface_sweep_2_algorithms.h>
 
@@ -67,10 +68,20 @@ std::string fmt(const EPoint& p) {
 
 EPoint to_exact(const Point2& p) { return EPoint(p.x, p.y); }
 
-/// One oriented ring (interior on its left) with its coverage weights.
+/// An exact affine map of (x, y) in one section's frame to (s, t) in another's.
+struct InPlaneMap {
+  K::FT m[2][3];  ///< s = m[0][0] x + m[0][1] y + m[0][2], t likewise with m[1]
+  EPoint operator()(const Point2& p) const {
+    const K::FT x(p.x), y(p.y);
+    return EPoint(m[0][0] * x + m[0][1] * y + m[0][2], m[1][0] * x + m[1][1] * y + m[1][2]);
+  }
+};
+
+/// One oriented ring (interior on its left, after `map` if any) with its coverage weights.
 struct WeightedRing {
   const Ring2* ring;
   Weight w;
+  const InPlaneMap* map = nullptr;  ///< vertices taken through it (default: as given)
 };
 
 /// Faces whose coverage `bad(a, b)` rejects: returns a point on the boundary of the first
@@ -85,8 +96,10 @@ std::optional<EPoint> find_bad_face(const std::vector<WeightedRing>& rings, Bad 
   for (const auto& r : rings) {
     const Ring2& ring = *r.ring;
     for (std::size_t i = 0; i < ring.size(); ++i) {
-      const EPoint p = to_exact(ring[i]);
-      const EPoint q = to_exact(ring[(i + 1) % ring.size()]);
+      const Point2& a = ring[i];
+      const Point2& b = ring[(i + 1) % ring.size()];
+      const EPoint p = r.map ? (*r.map)(a) : to_exact(a);
+      const EPoint q = r.map ? (*r.map)(b) : to_exact(b);
       const bool left_to_right = CGAL::compare_xy(p, q) == CGAL::SMALLER;
       const Weight w = left_to_right ? r.w : Weight{-r.w.a, -r.w.b};
       curves.emplace_back(ESegment(p, q), w);
@@ -376,9 +389,10 @@ bool boxes_overlap(const Bbox2& a, const Bbox2& b) {
   return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 }
 
-void push_rings(std::vector<WeightedRing>& out, const Polygon2WithHoles& p, Weight w) {
-  out.push_back({&p.outer, w});
-  for (const auto& h : p.holes) out.push_back({&h, w});
+void push_rings(std::vector<WeightedRing>& out, const Polygon2WithHoles& p, Weight w,
+                const InPlaneMap* map = nullptr) {
+  out.push_back({&p.outer, w, map});
+  for (const auto& h : p.holes) out.push_back({&h, w, map});
 }
 
 /// Regions interior-disjoint, known polygons interior-disjoint, regions inside known.
@@ -507,6 +521,100 @@ void check_in_box(const Ctx& c, const Section& s, const Box3& box) {
       check_poly((*s.known)[j], "known[" + std::to_string(j) + "]");
 }
 
+using V3 = K::Vector_3;
+V3 exact(const Vector3& a) { return V3(a.x, a.y, a.z); }
+
+/// Exactly the same plane as the core builds it (pieces.cpp make_frame): the planes
+/// { unit_normal()·(y - origin) = 0 } of a and b coincide, the unit normals (doubles taken
+/// as exact) being parallel and b's origin on a's plane. No tolerance: planes that differ
+/// in the last bit are different planes (docs/sections.md).
+bool same_plane(const Section& a, const Section& b) {
+  using IA = CGAL::Interval_nt<true>;  // sets its own rounding mode: rigorous bounds
+  const Vector3 da = a.unit_normal(), db = b.unit_normal();
+  const IA ax(da.x), ay(da.y), az(da.z), bx(db.x), by(db.y), bz(db.z);
+  auto excludes_zero = [](const IA& x) { return x.inf() > 0 || x.sup() < 0; };
+  // Rigorous interval filters decide most pairs (an interval that excludes 0 is a proof,
+  // not a tolerance); only pairs they cannot decide are evaluated exactly. Equal or
+  // opposite doubles (parallel stacks, repeated frames) are parallel.
+  const bool equal = (da.x == db.x && da.y == db.y && da.z == db.z) ||
+                     (da.x == -db.x && da.y == -db.y && da.z == -db.z);
+  if (!equal) {
+    if (excludes_zero(ay * bz - az * by) || excludes_zero(az * bx - ax * bz) || excludes_zero(ax * by - ay * bx))
+      return false;
+    if (CGAL::cross_product(exact(da), exact(db)) != CGAL::NULL_VECTOR) return false;
+  }
+  const IA h = ax * (IA(b.origin.x) - IA(a.origin.x)) + ay * (IA(b.origin.y) - IA(a.origin.y)) +
+               az * (IA(b.origin.z) - IA(a.origin.z));
+  if (excludes_zero(h)) return false;
+  return CGAL::is_zero(exact(da) * (exact(b.origin) - exact(a.origin)));
+}
+
+/// The exact map of b's (x, y) to a's (s, t) for two sections on the same plane: the point
+/// of b's plane with s_b = x, t_b = y, h_b = 0 (the core's lifting, pieces.cpp) taken to
+/// s_a = u_a·(y - o_a), t_a = v_a·(y - o_a). `reverses` when the map flips orientation.
+InPlaneMap in_plane_map(const Section& a, const Section& b, bool& reverses) {
+  const V3 u = exact(b.u), v = exact(b.v), n = exact(b.unit_normal());
+  const K::FT det = CGAL::determinant(u, v, n);
+  // Columns of the inverse of the matrix with rows u, v, n: (v x n, n x u, u x v) / det.
+  const V3 c0 = CGAL::cross_product(v, n) / det, c1 = CGAL::cross_product(n, u) / det;
+  const V3 d = exact(b.origin) - exact(a.origin), ua = exact(a.u), va = exact(a.v);
+  InPlaneMap m;
+  m.m[0][0] = ua * c0, m.m[0][1] = ua * c1, m.m[0][2] = ua * d;
+  m.m[1][0] = va * c0, m.m[1][1] = va * c1, m.m[1][2] = va * d;
+  reverses = CGAL::is_negative(m.m[0][0] * m.m[1][1] - m.m[0][1] * m.m[1][0]);
+  return m;
+}
+
+/// Two sections on exactly the same plane must agree where both are known (a full
+/// section's known region is the whole plane): the core lets the earlier one win there, so
+/// a different image of the later one would silently not be interpolated. Identical images
+/// on the overlap (e.g. repeated frames of an unmoved probe) are accepted.
+/// Cost: per pair of sections an interval test (exact only where it cannot decide); one
+/// coverage arrangement of both sections' rings only for pairs on the same plane.
+void check_same_plane(const Ctx& c, const SectionSet& s) {
+  const auto n = s.sections.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Section &a = s.sections[i], &b = s.sections[j];
+      if (!same_plane(a, b)) continue;
+      // Coverage weights: channel a holds section a's label (regions are disjoint, so the
+      // sum over the regions covering a face is its label; labels renumbered 1..k, 0 stays
+      // 0) plus M on a's known region; channel b likewise for section b, mapped into a's
+      // frame. A face known to both with different labels is a conflict.
+      std::map<Label, int> code{{0, 0}};
+      for (const Section* x : {&a, &b})
+        for (const auto& r : x->regions) code.emplace(r.label, int(code.size()));
+      const int M = int(code.size());
+      bool reverses = false;
+      const InPlaneMap m = in_plane_map(a, b, reverses);
+      const int sb = reverses ? -1 : 1;
+      std::vector<WeightedRing> rings;
+      for (const auto& r : a.regions) push_rings(rings, r.shape, {code[r.label], 0});
+      for (const auto& r : b.regions) push_rings(rings, r.shape, {0, sb * code[r.label]}, &m);
+      if (a.known)
+        for (const auto& k : *a.known) push_rings(rings, k, {M, 0});
+      if (b.known)
+        for (const auto& k : *b.known) push_rings(rings, k, {0, sb * M}, &m);
+      const bool full_a = !a.known, full_b = !b.known;
+      auto conflict = [M, full_a, full_b](int x, int y) {
+        const bool ka = full_a || x >= M, kb = full_b || y >= M;
+        return ka && kb && (x >= M ? x - M : x) != (y >= M ? y - M : y);
+      };
+      const std::optional<EPoint> q = find_bad_face(rings, conflict);
+      if (!q) continue;
+      const Point3 at = a.to_world({CGAL::to_double(q->x()), CGAL::to_double(q->y())});
+      const std::string full = full_a && full_b ? "both are full sections"
+                               : full_a         ? "'" + a.id + "' is a full section"
+                               : full_b         ? "'" + b.id + "' is a full section"
+                                                : "their known regions overlap";
+      c.fail(b.id, b.known ? "known" : "origin",
+             "lies on the same plane as section '" + a.id + "' (exactly, after normalising u x v), " +
+                 full + " and their images differ there (near world " + fmt(at.x) + ", " +
+                 fmt(at.y) + ", " + fmt(at.z) + ")",
+             "on one plane give one image: merge the sections, or make their known regions disjoint");
+    }
+}
+
 }  // namespace
 
 void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes* notes,
@@ -579,6 +687,7 @@ void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes*
       c.note(m);
     }
   }
+  check_same_plane(c, s);
   if (empty_sections)
     c.note(std::to_string(empty_sections) + " section(s) without regions: all background (label 0)");
 }
