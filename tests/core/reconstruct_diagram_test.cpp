@@ -160,6 +160,45 @@ TEST(ConvexPolyhedron, ClipSplitsTheBoxIntoTwoValidPartsOfExactVolume) {
   EXPECT_TRUE(e.inside.has_value());
 }
 
+TEST(ConvexPolyhedron, VertexSideFromPlaneDeterminantsAgreesWithTheExactPoint) {
+  // Random planes with double coefficients (rational canonical forms of many digits), and
+  // test planes through the vertex (a 4th plane through it: on) or within 1e-15 of it (the
+  // interval filter fails and the integer determinants decide).
+  PlaneTable t;
+  std::uint64_t seed = 12345;
+  auto rnd = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return double(seed >> 11) / double(1ull << 53) * 2 - 1;
+  };
+  int on = 0, neg = 0, pos = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    K::Plane_3 pl[3];
+    for (auto& p : pl) p = K::Plane_3(rnd(), rnd(), rnd(), rnd());
+    const auto x = CGAL::intersection(pl[0], pl[1], pl[2]);
+    const K::Point_3* v = x ? boost::get<K::Point_3>(&*x) : nullptr;
+    ASSERT_NE(v, nullptr);
+    const VertexPlanes def = {t.intern(pl[0]).id, t.intern(pl[1]).id, t.intern(pl[2]).id};
+    // A plane through v (a combination of two defining planes), then shifted by +-1e-15.
+    const K::Vector_3 n = pl[0].orthogonal_vector() * FT(rnd()) + pl[1].orthogonal_vector() * FT(rnd());
+    const FT d0 = -(n * (*v - CGAL::ORIGIN));
+    for (const FT& shift : {FT(0), FT(1e-15), FT(-1e-15), FT(rnd())}) {
+      const K::Plane_3 test(n.x(), n.y(), n.z(), d0 + shift);
+      const OrientedPlane h = t.intern(test);
+      for (const OrientedPlane o : {h, OrientedPlane{h.id, !h.flip}}) {
+        const CGAL::Oriented_side want = t.oriented(o).oriented_side(*v);
+        const int got = vertex_side(*v, def, o, t);
+        EXPECT_EQ(got, want == CGAL::ON_NEGATIVE_SIDE ? -1 : (want == CGAL::ON_POSITIVE_SIDE ? 1 : 0))
+            << "trial " << trial;
+        (got == 0 ? on : got < 0 ? neg : pos)++;
+      }
+    }
+    EXPECT_EQ(vertex_side(*v, def, t.intern(pl[1]), t), 0);
+  }
+  EXPECT_EQ(on, 400);  // the planes through v, both orientations
+  EXPECT_GT(neg, 300);
+  EXPECT_GT(pos, 300);
+}
+
 TEST(ReconstructDiagram, OneFullPlaneOfOneLabelGivesTheBisectorSolidOfVolumeSevenThirds) {
   const auto pieces = make_pieces(kCube, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {{{}, 1}}}});
   const Reconstruction r = run(pieces, kCube);

@@ -15,6 +15,7 @@ namespace {
 /// A convex polygon on plane `plane`, edge k (v[k] -> v[k+1]) on plane edge[k].
 struct FacePolygon {
   std::vector<K::Point_3> v;
+  std::vector<VertexPlanes> vp;      ///< defining planes of v (empty if unknown)
   std::vector<int> edge;             ///< plane id of the neighbouring face across each edge
   std::vector<OrientedPlane> bound;  ///< the same planes oriented outward of the cell
   CGAL::Bbox_3 bbox;
@@ -27,11 +28,16 @@ struct FacePolygon {
 bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) {
   const K::Plane_3& H = t.oriented(h);
   const std::size_t n = p.v.size();
+  const bool implicit = p.vp.size() == n;
   std::vector<signed char> s(n);
   bool neg = false, pos = false;
   for (std::size_t i = 0; i < n; ++i) {
-    const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
-    s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+    if (implicit) {
+      s[i] = static_cast<signed char>(vertex_side(p.v[i], p.vp[i], h, t));
+    } else {
+      const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
+      s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+    }
     neg |= s[i] < 0;
     pos |= s[i] > 0;
   }
@@ -39,22 +45,26 @@ bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) 
   if (!pos) return true;
   FacePolygon q;
   auto cut = [&](std::size_t k) {
-    const auto x = CGAL::intersection(t.canonical(on), t.canonical(p.edge[k]), H);
-    const K::Point_3* pt = x ? boost::get<K::Point_3>(&*x) : nullptr;
-    XSECT_CHECK(pt, "polygon edge does not cross the clip plane in a point");
-    return *pt;
+    // The polygon's plane, its edge's plane and h (separating the edge's end points
+    // strictly) meet in exactly one point.
+    if (implicit) q.vp.push_back({on, p.edge[k], h.id});
+    return three_plane_point({on, p.edge[k], h.id}, t);
+  };
+  auto keep = [&](std::size_t k) {
+    q.v.push_back(p.v[k]);
+    if (implicit) q.vp.push_back(p.vp[k]);
   };
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t l = (k + 1) % n;
     if (s[k] < 0) {
-      q.v.push_back(p.v[k]);
+      keep(k);
       q.edge.push_back(p.edge[k]);
       if (s[l] > 0) {
         q.v.push_back(cut(k));
         q.edge.push_back(h.id);
       }
     } else if (s[k] == 0) {
-      q.v.push_back(p.v[k]);
+      keep(k);
       q.edge.push_back(s[l] > 0 ? h.id : p.edge[k]);
     } else if (s[l] < 0) {
       q.v.push_back(cut(k));
@@ -63,6 +73,7 @@ bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) 
   }
   XSECT_CHECK(q.v.size() >= 3, "clipped polygon lost its area");
   p.v = std::move(q.v);
+  p.vp = std::move(q.vp);
   p.edge = std::move(q.edge);
   return true;
 }
@@ -99,6 +110,7 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
         auto it = edge_face.find((std::uint64_t(b) << 32) | std::uint32_t(a));
         XSECT_CHECK(it != edge_face.end(), "cell edge without a twin");
         p.v.push_back(c.vertices[a]);
+        if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
         p.edge.push_back(c.faces[it->second].plane.id);
         p.bound.push_back(c.faces[it->second].plane);
         p.bbox = k == 0 ? c.vertices[a].bbox() : p.bbox + c.vertices[a].bbox();

@@ -3,6 +3,7 @@
 #include <gmpxx.h>
 
 #include <algorithm>
+#include <optional>
 #include <type_traits>
 #include <unordered_map>
 
@@ -41,8 +42,90 @@ OrientedPlane PlaneTable::intern(const K::Plane_3& p) {
   const EK::Plane_3 canon(key[0], key[1], key[2], key[3]);
   planes_.emplace_back(K::Plane_3::Rep(canon));
   opposite_.emplace_back(K::Plane_3::Rep(canon.opposite()));
+  integers_.push_back({key[0].get_num(), key[1].get_num(), key[2].get_num(), key[3].get_num()});
   index_.emplace(std::move(key), id);
   return {id, flip};
+}
+
+namespace {
+
+using LazyPoint = K::Point_3::Rep;  // CGAL::Lazy<approximate point, exact point, E2A>
+using EPoint = K::Exact_kernel::Point_3;
+using EFT = K::Exact_kernel::FT;
+
+/// Homogeneous integer coordinates (x, y, z, w) of the intersection of three planes with
+/// integer coefficients (canonical planes of the table: the exact mpq values have
+/// denominator 1): Cramer's rule as in CGAL's intersection_point, in mpz.
+EPoint cramer_exact(const std::array<const K::Exact_kernel::Plane_3*, 3>& pl) {
+  // rep().a() etc. return references (Plane_3::a() returns the kernel functor's copy).
+  auto num = [](const EFT& x) -> const mpz_class& { return x.get_num(); };
+  const auto &r0 = pl[0]->rep(), &r1 = pl[1]->rep(), &r2 = pl[2]->rep();
+  const mpz_class &m00 = num(r0.a()), &m01 = num(r0.b()), &m02 = num(r0.c());
+  const mpz_class &m10 = num(r1.a()), &m11 = num(r1.b()), &m12 = num(r1.c());
+  const mpz_class &m20 = num(r2.a()), &m21 = num(r2.b()), &m22 = num(r2.c());
+  const mpz_class b0 = -num(r0.d()), b1 = -num(r1.d()), b2 = -num(r2.d());
+  const mpz_class minor0 = m00 * m11 - m10 * m01, minor1 = m00 * m21 - m20 * m01,
+                  minor2 = m10 * m21 - m20 * m11;
+  const mpz_class den = minor0 * m22 - minor1 * m12 + minor2 * m02;
+  XSECT_CHECK(den != 0, "vertex defined by three dependent planes");
+  const mpz_class num3 = minor0 * b2 - minor1 * b1 + minor2 * b0;
+  const mpz_class minor3 = b0 * m12 - b1 * m02, minor4 = b0 * m22 - b2 * m02,
+                  minor5 = b1 * m22 - b2 * m12;
+  const mpz_class num1 = -minor3 * m21 + minor4 * m11 - minor5 * m01;
+  const mpz_class num2 = minor3 * m20 - minor4 * m10 + minor5 * m00;
+  auto ratio = [&den](const mpz_class& n) {
+    EFT q(n, den);
+    q.canonicalize();  // the one gcd per coordinate
+    return q;
+  };
+  return EPoint(ratio(num1), ratio(num2), ratio(num3));
+}
+
+/// A lazy point that knows its three planes (CGAL's Lazy_rep, like the kernel's own
+/// construction nodes, but with an integer exact evaluation; see three_plane_point).
+class ThreePlanePointRep final : public LazyPoint::Self_rep {
+  using Base = LazyPoint::Self_rep;
+  mutable std::array<K::Plane_3, 3> planes_;
+
+ public:
+  ThreePlanePointRep(const LazyPoint::AT& approx, std::array<K::Plane_3, 3> planes)
+      : Base(approx), planes_(std::move(planes)) {
+    this->set_depth(1);
+  }
+  void update_exact() const override {
+    auto* p = new typename Base::Indirect(cramer_exact(
+        {&CGAL::exact(planes_[0]), &CGAL::exact(planes_[1]), &CGAL::exact(planes_[2])}));
+    this->set_at(p);  // the approximation of the exact value (tighter)
+    this->set_ptr(p);
+    planes_ = {};  // like CGAL's nodes: the exact value no longer needs the DAG
+  }
+};
+
+}  // namespace
+
+K::Point_3 three_plane_point(const VertexPlanes& def, const PlaneTable& t) {
+  std::array<K::Plane_3, 3> pl = {t.canonical(def[0]), t.canonical(def[1]), t.canonical(def[2])};
+  using IA = CGAL::Interval_nt<false>;
+  std::optional<LazyPoint::AT> approx;
+  {
+    CGAL::Protect_FPU_rounding<true> guard;
+    const auto &p0 = CGAL::approx(pl[0]), &p1 = CGAL::approx(pl[1]), &p2 = CGAL::approx(pl[2]);
+    const IA minor0 = p0.a() * p1.b() - p1.a() * p0.b(), minor1 = p0.a() * p2.b() - p2.a() * p0.b(),
+             minor2 = p1.a() * p2.b() - p2.a() * p1.b();
+    const IA den = minor0 * p2.c() - minor1 * p1.c() + minor2 * p0.c();
+    if (den.inf() > 0 || den.sup() < 0) {
+      const IA b0 = -p0.d(), b1 = -p1.d(), b2 = -p2.d();
+      const IA num3 = minor0 * b2 - minor1 * b1 + minor2 * b0;
+      const IA minor3 = b0 * p1.c() - b1 * p0.c(), minor4 = b0 * p2.c() - b2 * p0.c(),
+               minor5 = b1 * p2.c() - b2 * p1.c();
+      const IA num1 = -minor3 * p2.b() + minor4 * p1.b() - minor5 * p0.b();
+      const IA num2 = minor3 * p2.a() - minor4 * p1.a() + minor5 * p0.a();
+      approx.emplace(num1 / den, num2 / den, num3 / den);
+    }
+  }
+  if (!approx)  // interval determinant not sign-definite: evaluate now (checks it is nonzero)
+    return K::Point_3(LazyPoint(cramer_exact({&CGAL::exact(pl[0]), &CGAL::exact(pl[1]), &CGAL::exact(pl[2])})));
+  return K::Point_3(LazyPoint(new ThreePlanePointRep(*approx, std::move(pl))));
 }
 
 void ConvexPolyhedron::update_bbox() {
@@ -63,6 +146,7 @@ ConvexPolyhedron make_box_polyhedron(const Box3& box, PlaneTable& t,
   const int loops[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
                            {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
   if (face_planes) face_planes->clear();
+  p.vplanes.resize(8);
   for (int f = 0; f < 6; ++f) {
     const int axis = f / 2;
     const bool is_max = f % 2;
@@ -72,6 +156,9 @@ ConvexPolyhedron make_box_polyhedron(const Box3& box, PlaneTable& t,
     const OrientedPlane op = t.intern(K::Plane_3(a[0], a[1], a[2], d));
     if (face_planes) face_planes->push_back(op);
     p.faces.push_back({op, {loops[f][0], loops[f][1], loops[f][2], loops[f][3]}});
+    // Vertex i lies on the min or max plane of each axis, by bit `axis` of i.
+    for (int i = 0; i < 8; ++i)
+      if (((i >> axis) & 1) == int(is_max)) p.vplanes[std::size_t(i)][std::size_t(axis)] = op.id;
   }
   p.update_bbox();
   return p;
@@ -83,9 +170,84 @@ int face_side(const ConvexPolyhedron& p, OrientedPlane h) {
   return 0;
 }
 
+namespace {
+
+using IA = CGAL::Interval_nt<false>;  // callers protect the rounding mode
+
+/// 2x2 minor of rows u, v at columns i, j: u_i v_j - u_j v_i (into `out`).
+void minor2(mpz_class& out, const std::array<mpz_class, 4>& u, const std::array<mpz_class, 4>& v,
+            int i, int j, mpz_class& tmp) {
+  mpz_mul(out.get_mpz_t(), u[i].get_mpz_t(), v[j].get_mpz_t());
+  mpz_mul(tmp.get_mpz_t(), u[j].get_mpz_t(), v[i].get_mpz_t());
+  mpz_sub(out.get_mpz_t(), out.get_mpz_t(), tmp.get_mpz_t());
+}
+
+/// sign(det[p; q; r; s]) * sign(det of the normals of p, q, r): the side of the point
+/// p ∩ q ∩ r w.r.t. s (its homogeneous coordinates are the cofactors of s's row, the
+/// last one being the normals' determinant).
+int exact_vertex_side(const VertexPlanes& def, OrientedPlane h, const PlaneTable& t) {
+  // Reused temporaries (no allocation once grown); one set per thread.
+  thread_local mpz_class a[6], b[6], d4, w, tmp, tmp2;
+  const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]),
+             &S = t.integer(h.id);
+  // Laplace expansion along rows (P, Q) | (R, S); column pairs and complementary pairs.
+  static constexpr int pairs[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+  static constexpr int sign[6] = {1, -1, 1, 1, -1, 1};
+  for (int k = 0; k < 6; ++k) {
+    minor2(a[k], P, Q, pairs[k][0], pairs[k][1], tmp);
+    minor2(b[k], R, S, pairs[5 - k][0], pairs[5 - k][1], tmp);
+  }
+  d4 = 0;
+  for (int k = 0; k < 6; ++k) {
+    mpz_mul(tmp.get_mpz_t(), a[k].get_mpz_t(), b[k].get_mpz_t());
+    if (sign[k] > 0) mpz_add(d4.get_mpz_t(), d4.get_mpz_t(), tmp.get_mpz_t());
+    else mpz_sub(d4.get_mpz_t(), d4.get_mpz_t(), tmp.get_mpz_t());
+  }
+  const int s4 = mpz_sgn(d4.get_mpz_t());
+  if (s4 == 0) return 0;
+  // det of the normals: R's row expanded against the (P, Q) minors of columns (1,2), (0,2), (0,1).
+  mpz_mul(w.get_mpz_t(), R[0].get_mpz_t(), a[3].get_mpz_t());
+  mpz_mul(tmp2.get_mpz_t(), R[1].get_mpz_t(), a[1].get_mpz_t());
+  mpz_sub(w.get_mpz_t(), w.get_mpz_t(), tmp2.get_mpz_t());
+  mpz_mul(tmp2.get_mpz_t(), R[2].get_mpz_t(), a[0].get_mpz_t());
+  mpz_add(w.get_mpz_t(), w.get_mpz_t(), tmp2.get_mpz_t());
+  const int s3 = mpz_sgn(w.get_mpz_t());
+  XSECT_CHECK(s3 != 0, "vertex defined by three dependent planes");
+  return (h.flip ? -1 : 1) * s4 * s3;
+}
+
+int vertex_side_unprotected(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h,
+                            const PlaneTable& t) {
+  if (def[0] == h.id || def[1] == h.id || def[2] == h.id) return 0;
+  const auto& H = CGAL::approx(t.canonical(h.id));
+  const auto& x = CGAL::approx(v);
+  const IA s = H.a() * x.x() + H.b() * x.y() + H.c() * x.z() + H.d();
+  const int sg = h.flip ? -1 : 1;
+  if (s.inf() > 0) return sg;
+  if (s.sup() < 0) return -sg;
+  return exact_vertex_side(def, h, t);
+}
+
+}  // namespace
+
+int vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h, const PlaneTable& t) {
+  CGAL::Protect_FPU_rounding<true> guard;
+  return vertex_side_unprotected(v, def, h, t);
+}
+
 int side_of(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t) {
   const int f = face_side(p, h);
-  return f != 0 ? f : side_of(p, t.oriented(h));
+  if (f != 0) return f;
+  if (p.vplanes.size() != p.vertices.size()) return side_of(p, t.oriented(h));
+  CGAL::Protect_FPU_rounding<true> guard;
+  bool neg = false, pos = false;
+  for (std::size_t i = 0; i < p.vertices.size(); ++i) {
+    const int s = vertex_side_unprotected(p.vertices[i], p.vplanes[i], h, t);
+    neg |= s < 0;
+    pos |= s > 0;
+    if (neg && pos) return 0;
+  }
+  return pos ? 1 : -1;
 }
 
 int side_of(const ConvexPolyhedron& p, const K::Plane_3& plane) {
@@ -108,7 +270,9 @@ std::uint64_t edge_key(int a, int b) {
 
 // Builds the part of `p` made of `faces` (loops over the extended vertex array `all`) plus
 // a cap on `cap_plane` closing the directed edges that lie on the cut plane.
-ConvexPolyhedron assemble(const std::vector<K::Point_3>& all, std::vector<PolyFace>&& faces,
+// `all_planes`: the defining planes of `all` (empty if unknown).
+ConvexPolyhedron assemble(const std::vector<K::Point_3>& all,
+                          const std::vector<VertexPlanes>& all_planes, std::vector<PolyFace>&& faces,
                           const std::vector<char>& on_plane, OrientedPlane cap_plane) {
   // Cap: the reversed on-plane edges of the part's loops form one cycle.
   std::unordered_map<int, int> next;
@@ -142,7 +306,10 @@ ConvexPolyhedron assemble(const std::vector<K::Point_3>& all, std::vector<PolyFa
   for (auto& f : faces)
     for (int& i : f.loop) {
       auto [it, fresh] = remap.emplace(i, static_cast<int>(out.vertices.size()));
-      if (fresh) out.vertices.push_back(all[i]);
+      if (fresh) {
+        out.vertices.push_back(all[i]);
+        if (!all_planes.empty()) out.vplanes.push_back(all_planes[std::size_t(i)]);
+      }
       i = it->second;
     }
   out.faces = std::move(faces);
@@ -162,13 +329,23 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   }
   const K::Plane_3& H = t.oriented(h);
   const std::size_t nv = p.vertices.size();
+  const bool implicit = p.vplanes.size() == nv;
   std::vector<signed char> s(nv);
   bool neg = false, pos = false;
-  for (std::size_t i = 0; i < nv; ++i) {
-    const CGAL::Oriented_side o = H.oriented_side(p.vertices[i]);
-    s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
-    neg |= s[i] < 0;
-    pos |= s[i] > 0;
+  if (implicit) {
+    CGAL::Protect_FPU_rounding<true> guard;
+    for (std::size_t i = 0; i < nv; ++i) {
+      s[i] = static_cast<signed char>(vertex_side_unprotected(p.vertices[i], p.vplanes[i], h, t));
+      neg |= s[i] < 0;
+      pos |= s[i] > 0;
+    }
+  } else {
+    for (std::size_t i = 0; i < nv; ++i) {
+      const CGAL::Oriented_side o = H.oriented_side(p.vertices[i]);
+      s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+      neg |= s[i] < 0;
+      pos |= s[i] > 0;
+    }
   }
   if (!pos) {
     r.inside = p;
@@ -188,6 +365,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
       edge_face.emplace(edge_key(l[k], l[(k + 1) % l.size()]), static_cast<int>(fi));
   }
   std::vector<K::Point_3> all = p.vertices;
+  std::vector<VertexPlanes> all_planes;
+  if (implicit) all_planes = p.vplanes;
   std::vector<char> on_plane(nv);
   for (std::size_t i = 0; i < nv; ++i) on_plane[i] = s[i] == 0;
   std::unordered_map<std::uint64_t, int> cut_cache;
@@ -197,12 +376,12 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     if (it != cut_cache.end()) return it->second;
     auto g = edge_face.find(edge_key(b, a));
     XSECT_CHECK(g != edge_face.end(), "polyhedron edge without a twin");
-    const auto x = CGAL::intersection(t.canonical(p.faces[face].plane.id),
-                                      t.canonical(p.faces[g->second].plane.id), H);
-    const K::Point_3* q = x ? boost::get<K::Point_3>(&*x) : nullptr;
-    XSECT_CHECK(q, "crossing edge does not meet the cut plane in a point");
+    const int f1 = p.faces[face].plane.id, f2 = p.faces[g->second].plane.id;
     const int id = static_cast<int>(all.size());
-    all.push_back(*q);
+    // The face planes of a crossing edge and the cut plane (which separates the edge's
+    // end points strictly) meet in exactly one point.
+    all.push_back(three_plane_point({f1, f2, h.id}, t));
+    if (implicit) all_planes.push_back({f1, f2, h.id});
     on_plane.push_back(1);
     cut_cache.emplace(key, id);
     return id;
@@ -240,8 +419,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     in_faces.push_back(std::move(fin));
     out_faces.push_back(std::move(fout));
   }
-  r.inside = assemble(all, std::move(in_faces), on_plane, h);
-  r.outside = assemble(all, std::move(out_faces), on_plane, {h.id, !h.flip});
+  r.inside = assemble(all, all_planes, std::move(in_faces), on_plane, h);
+  r.outside = assemble(all, all_planes, std::move(out_faces), on_plane, {h.id, !h.flip});
   return r;
 }
 

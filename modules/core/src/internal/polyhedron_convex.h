@@ -7,6 +7,7 @@
 // that table (never from earlier points, so constructions never chain). A vertex appears
 // in the loop of every face it lies on (no T-vertices inside one polyhedron).
 #include <CGAL/Bbox_3.h>
+#include <gmpxx.h>
 
 #include <array>
 #include <map>
@@ -37,6 +38,8 @@ class PlaneTable {
   /// Id and orientation of `p`. \pre p is a proper plane (a, b, c not all zero).
   OrientedPlane intern(const K::Plane_3& p);
   const K::Plane_3& canonical(int id) const { return planes_[id]; }
+  /// The canonical coefficients (a, b, c, d) as the primitive integers they are.
+  const std::array<mpz_class, 4>& integer(int id) const { return integers_[std::size_t(id)]; }
   /// The oriented plane (its negative side is the halfspace `h`).
   const K::Plane_3& oriented(OrientedPlane h) const {
     return h.flip ? opposite_[h.id] : planes_[h.id];
@@ -46,6 +49,7 @@ class PlaneTable {
  private:
   using EFT = K::Exact_kernel::FT;
   std::vector<K::Plane_3> planes_, opposite_;
+  std::vector<std::array<mpz_class, 4>> integers_;
   std::map<std::array<EFT, 4>, int> index_;  // lexicographic on exact rationals
 };
 
@@ -54,9 +58,32 @@ struct PolyFace {
   std::vector<int> loop;   ///< vertex indices, counter-clockwise seen from outside
 };
 
+/// The ids of three independent planes of a PlaneTable whose intersection is a vertex.
+using VertexPlanes = std::array<int, 3>;
+
+/// Exact side of the vertex `v` (the intersection of the planes `def`) w.r.t. the oriented
+/// plane h: -1 negative, 0 on, +1 positive (the sign of H at v, like Plane_3::oriented_side).
+/// A plane among `def` is 0 without any arithmetic; else an interval filter on the lazy
+/// approximation of `v`; else the exact sign of integer determinants of the canonical
+/// coefficients, sign(det[p; q; r; h]) * sign(det[n_p; n_q; n_r]) (mpz: no rationals, no
+/// gcd, and never the exact value of `v`). A fourth plane through v gives 0 exactly.
+int vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h, const PlaneTable& t);
+
+/// The intersection point of three independent planes of `t`, as a lazy point whose exact
+/// value, when some predicate needs it, is computed by Cramer's rule on the planes' integer
+/// coefficients (mpz determinants, then one rational division per coordinate) instead of
+/// CGAL's rational plane-plane-line route. Its approximation is the interval Cramer
+/// solution (or the exact value's, when the interval determinant is not sign-definite).
+/// \pre the three planes meet in one point (checked exactly).
+K::Point_3 three_plane_point(const VertexPlanes& def, const PlaneTable& t);
+
 /// A bounded, full-dimensional convex polyhedron.
 struct ConvexPolyhedron {
   std::vector<K::Point_3> vertices;
+  /// Defining planes of each vertex (same size as `vertices`; clip() and
+  /// make_box_polyhedron() fill it). Empty for a polyhedron built otherwise: the side tests
+  /// then use the points' exact predicates.
+  std::vector<VertexPlanes> vplanes;
   std::vector<PolyFace> faces;
   CGAL::Bbox_3 bbox;  ///< conservative (interval) bounding box of the vertices
 
