@@ -2,12 +2,14 @@
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <gmpxx.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -154,6 +156,56 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
   return out;
 }
 
+/// A point in homogeneous integer coordinates (x, y, z) / w, w > 0 (common denominator of
+/// its exact rational coordinates). Collinearity and order along a line are then decided
+/// by integer cross-multiplication: no rational arithmetic (and no gcd) per test, which the
+/// exact fallbacks of CGAL's collinear / distance predicates on mpq points would cost --
+/// and the T-junction candidates that do lie on a segment always need the exact test.
+struct Homogeneous {
+  mpz_class c[3], w;
+  explicit Homogeneous(const K::Exact_kernel::Point_3& e) {
+    const K::Exact_kernel::FT* q[3] = {&e.rep().x(), &e.rep().y(), &e.rep().z()};
+    w = 1;
+    for (const auto* x : q) mpz_lcm(w.get_mpz_t(), w.get_mpz_t(), x->get_den_mpz_t());
+    for (int i = 0; i < 3; ++i) c[i] = q[i]->get_num() * (w / q[i]->get_den());
+  }
+};
+
+/// Exact: p strictly inside the segment (a, b), a != b. `ia` are the interval
+/// approximations of the three points (a quick exact rejection when the cross product
+/// (b - a) x (p - a) is certainly nonzero).
+bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const Homogeneous& p,
+                             const std::array<const K::Point_3*, 3>& pts) {
+  {
+    CGAL::Protect_FPU_rounding<true> guard;
+    using IA = CGAL::Interval_nt<false>;
+    const auto &A = CGAL::approx(*pts[0]), &B = CGAL::approx(*pts[1]), &P = CGAL::approx(*pts[2]);
+    const IA u[3] = {B.x() - A.x(), B.y() - A.y(), B.z() - A.z()};
+    const IA v[3] = {P.x() - A.x(), P.y() - A.y(), P.z() - A.z()};
+    for (int i = 0; i < 3; ++i) {
+      const IA c = u[(i + 1) % 3] * v[(i + 2) % 3] - u[(i + 2) % 3] * v[(i + 1) % 3];
+      if (c.inf() > 0 || c.sup() < 0) return false;
+    }
+  }
+  // u = (b - a) * wa * wb, v = (p - a) * wa * wp: same directions, positive factors.
+  mpz_class u[3], v[3];
+  for (int i = 0; i < 3; ++i) {
+    u[i] = b.c[i] * a.w - a.c[i] * b.w;
+    v[i] = p.c[i] * a.w - a.c[i] * p.w;
+  }
+  for (int i = 0; i < 3; ++i)
+    if (u[(i + 1) % 3] * v[(i + 2) % 3] != u[(i + 2) % 3] * v[(i + 1) % 3]) return false;
+  // Collinear: p = a + t (b - a) with t = (v_i / (wa wp)) / (u_i / (wa wb)) on an axis
+  // where u_i != 0; strictly inside iff 0 < t < 1, i.e. v_i wb has u_i's sign and
+  // |v_i wb| < |u_i wp|.
+  int ax = 0;
+  while (ax < 3 && sgn(u[ax]) == 0) ++ax;
+  XSECT_CHECK(ax < 3, "degenerate boundary segment");
+  const mpz_class vt = v[ax] * b.w, ut = u[ax] * p.w;
+  if (sgn(vt) != sgn(ut)) return false;
+  return sgn(ut) > 0 ? vt < ut : vt > ut;
+}
+
 /// Uniform grid over approximate vertex positions, for the T-junction search.
 struct Grid {
   double lo[3], cell[3];
@@ -265,6 +317,8 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   for (std::size_t i = 0; i < ncand; ++i)
     g.bins[(g.coord(approx[i][2], 2) * g.n[1] + g.coord(approx[i][1], 1)) * g.n[0] + g.coord(approx[i][0], 0)]
         .push_back(static_cast<int>(i));
+  std::vector<std::optional<Homogeneous>> hom(ncand);
+  parallel_for(ncand, threads, [&](std::size_t i) { hom[i].emplace(CGAL::exact(point(int(i)))); });
   std::vector<std::vector<std::vector<int>>> chains(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
     for (const auto& [a, b] : segs[gi]) {
@@ -285,13 +339,23 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
               const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2], d[0] * w[1] - d[1] * w[0]};
               const double c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
               if (c2 > len2 * 1e4 * pad * pad) continue;  // candidate filter only (see above)
-              if (CGAL::collinear(pts[a], pts[b], point(p)) &&
-                  CGAL::collinear_are_strictly_ordered_along_line(pts[a], point(p), pts[b]))
+              if (strictly_inside_segment(*hom[std::size_t(a)], *hom[std::size_t(b)], *hom[std::size_t(p)],
+                                          {&pts[a], &pts[b], &point(p)}))
                 on.push_back(p);
             }
-      std::sort(on.begin(), on.end(), [&](int p, int q) {
-        return CGAL::has_smaller_distance_to_point(pts[a], point(p), point(q));
-      });
+      if (on.size() > 1) {
+        // Order along a -> b: on an axis where b differs from a, by the coordinate times
+        // the direction's sign (integer cross-multiplication; the points are distinct).
+        const Homogeneous &A = *hom[std::size_t(a)], &B = *hom[std::size_t(b)];
+        int ax = 0, dir = 0;
+        for (; ax < 3; ++ax)
+          if ((dir = sgn(B.c[ax] * A.w - A.c[ax] * B.w)) != 0) break;
+        std::sort(on.begin(), on.end(), [&](int p, int q) {
+          const Homogeneous &P = *hom[std::size_t(p)], &Q = *hom[std::size_t(q)];
+          const int c = sgn(P.c[ax] * Q.w - Q.c[ax] * P.w);
+          return dir > 0 ? c < 0 : c > 0;
+        });
+      }
       std::vector<int> ch{a};
       ch.insert(ch.end(), on.begin(), on.end());
       ch.push_back(b);

@@ -268,49 +268,77 @@ std::uint64_t edge_key(int a, int b) {
          static_cast<std::uint32_t>(b);
 }
 
-// Builds the part of `p` made of `faces` (loops over the extended vertex array `all`) plus
-// a cap on `cap_plane` closing the directed edges that lie on the cut plane.
-// `all_planes`: the defining planes of `all` (empty if unknown).
-ConvexPolyhedron assemble(const std::vector<K::Point_3>& all,
-                          const std::vector<VertexPlanes>& all_planes, std::vector<PolyFace>&& faces,
+/// The vertices of a clip: those of the input polyhedron (ids < base.size()), then the cut
+/// points. Ids index both without copying the input's points.
+struct ClipVertices {
+  const std::vector<K::Point_3>& base;
+  const std::vector<VertexPlanes>& base_planes;  ///< empty if unknown
+  std::vector<K::Point_3> cuts;
+  std::vector<VertexPlanes> cut_planes;
+  std::size_t size() const { return base.size() + cuts.size(); }
+  const K::Point_3& point(std::size_t i) const { return i < base.size() ? base[i] : cuts[i - base.size()]; }
+  const VertexPlanes& planes(std::size_t i) const {
+    return i < base.size() ? base_planes[i] : cut_planes[i - base.size()];
+  }
+};
+
+/// Per-thread scratch index arrays (reused across clips: no allocation once grown).
+std::vector<int>& scratch(int which, std::size_t n) {
+  thread_local std::vector<int> buf[4];
+  std::vector<int>& v = buf[which];
+  v.assign(n, -1);
+  return v;
+}
+
+// Builds the part of the clipped polyhedron made of `faces` (loops over the clip's vertex
+// ids) plus a cap on `cap_plane` closing the directed edges that lie on the cut plane.
+ConvexPolyhedron assemble(const ClipVertices& all, std::vector<PolyFace>&& faces,
                           const std::vector<char>& on_plane, OrientedPlane cap_plane) {
   // Cap: the reversed on-plane edges of the part's loops form one cycle.
-  std::unordered_map<int, int> next;
+  const std::size_t nall = all.size();
+  std::vector<int>& next = scratch(2, nall);
+  std::size_t n_next = 0;
   int start = -1;
   for (const auto& f : faces) {
     const std::size_t n = f.loop.size();
     for (std::size_t k = 0; k < n; ++k) {
       const int a = f.loop[k], b = f.loop[(k + 1) % n];
       if (on_plane[a] && on_plane[b]) {
-        XSECT_CHECK(next.emplace(b, a).second, "cap vertex with two successors");
+        XSECT_CHECK(next[std::size_t(b)] < 0, "cap vertex with two successors");
+        next[std::size_t(b)] = a;
+        ++n_next;
         start = b;
       }
     }
   }
-  XSECT_CHECK(next.size() >= 3, "clip cap with fewer than 3 edges");
+  XSECT_CHECK(n_next >= 3, "clip cap with fewer than 3 edges");
   PolyFace cap{cap_plane, {}};
+  cap.loop.reserve(n_next);
   int v = start;
   do {
     cap.loop.push_back(v);
-    auto it = next.find(v);
-    XSECT_CHECK(it != next.end(), "open clip cap");
-    v = it->second;
-    XSECT_CHECK(cap.loop.size() <= next.size(), "clip cap is not one cycle");
+    v = next[std::size_t(v)];
+    XSECT_CHECK(v >= 0, "open clip cap");
+    XSECT_CHECK(cap.loop.size() <= n_next, "clip cap is not one cycle");
   } while (v != start);
-  XSECT_CHECK(cap.loop.size() == next.size(), "clip cap is not one cycle");
+  XSECT_CHECK(cap.loop.size() == n_next, "clip cap is not one cycle");
   faces.push_back(std::move(cap));
 
   // Compact the vertices.
   ConvexPolyhedron out;
-  std::unordered_map<int, int> remap;
+  const bool implicit = !all.base_planes.empty();
+  out.vertices.reserve(nall);
+  if (implicit) out.vplanes.reserve(nall);
+  std::vector<int>& remap = scratch(3, nall);
   for (auto& f : faces)
     for (int& i : f.loop) {
-      auto [it, fresh] = remap.emplace(i, static_cast<int>(out.vertices.size()));
-      if (fresh) {
-        out.vertices.push_back(all[i]);
-        if (!all_planes.empty()) out.vplanes.push_back(all_planes[std::size_t(i)]);
+      int& r = remap[std::size_t(i)];
+      if (r < 0) {
+        r = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(all.point(std::size_t(i)));
+        if (implicit) out.vplanes.push_back(all.planes(std::size_t(i)));
       }
-      i = it->second;
+      i = r;
     }
   out.faces = std::move(faces);
   out.update_bbox();
@@ -356,34 +384,33 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     return r;
   }
 
-  // Directed edge -> face, to find the second plane through a crossing edge.
-  std::unordered_map<std::uint64_t, int> edge_face;
-  edge_face.reserve(nv * 4);
+  // Directed edge -> face, to find the second plane through a crossing edge (dense
+  // nv x nv table, reused per thread: the cells have tens of vertices, so filling it is
+  // cheaper than the node allocations of a hash map).
+  std::vector<int>& edge_face = scratch(0, nv * nv);
   for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
     const auto& l = p.faces[fi].loop;
     for (std::size_t k = 0; k < l.size(); ++k)
-      edge_face.emplace(edge_key(l[k], l[(k + 1) % l.size()]), static_cast<int>(fi));
+      edge_face[std::size_t(l[k]) * nv + std::size_t(l[(k + 1) % l.size()])] = static_cast<int>(fi);
   }
-  std::vector<K::Point_3> all = p.vertices;
-  std::vector<VertexPlanes> all_planes;
-  if (implicit) all_planes = p.vplanes;
+  static const std::vector<VertexPlanes> kUnknown;
+  ClipVertices all{p.vertices, implicit ? p.vplanes : kUnknown, {}, {}};
   std::vector<char> on_plane(nv);
   for (std::size_t i = 0; i < nv; ++i) on_plane[i] = s[i] == 0;
-  std::unordered_map<std::uint64_t, int> cut_cache;
+  std::vector<int>& cut_cache = scratch(1, nv * nv);  // undirected edge -> cut vertex id
   auto cut = [&](int a, int b, int face) -> int {
-    const std::uint64_t key = edge_key(std::min(a, b), std::max(a, b));
-    auto it = cut_cache.find(key);
-    if (it != cut_cache.end()) return it->second;
-    auto g = edge_face.find(edge_key(b, a));
-    XSECT_CHECK(g != edge_face.end(), "polyhedron edge without a twin");
-    const int f1 = p.faces[face].plane.id, f2 = p.faces[g->second].plane.id;
+    int& cached = cut_cache[std::size_t(std::min(a, b)) * nv + std::size_t(std::max(a, b))];
+    if (cached >= 0) return cached;
+    const int g = edge_face[std::size_t(b) * nv + std::size_t(a)];
+    XSECT_CHECK(g >= 0, "polyhedron edge without a twin");
+    const int f1 = p.faces[face].plane.id, f2 = p.faces[std::size_t(g)].plane.id;
     const int id = static_cast<int>(all.size());
     // The face planes of a crossing edge and the cut plane (which separates the edge's
     // end points strictly) meet in exactly one point.
-    all.push_back(three_plane_point({f1, f2, h.id}, t));
-    if (implicit) all_planes.push_back({f1, f2, h.id});
+    all.cuts.push_back(three_plane_point({f1, f2, h.id}, t));
+    if (implicit) all.cut_planes.push_back({f1, f2, h.id});
     on_plane.push_back(1);
-    cut_cache.emplace(key, id);
+    cached = id;
     return id;
   };
 
@@ -419,8 +446,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     in_faces.push_back(std::move(fin));
     out_faces.push_back(std::move(fout));
   }
-  r.inside = assemble(all, all_planes, std::move(in_faces), on_plane, h);
-  r.outside = assemble(all, all_planes, std::move(out_faces), on_plane, {h.id, !h.flip});
+  r.inside = assemble(all, std::move(in_faces), on_plane, h);
+  r.outside = assemble(all, std::move(out_faces), on_plane, {h.id, !h.flip});
   return r;
 }
 
