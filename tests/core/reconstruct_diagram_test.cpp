@@ -178,6 +178,9 @@ TEST(ConvexPolyhedron, VertexSideFromPlaneDeterminantsAgreesWithTheExactPoint) {
     const K::Point_3* v = x ? boost::get<K::Point_3>(&*x) : nullptr;
     ASSERT_NE(v, nullptr);
     const VertexPlanes def = {t.intern(pl[0]).id, t.intern(pl[1]).id, t.intern(pl[2]).id};
+    // Our lazy point (integer Cramer; exact side tests on its cached homogeneous
+    // coordinates) is the same exact point.
+    const K::Point_3 ours = three_plane_point(def, t);
     // A plane through v (a combination of two defining planes), then shifted by +-1e-15.
     const K::Vector_3 n = pl[0].orthogonal_vector() * FT(rnd()) + pl[1].orthogonal_vector() * FT(rnd());
     const FT d0 = -(n * (*v - CGAL::ORIGIN));
@@ -189,10 +192,12 @@ TEST(ConvexPolyhedron, VertexSideFromPlaneDeterminantsAgreesWithTheExactPoint) {
         const int got = vertex_side(*v, def, o, t);
         EXPECT_EQ(got, want == CGAL::ON_NEGATIVE_SIDE ? -1 : (want == CGAL::ON_POSITIVE_SIDE ? 1 : 0))
             << "trial " << trial;
+        EXPECT_EQ(vertex_side(ours, def, o, t), got) << "trial " << trial;
         (got == 0 ? on : got < 0 ? neg : pos)++;
       }
     }
     EXPECT_EQ(vertex_side(*v, def, t.intern(pl[1]), t), 0);
+    EXPECT_TRUE(ours == *v) << "trial " << trial;  // exact comparison (after the side tests)
   }
   EXPECT_EQ(on, 400);  // the planes through v, both orientations
   EXPECT_GT(neg, 300);

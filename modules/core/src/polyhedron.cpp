@@ -3,6 +3,7 @@
 #include <gmpxx.h>
 
 #include <algorithm>
+#include <mutex>
 #include <optional>
 #include <type_traits>
 #include <unordered_map>
@@ -86,8 +87,29 @@ EPoint cramer_exact(const std::array<const K::Exact_kernel::Plane_3*, 3>& pl) {
 class ThreePlanePointRep final : public LazyPoint::Self_rep {
   using Base = LazyPoint::Self_rep;
   mutable std::array<K::Plane_3, 3> planes_;
+  mutable std::once_flag homogeneous_once_;
+  mutable std::array<mpz_class, 4> homogeneous_;  // (x, y, z, w) as integers, point = x/w ...
 
  public:
+  /// Homogeneous integer coordinates from the defining planes `def` (the cofactors of a
+  /// fourth row in det[p; q; r; s]), computed once: each later exact side test is then
+  /// four products. Thread-safe.
+  const std::array<mpz_class, 4>& homogeneous(const VertexPlanes& def, const PlaneTable& t) const {
+    std::call_once(homogeneous_once_, [&] {
+      const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]);
+      // Cofactor of column j in the 4x4 determinant with the fourth row free:
+      // h_j = (-1)^(j+3) det of rows P, Q, R without column j (j = 0..3).
+      auto det3 = [&](int c0, int c1, int c2) -> mpz_class {  // (not a gmpxx expression template)
+        return P[c0] * (Q[c1] * R[c2] - Q[c2] * R[c1]) - P[c1] * (Q[c0] * R[c2] - Q[c2] * R[c0]) +
+               P[c2] * (Q[c0] * R[c1] - Q[c1] * R[c0]);
+      };
+      homogeneous_[0] = -det3(1, 2, 3);
+      homogeneous_[1] = det3(0, 2, 3);
+      homogeneous_[2] = -det3(0, 1, 3);
+      homogeneous_[3] = det3(0, 1, 2);
+    });
+    return homogeneous_;
+  }
   ThreePlanePointRep(const LazyPoint::AT& approx, std::array<K::Plane_3, 3> planes)
       : Base(approx), planes_(std::move(planes)) {
     this->set_depth(1);
@@ -185,7 +207,25 @@ void minor2(mpz_class& out, const std::array<mpz_class, 4>& u, const std::array<
 /// sign(det[p; q; r; s]) * sign(det of the normals of p, q, r): the side of the point
 /// p ∩ q ∩ r w.r.t. s (its homogeneous coordinates are the cofactors of s's row, the
 /// last one being the normals' determinant).
-int exact_vertex_side(const VertexPlanes& def, OrientedPlane h, const PlaneTable& t) {
+int exact_vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h,
+                      const PlaneTable& t) {
+  // The handle's rep pointer (CGAL::Lazy::ptr() is private; Handle exposes the pointer as
+  // for_compact_container()).
+  const auto* base = static_cast<const CGAL::Rep*>(static_cast<const CGAL::Handle&>(v).for_compact_container());
+  if (const auto* rep = dynamic_cast<const ThreePlanePointRep*>(base)) {
+    // A point of ours: its cached homogeneous coordinates (computed once per point).
+    const auto& x = rep->homogeneous(def, t);
+    const auto& S = t.integer(h.id);
+    thread_local mpz_class acc, tmp;
+    mpz_mul(acc.get_mpz_t(), S[0].get_mpz_t(), x[0].get_mpz_t());
+    for (int i = 1; i < 4; ++i) {
+      mpz_mul(tmp.get_mpz_t(), S[i].get_mpz_t(), x[i].get_mpz_t());
+      mpz_add(acc.get_mpz_t(), acc.get_mpz_t(), tmp.get_mpz_t());
+    }
+    const int w = mpz_sgn(x[3].get_mpz_t());
+    XSECT_CHECK(w != 0, "vertex defined by three dependent planes");
+    return (h.flip ? -1 : 1) * mpz_sgn(acc.get_mpz_t()) * w;
+  }
   // Reused temporaries (no allocation once grown); one set per thread.
   thread_local mpz_class a[6], b[6], d4, w, tmp, tmp2;
   const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]),
@@ -225,7 +265,7 @@ int vertex_side_unprotected(const K::Point_3& v, const VertexPlanes& def, Orient
   const int sg = h.flip ? -1 : 1;
   if (s.inf() > 0) return sg;
   if (s.sup() < 0) return -sg;
-  return exact_vertex_side(def, h, t);
+  return exact_vertex_side(v, def, h, t);
 }
 
 }  // namespace
