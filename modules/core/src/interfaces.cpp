@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <unordered_map>
 
 #include "internal/diagram_parallel.h"
 #include "internal/interfaces_overlay.h"
@@ -90,14 +89,15 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
                                                 const Progress& progress) {
   // Faces by plane: [0] = cells on the negative side of the canonical plane, [1] = positive.
   std::vector<std::array<std::vector<FacePolygon>, 2>> by_plane(d.planes.size());
+  std::vector<int> edge_face;  // directed edge (a, b) -> face, dense nv x nv, reused
   for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
     const ConvexPolyhedron& c = d.cells[ci].poly;
-    std::unordered_map<std::uint64_t, int> edge_face;
+    const std::size_t nv = c.vertices.size();
+    edge_face.assign(nv * nv, -1);
     for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
       const auto& l = c.faces[fi].loop;
       for (std::size_t k = 0; k < l.size(); ++k)
-        edge_face.emplace((std::uint64_t(l[k]) << 32) | std::uint32_t(l[(k + 1) % l.size()]),
-                          static_cast<int>(fi));
+        edge_face[std::size_t(l[k]) * nv + std::size_t(l[(k + 1) % l.size()])] = static_cast<int>(fi);
     }
     const std::int32_t label = d.cells[ci].label;
     for (const auto& f : c.faces) {
@@ -105,14 +105,18 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
       p.cell = static_cast<int>(ci);
       p.label = label;
       const std::size_t n = f.loop.size();
+      p.v.reserve(n);
+      p.vp.reserve(n);
+      p.edge.reserve(n);
+      p.bound.reserve(n);
       for (std::size_t k = 0; k < n; ++k) {
         const int a = f.loop[k], b = f.loop[(k + 1) % n];
-        auto it = edge_face.find((std::uint64_t(b) << 32) | std::uint32_t(a));
-        XSECT_CHECK(it != edge_face.end(), "cell edge without a twin");
+        const int twin = edge_face[std::size_t(b) * nv + std::size_t(a)];
+        XSECT_CHECK(twin >= 0, "cell edge without a twin");
         p.v.push_back(c.vertices[a]);
         if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
-        p.edge.push_back(c.faces[it->second].plane.id);
-        p.bound.push_back(c.faces[it->second].plane);
+        p.edge.push_back(c.faces[std::size_t(twin)].plane.id);
+        p.bound.push_back(c.faces[std::size_t(twin)].plane);
         p.bbox = k == 0 ? c.vertices[a].bbox() : p.bbox + c.vertices[a].bbox();
       }
       by_plane[f.plane.id][f.plane.flip ? 1 : 0].push_back(std::move(p));

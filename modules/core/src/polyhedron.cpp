@@ -3,6 +3,7 @@
 #include <gmpxx.h>
 
 #include <algorithm>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <type_traits>
@@ -88,7 +89,9 @@ class ThreePlanePointRep final : public LazyPoint::Self_rep {
   using Base = LazyPoint::Self_rep;
   mutable std::array<K::Plane_3, 3> planes_;
   mutable std::once_flag homogeneous_once_;
-  mutable std::array<mpz_class, 4> homogeneous_;  // (x, y, z, w) as integers, point = x/w ...
+  // (x, y, z, w) as integers, point = (x/w, y/w, z/w); allocated only for the points that
+  // need an exact side test (most never do: memory).
+  mutable std::unique_ptr<std::array<mpz_class, 4>> homogeneous_;
 
  public:
   /// Homogeneous integer coordinates from the defining planes `def` (the cofactors of a
@@ -103,12 +106,14 @@ class ThreePlanePointRep final : public LazyPoint::Self_rep {
         return P[c0] * (Q[c1] * R[c2] - Q[c2] * R[c1]) - P[c1] * (Q[c0] * R[c2] - Q[c2] * R[c0]) +
                P[c2] * (Q[c0] * R[c1] - Q[c1] * R[c0]);
       };
-      homogeneous_[0] = -det3(1, 2, 3);
-      homogeneous_[1] = det3(0, 2, 3);
-      homogeneous_[2] = -det3(0, 1, 3);
-      homogeneous_[3] = det3(0, 1, 2);
+      homogeneous_ = std::make_unique<std::array<mpz_class, 4>>();
+      auto& x = *homogeneous_;
+      x[0] = -det3(1, 2, 3);
+      x[1] = det3(0, 2, 3);
+      x[2] = -det3(0, 1, 3);
+      x[3] = det3(0, 1, 2);
     });
-    return homogeneous_;
+    return *homogeneous_;
   }
   ThreePlanePointRep(const LazyPoint::AT& approx, std::array<K::Plane_3, 3> planes)
       : Base(approx), planes_(std::move(planes)) {
