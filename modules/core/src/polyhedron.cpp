@@ -3,8 +3,8 @@
 #include <gmpxx.h>
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <type_traits>
 #include <unordered_map>
@@ -88,32 +88,36 @@ EPoint cramer_exact(const std::array<const K::Exact_kernel::Plane_3*, 3>& pl) {
 class ThreePlanePointRep final : public LazyPoint::Self_rep {
   using Base = LazyPoint::Self_rep;
   mutable std::array<K::Plane_3, 3> planes_;
-  mutable std::once_flag homogeneous_once_;
   // (x, y, z, w) as integers, point = (x/w, y/w, z/w); allocated only for the points that
-  // need an exact side test (most never do: memory).
-  mutable std::unique_ptr<std::array<mpz_class, 4>> homogeneous_;
+  // need an exact side test (most never do: memory). Published by compare-and-swap, not
+  // std::call_once: glibc's call_once slow path makes a futex system call per object.
+  mutable std::atomic<std::array<mpz_class, 4>*> homogeneous_{nullptr};
 
  public:
+  ~ThreePlanePointRep() override { delete homogeneous_.load(std::memory_order_acquire); }
+
   /// Homogeneous integer coordinates from the defining planes `def` (the cofactors of a
-  /// fourth row in det[p; q; r; s]), computed once: each later exact side test is then
-  /// four products. Thread-safe.
+  /// fourth row in det[p; q; r; s]), computed once per point (two threads may both compute
+  /// it; one result is kept): each later exact side test is four products. Thread-safe.
   const std::array<mpz_class, 4>& homogeneous(const VertexPlanes& def, const PlaneTable& t) const {
-    std::call_once(homogeneous_once_, [&] {
-      const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]);
-      // Cofactor of column j in the 4x4 determinant with the fourth row free:
-      // h_j = (-1)^(j+3) det of rows P, Q, R without column j (j = 0..3).
-      auto det3 = [&](int c0, int c1, int c2) -> mpz_class {  // (not a gmpxx expression template)
-        return P[c0] * (Q[c1] * R[c2] - Q[c2] * R[c1]) - P[c1] * (Q[c0] * R[c2] - Q[c2] * R[c0]) +
-               P[c2] * (Q[c0] * R[c1] - Q[c1] * R[c0]);
-      };
-      homogeneous_ = std::make_unique<std::array<mpz_class, 4>>();
-      auto& x = *homogeneous_;
-      x[0] = -det3(1, 2, 3);
-      x[1] = det3(0, 2, 3);
-      x[2] = -det3(0, 1, 3);
-      x[3] = det3(0, 1, 2);
-    });
-    return *homogeneous_;
+    if (auto* h = homogeneous_.load(std::memory_order_acquire)) return *h;
+    const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]);
+    // Cofactor of column j in the 4x4 determinant with the fourth row free:
+    // h_j = (-1)^(j+3) det of rows P, Q, R without column j (j = 0..3).
+    auto det3 = [&](int c0, int c1, int c2) -> mpz_class {  // (not a gmpxx expression template)
+      return P[c0] * (Q[c1] * R[c2] - Q[c2] * R[c1]) - P[c1] * (Q[c0] * R[c2] - Q[c2] * R[c0]) +
+             P[c2] * (Q[c0] * R[c1] - Q[c1] * R[c0]);
+    };
+    auto mine = std::make_unique<std::array<mpz_class, 4>>();
+    auto& x = *mine;
+    x[0] = -det3(1, 2, 3);
+    x[1] = det3(0, 2, 3);
+    x[2] = -det3(0, 1, 3);
+    x[3] = det3(0, 1, 2);
+    std::array<mpz_class, 4>* expected = nullptr;
+    if (homogeneous_.compare_exchange_strong(expected, mine.get(), std::memory_order_acq_rel))
+      return *mine.release();
+    return *expected;  // another thread won; ours is freed
   }
   ThreePlanePointRep(const LazyPoint::AT& approx, std::array<K::Plane_3, 3> planes)
       : Base(approx), planes_(std::move(planes)) {
