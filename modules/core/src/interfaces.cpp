@@ -30,15 +30,20 @@ bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) 
   const bool implicit = p.vp.size() == n;
   std::vector<signed char> s(n);
   bool neg = false, pos = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (implicit) {
-      s[i] = static_cast<signed char>(vertex_side(p.v[i], p.vp[i], h, t));
-    } else {
+  if (implicit) {
+    CGAL::Protect_FPU_rounding<true> guard;
+    for (std::size_t i = 0; i < n; ++i) {
+      s[i] = static_cast<signed char>(vertex_side_upward(p.v[i], p.vp[i], h, t));
+      neg |= s[i] < 0;
+      pos |= s[i] > 0;
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
       const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
       s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+      neg |= s[i] < 0;
+      pos |= s[i] > 0;
     }
-    neg |= s[i] < 0;
-    pos |= s[i] > 0;
   }
   if (!neg) return false;
   if (!pos) return true;

@@ -284,6 +284,11 @@ int vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h, c
   return vertex_side_unprotected(v, def, h, t);
 }
 
+int vertex_side_upward(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h,
+                       const PlaneTable& t) {
+  return vertex_side_unprotected(v, def, h, t);
+}
+
 int side_of(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t) {
   const int f = face_side(p, h);
   if (f != 0) return f;

@@ -69,6 +69,11 @@ using VertexPlanes = std::array<int, 3>;
 /// gcd, and never the exact value of `v`). A fourth plane through v gives 0 exactly.
 int vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h, const PlaneTable& t);
 
+/// vertex_side for a caller that holds a CGAL::Protect_FPU_rounding<true> (loops: the
+/// rounding mode is switched once per loop instead of once per vertex).
+int vertex_side_upward(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h,
+                       const PlaneTable& t);
+
 /// The intersection point of three independent planes of `t`, as a lazy point whose exact
 /// value, when some predicate needs it, is computed by Cramer's rule on the planes' integer
 /// coefficients (mpz determinants, then one rational division per coordinate) instead of
