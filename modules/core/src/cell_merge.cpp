@@ -251,8 +251,12 @@ std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, c
   for (std::size_t i = 0; i < ca.size(); ++i)
     if (!corner_a.emplace(std::make_pair(ca[i].second, ca[i].first), la[i]).second) return std::nullopt;
   std::vector<int> map_b(b.vertices.size(), -1);
+  // Defining planes (polyhedron_convex.h) travel with the vertices when both cells have
+  // them: a vertex is the same point of the same three planes in the union.
+  const bool implicit = a.vplanes.size() == a.vertices.size() && b.vplanes.size() == b.vertices.size();
   ConvexPolyhedron out;
   out.vertices = a.vertices;
+  if (implicit) out.vplanes = a.vplanes;
   for (std::size_t i = 0; i < cb.size(); ++i) {
     auto it = corner_a.find(cb[i]);
     if (it == corner_a.end() || map_b[std::size_t(lb[i])] >= 0) return std::nullopt;
@@ -262,6 +266,7 @@ std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, c
     if (map_b[v] < 0) {
       map_b[v] = int(out.vertices.size());
       out.vertices.push_back(b.vertices[v]);
+      if (implicit) out.vplanes.push_back(b.vplanes[v]);
     }
   // Faces; coplanar pairs joined by cancelling opposite directed edges.
   std::map<std::pair<int, bool>, std::vector<int>> edges_of;  // plane -> directed edges (pairs)
@@ -311,6 +316,7 @@ std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, c
   // Points on fewer than three faces are inside an edge now: drop them, then compact.
   std::vector<int> remap(out.vertices.size(), -1);
   std::vector<K::Point_3> verts;
+  std::vector<VertexPlanes> vplanes;
   for (auto& f : out.faces) {
     std::vector<int> loop;
     for (int x : f.loop)
@@ -318,6 +324,7 @@ std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, c
         if (remap[std::size_t(x)] < 0) {
           remap[std::size_t(x)] = int(verts.size());
           verts.push_back(out.vertices[std::size_t(x)]);
+          if (implicit) vplanes.push_back(out.vplanes[std::size_t(x)]);
         }
         loop.push_back(remap[std::size_t(x)]);
       }
@@ -325,6 +332,7 @@ std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, c
     f.loop = std::move(loop);
   }
   out.vertices = std::move(verts);
+  out.vplanes = std::move(vplanes);
   out.update_bbox();
   return out;
 }

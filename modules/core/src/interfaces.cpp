@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <unordered_map>
 
 #include "internal/diagram_parallel.h"
 #include "internal/interfaces_overlay.h"
@@ -15,6 +14,7 @@ namespace {
 /// A convex polygon on plane `plane`, edge k (v[k] -> v[k+1]) on plane edge[k].
 struct FacePolygon {
   std::vector<K::Point_3> v;
+  std::vector<VertexPlanes> vp;      ///< defining planes of v (empty if unknown)
   std::vector<int> edge;             ///< plane id of the neighbouring face across each edge
   std::vector<OrientedPlane> bound;  ///< the same planes oriented outward of the cell
   CGAL::Bbox_3 bbox;
@@ -27,34 +27,48 @@ struct FacePolygon {
 bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) {
   const K::Plane_3& H = t.oriented(h);
   const std::size_t n = p.v.size();
+  const bool implicit = p.vp.size() == n;
   std::vector<signed char> s(n);
   bool neg = false, pos = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
-    s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
-    neg |= s[i] < 0;
-    pos |= s[i] > 0;
+  if (implicit) {
+    CGAL::Protect_FPU_rounding<true> guard;
+    for (std::size_t i = 0; i < n; ++i) {
+      s[i] = static_cast<signed char>(vertex_side_upward(p.v[i], p.vp[i], h, t));
+      neg |= s[i] < 0;
+      pos |= s[i] > 0;
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
+      s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+      neg |= s[i] < 0;
+      pos |= s[i] > 0;
+    }
   }
   if (!neg) return false;
   if (!pos) return true;
   FacePolygon q;
   auto cut = [&](std::size_t k) {
-    const auto x = CGAL::intersection(t.canonical(on), t.canonical(p.edge[k]), H);
-    const K::Point_3* pt = x ? boost::get<K::Point_3>(&*x) : nullptr;
-    XSECT_CHECK(pt, "polygon edge does not cross the clip plane in a point");
-    return *pt;
+    // The polygon's plane, its edge's plane and h (separating the edge's end points
+    // strictly) meet in exactly one point.
+    if (implicit) q.vp.push_back({on, p.edge[k], h.id});
+    return three_plane_point({on, p.edge[k], h.id}, t);
+  };
+  auto keep = [&](std::size_t k) {
+    q.v.push_back(p.v[k]);
+    if (implicit) q.vp.push_back(p.vp[k]);
   };
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t l = (k + 1) % n;
     if (s[k] < 0) {
-      q.v.push_back(p.v[k]);
+      keep(k);
       q.edge.push_back(p.edge[k]);
       if (s[l] > 0) {
         q.v.push_back(cut(k));
         q.edge.push_back(h.id);
       }
     } else if (s[k] == 0) {
-      q.v.push_back(p.v[k]);
+      keep(k);
       q.edge.push_back(s[l] > 0 ? h.id : p.edge[k]);
     } else if (s[l] < 0) {
       q.v.push_back(cut(k));
@@ -63,6 +77,7 @@ bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) 
   }
   XSECT_CHECK(q.v.size() >= 3, "clipped polygon lost its area");
   p.v = std::move(q.v);
+  p.vp = std::move(q.vp);
   p.edge = std::move(q.edge);
   return true;
 }
@@ -79,14 +94,15 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
                                                 const Progress& progress) {
   // Faces by plane: [0] = cells on the negative side of the canonical plane, [1] = positive.
   std::vector<std::array<std::vector<FacePolygon>, 2>> by_plane(d.planes.size());
+  std::vector<int> edge_face;  // directed edge (a, b) -> face, dense nv x nv, reused
   for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
     const ConvexPolyhedron& c = d.cells[ci].poly;
-    std::unordered_map<std::uint64_t, int> edge_face;
+    const std::size_t nv = c.vertices.size();
+    edge_face.assign(nv * nv, -1);
     for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
       const auto& l = c.faces[fi].loop;
       for (std::size_t k = 0; k < l.size(); ++k)
-        edge_face.emplace((std::uint64_t(l[k]) << 32) | std::uint32_t(l[(k + 1) % l.size()]),
-                          static_cast<int>(fi));
+        edge_face[std::size_t(l[k]) * nv + std::size_t(l[(k + 1) % l.size()])] = static_cast<int>(fi);
     }
     const std::int32_t label = d.cells[ci].label;
     for (const auto& f : c.faces) {
@@ -94,13 +110,18 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
       p.cell = static_cast<int>(ci);
       p.label = label;
       const std::size_t n = f.loop.size();
+      p.v.reserve(n);
+      p.vp.reserve(n);
+      p.edge.reserve(n);
+      p.bound.reserve(n);
       for (std::size_t k = 0; k < n; ++k) {
         const int a = f.loop[k], b = f.loop[(k + 1) % n];
-        auto it = edge_face.find((std::uint64_t(b) << 32) | std::uint32_t(a));
-        XSECT_CHECK(it != edge_face.end(), "cell edge without a twin");
+        const int twin = edge_face[std::size_t(b) * nv + std::size_t(a)];
+        XSECT_CHECK(twin >= 0, "cell edge without a twin");
         p.v.push_back(c.vertices[a]);
-        p.edge.push_back(c.faces[it->second].plane.id);
-        p.bound.push_back(c.faces[it->second].plane);
+        if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
+        p.edge.push_back(c.faces[std::size_t(twin)].plane.id);
+        p.bound.push_back(c.faces[std::size_t(twin)].plane);
         p.bbox = k == 0 ? c.vertices[a].bbox() : p.bbox + c.vertices[a].bbox();
       }
       by_plane[f.plane.id][f.plane.flip ? 1 : 0].push_back(std::move(p));
