@@ -99,7 +99,7 @@ TEST(CellMerge, MergeCellsJoinsOnlyEqualOwnersAndLabels) {
   for (int i = 0; i < 8; ++i) {
     const OrientedPlane hx = i & 1 ? opposite(xneg) : xneg, hy = i & 2 ? opposite(yneg) : yneg,
                         hz = i & 4 ? opposite(zneg) : zneg;
-    cells.push_back({clipped(box, {hx, hy, hz}, t), 7, 3});
+    cells.push_back({clipped(box, {hx, hy, hz}, t), 7, 3, -1, {}, false});
   }
   std::vector<DiagramCell> all = cells;
   MergeStats st = merge_cells(all, box, t, 1);

@@ -25,26 +25,10 @@ struct FacePolygon {
 /// Clips `p` (on plane `on`) by the closed negative side of `h`. Returns false if the
 /// result is not two-dimensional.
 bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) {
-  const K::Plane_3& H = t.oriented(h);
   const std::size_t n = p.v.size();
   const bool implicit = p.vp.size() == n;
-  std::vector<signed char> s(n);
-  bool neg = false, pos = false;
-  if (implicit) {
-    CGAL::Protect_FPU_rounding<true> guard;
-    for (std::size_t i = 0; i < n; ++i) {
-      s[i] = static_cast<signed char>(vertex_side_upward(p.v[i], p.vp[i], h, t));
-      neg |= s[i] < 0;
-      pos |= s[i] > 0;
-    }
-  } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      const CGAL::Oriented_side o = H.oriented_side(p.v[i]);
-      s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
-      neg |= s[i] < 0;
-      pos |= s[i] > 0;
-    }
-  }
+  std::vector<signed char> s;
+  const auto [neg, pos] = vertex_sides(p.v, p.vp, h, t, s);
   if (!neg) return false;
   if (!pos) return true;
   FacePolygon q;

@@ -129,7 +129,7 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
       if (outside) continue;
       if (contained) {
         out[ci].clear();
-        out[ci].push_back({c.poly, c.owner, im.polygons[std::size_t(k)].label});
+        out[ci].push_back({c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
         return;
       }
       std::optional<ConvexPolyhedron> cur = c.poly;
@@ -138,7 +138,7 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
         cur = std::move(r.inside);
         if (!cur) break;
       }
-      if (cur) out[ci].push_back({std::move(*cur), c.owner, im.polygons[std::size_t(k)].label});
+      if (cur) out[ci].push_back({std::move(*cur), c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
     }
     XSECT_CHECK(!out[ci].empty(), "label split of a cell lost all of it");
     // The candidates came from interval boxes, whose width depends on which exact values

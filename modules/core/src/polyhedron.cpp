@@ -284,9 +284,29 @@ int vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h, c
   return vertex_side_unprotected(v, def, h, t);
 }
 
-int vertex_side_upward(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h,
-                       const PlaneTable& t) {
-  return vertex_side_unprotected(v, def, h, t);
+std::pair<bool, bool> vertex_sides(const std::vector<K::Point_3>& points,
+                                   const std::vector<VertexPlanes>& def, OrientedPlane h,
+                                   const PlaneTable& t, std::vector<signed char>& sides) {
+  const std::size_t n = points.size();
+  sides.assign(n, 0);
+  bool neg = false, pos = false;
+  if (def.size() == n) {
+    CGAL::Protect_FPU_rounding<true> guard;
+    for (std::size_t i = 0; i < n; ++i) {
+      sides[i] = static_cast<signed char>(vertex_side_unprotected(points[i], def[i], h, t));
+      neg |= sides[i] < 0;
+      pos |= sides[i] > 0;
+    }
+  } else {
+    const K::Plane_3& H = t.oriented(h);
+    for (std::size_t i = 0; i < n; ++i) {
+      const CGAL::Oriented_side o = H.oriented_side(points[i]);
+      sides[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
+      neg |= sides[i] < 0;
+      pos |= sides[i] > 0;
+    }
+  }
+  return {neg, pos};
 }
 
 int side_of(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t) {
@@ -409,26 +429,10 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     (f < 0 ? r.inside : r.outside) = p;
     return r;
   }
-  const K::Plane_3& H = t.oriented(h);
   const std::size_t nv = p.vertices.size();
   const bool implicit = p.vplanes.size() == nv;
-  std::vector<signed char> s(nv);
-  bool neg = false, pos = false;
-  if (implicit) {
-    CGAL::Protect_FPU_rounding<true> guard;
-    for (std::size_t i = 0; i < nv; ++i) {
-      s[i] = static_cast<signed char>(vertex_side_unprotected(p.vertices[i], p.vplanes[i], h, t));
-      neg |= s[i] < 0;
-      pos |= s[i] > 0;
-    }
-  } else {
-    for (std::size_t i = 0; i < nv; ++i) {
-      const CGAL::Oriented_side o = H.oriented_side(p.vertices[i]);
-      s[i] = o == CGAL::ON_NEGATIVE_SIDE ? -1 : (o == CGAL::ON_POSITIVE_SIDE ? 1 : 0);
-      neg |= s[i] < 0;
-      pos |= s[i] > 0;
-    }
-  }
+  std::vector<signed char> s;
+  const auto [neg, pos] = vertex_sides(p.vertices, p.vplanes, h, t, s);
   if (!pos) {
     r.inside = p;
     return r;

@@ -12,6 +12,7 @@
 #include <array>
 #include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "internal/pieces.h"
@@ -69,10 +70,13 @@ using VertexPlanes = std::array<int, 3>;
 /// gcd, and never the exact value of `v`). A fourth plane through v gives 0 exactly.
 int vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h, const PlaneTable& t);
 
-/// vertex_side for a caller that holds a CGAL::Protect_FPU_rounding<true> (loops: the
-/// rounding mode is switched once per loop instead of once per vertex).
-int vertex_side_upward(const K::Point_3& v, const VertexPlanes& def, OrientedPlane h,
-                       const PlaneTable& t);
+/// Sides (-1, 0, +1) of all `points` w.r.t. the oriented plane h into `sides`; returns
+/// {some negative, some positive}. With `def` of the same size (defining planes), by
+/// vertex_side (one rounding-mode switch for the loop); else by the points' exact
+/// predicates. Shared by clip() and the interface overlay's polygon clip.
+std::pair<bool, bool> vertex_sides(const std::vector<K::Point_3>& points,
+                                   const std::vector<VertexPlanes>& def, OrientedPlane h,
+                                   const PlaneTable& t, std::vector<signed char>& sides);
 
 /// The intersection point of three independent planes of `t`, as a lazy point whose exact
 /// value, when some predicate needs it, is computed by Cramer's rule on the planes' integer
