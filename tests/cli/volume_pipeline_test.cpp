@@ -42,6 +42,21 @@ ingest::LabelVolume nested_blobs() {
   return v;
 }
 
+/// `xsect validate DIR --sections SECTIONS` (closed, oriented, no self-intersection, no
+/// overlap, every contour interpolated: must pass), then `xsect evaluate DIR TRUTH_ARGS
+/// --json JSON`; `e` receives the evaluation, `out` evaluate's stdout. Call through
+/// ASSERT_NO_FATAL_FAILURE.
+void validate_and_evaluate(const fs::path& dir, const fs::path& sections, const std::string& truth_args,
+                           const fs::path& json, nlohmann::json& e, std::string* out = nullptr) {
+  auto r = test::run_cli("validate " + q(dir) + " --sections " + q(sections));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("valid:"), std::string::npos) << r.out;
+  r = test::run_cli("evaluate " + q(dir) + truth_args + " --json " + q(json));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  e = nlohmann::json::parse(test::slurp(json));
+  if (out) *out = r.out;
+}
+
 struct Case {
   std::string name, planes;
   double dice_floor;  ///< mean Dice floor (measured value minus a margin; see the test body)
@@ -62,41 +77,34 @@ TEST_P(VolumePipeline, SliceReconstructValidateEvaluateMeetsTheDiceFloor) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = test::run_cli("-q reconstruct " + q(dir / "sections.json") + " -o " + q(dir / "rec") + " --fair none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // The validator: closed, oriented, no self-intersection, no overlap, every contour interpolated.
-  r = test::run_cli("validate " + q(dir / "rec") + " --sections " + q(dir / "sections.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("valid:"), std::string::npos) << r.out;
-  r = test::run_cli("evaluate " + q(dir / "rec") + " --truth " + q(dir / "truth.nrrd") + " --json " +
-                    q(dir / "evaluation.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-
-  const auto e = nlohmann::json::parse(test::slurp(dir / "evaluation.json"));
+  const std::string truth = " --truth " + q(dir / "truth.nrrd");
+  nlohmann::json e;
+  std::string report;
+  ASSERT_NO_FATAL_FAILURE(
+      validate_and_evaluate(dir / "rec", dir / "sections.json", truth, dir / "evaluation.json", e, &report));
   EXPECT_EQ(e.at("truth_labels").get<int>(), 3);
   EXPECT_EQ(e.at("rasterize").at("overlap_voxels").get<long>(), 0);
   EXPECT_EQ(e.at("rasterize").at("bad_winding_voxels").get<long>(), 0);
   const double mean = e.at("mean_dice").get<double>();
-  EXPECT_GT(mean, c.dice_floor) << r.out;
+  EXPECT_GT(mean, c.dice_floor) << report;
   // Every label is found (none swallowed by a neighbour): Dice > 0.4 for each (smallest measured: 0.58).
   for (const auto& l : e.at("labels")) EXPECT_GT(l.at("dice").get<double>(), 0.4) << l.dump();
-  std::cout << "[ measured ] " << c.name << ": mean Dice " << mean << "\n" << r.out;
+  std::cout << "[ measured ] " << c.name << ": mean Dice " << mean << "\n" << report;
 
   // Fairing is accuracy-safe (issue 5, docs/fairing.md "Displacement bound"): the default
   // light fairing of the same partition stays valid and is not less accurate than it.
   r = test::run_cli("-q fair " + q(dir / "rec") + " -o " + q(dir / "faired"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = test::run_cli("validate " + q(dir / "faired") + " --sections " + q(dir / "sections.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  r = test::run_cli("evaluate " + q(dir / "faired") + " --truth " + q(dir / "truth.nrrd") + " --json " +
-                    q(dir / "evaluation_faired.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto f = nlohmann::json::parse(test::slurp(dir / "evaluation_faired.json"));
+  nlohmann::json f;
+  ASSERT_NO_FATAL_FAILURE(validate_and_evaluate(dir / "faired", dir / "sections.json", truth,
+                                                dir / "evaluation_faired.json", f, &report));
   auto mean_msd = [](const nlohmann::json& j) {
     double sum = 0;
     for (const auto& l : j.at("labels")) sum += l.at("mean_surface_distance_mm").get<double>();
     return sum / static_cast<double>(j.at("labels").size());
   };
-  EXPECT_GE(f.at("mean_dice").get<double>(), mean) << r.out;
-  EXPECT_LE(mean_msd(f), mean_msd(e)) << r.out;
+  EXPECT_GE(f.at("mean_dice").get<double>(), mean) << report;
+  EXPECT_LE(mean_msd(f), mean_msd(e)) << report;
   std::cout << "[ measured ] " << c.name << " light: mean Dice " << f.at("mean_dice").get<double>()
             << ", mean surface distance " << mean_msd(e) << " -> " << mean_msd(f) << " mm\n";
   fs::remove_all(dir);
@@ -124,25 +132,22 @@ TEST(MeshPipeline, SlicedMeshesReconstructAndScoreAgainstTheMeshesThemselves) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = test::run_cli("-q reconstruct " + q(dir / "s.json") + " -o " + q(dir / "rec") + " --fair none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = test::run_cli("validate " + q(dir / "rec") + " --sections " + q(dir / "s.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  r = test::run_cli("evaluate " + q(dir / "rec") + truth + " --spacing 0.5 --within-box --json " + q(dir / "e.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto e = nlohmann::json::parse(test::slurp(dir / "e.json"));
+  nlohmann::json e;
+  std::string report;
+  ASSERT_NO_FATAL_FAILURE(validate_and_evaluate(dir / "rec", dir / "s.json", truth + " --spacing 0.5 --within-box",
+                                                dir / "e.json", e, &report));
   EXPECT_EQ(e.at("truth_labels").get<int>(), 2);
   // Prisms along z sliced along z: the reconstruction is the two boxes up to the half-pixel
   // simplification and the box margin above and below the block.
   for (const auto& l : e.at("labels")) EXPECT_GT(l.at("dice").get<double>(), 0.99) << l.dump();  // measured 1.0000
-  std::cout << "[ measured ] nested boxes: mean Dice " << e.at("mean_dice").get<double>() << "\n" << r.out;
+  std::cout << "[ measured ] nested boxes: mean Dice " << e.at("mean_dice").get<double>() << "\n" << report;
   // Light fairing keeps the straight prism walls (unbounded Taubin lost half of label 1:
   // mean Dice 0.595; docs/fairing.md): valid, and every label still above 0.99.
   r = test::run_cli("-q fair " + q(dir / "rec") + " -o " + q(dir / "faired"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = test::run_cli("validate " + q(dir / "faired") + " --sections " + q(dir / "s.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  r = test::run_cli("evaluate " + q(dir / "faired") + truth + " --spacing 0.5 --within-box --json " + q(dir / "ef.json"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto ef = nlohmann::json::parse(test::slurp(dir / "ef.json"));
+  nlohmann::json ef;
+  ASSERT_NO_FATAL_FAILURE(validate_and_evaluate(dir / "faired", dir / "s.json", truth + " --spacing 0.5 --within-box",
+                                                dir / "ef.json", ef));
   for (const auto& l : ef.at("labels")) EXPECT_GT(l.at("dice").get<double>(), 0.99) << l.dump();  // measured 1.0000
   std::cout << "[ measured ] nested boxes, light: mean Dice " << ef.at("mean_dice").get<double>() << "\n";
 

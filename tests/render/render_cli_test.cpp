@@ -37,6 +37,30 @@ Rgb pixel(vtkImageData* img, int x, int y) {
   return {p[0], p[1], p[2]};
 }
 
+/// Reddish / bluish pixels in the left and right halves of a PNG, and its size.
+struct Counts { int red_left = 0, red_right = 0, blue_left = 0, blue_right = 0, width = 0, height = 0; };
+
+Counts count_colours(const fs::path& png) {
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(png.string().c_str());
+  reader->Update();
+  vtkImageData* img = reader->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  Counts n;
+  n.width = dims[0];
+  n.height = dims[1];
+  for (int y = 0; y < dims[1]; ++y)
+    for (int x = 0; x < dims[0]; ++x) {
+      const Rgb c = pixel(img, x, y);
+      const bool red = c.r > 2 * c.b + 20 && c.r > 2 * c.g + 20;
+      const bool blue = c.b > 2 * c.r + 20 && c.b > c.g + 20;
+      (x < dims[0] / 2 ? n.red_left : n.red_right) += red;
+      (x < dims[0] / 2 ? n.blue_left : n.blue_right) += blue;
+    }
+  return n;
+}
+
 }  // namespace
 
 TEST(RenderCli, DrawsEachLabelInItsColourHeadless) {
@@ -59,29 +83,15 @@ TEST(RenderCli, DrawsEachLabelInItsColourHeadless) {
                          "' --view coronal --width 400 --height 300 --no-legend --sections");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(fs::exists(png));
-  vtkNew<vtkPNGReader> reader;
-  reader->SetFileName(png.string().c_str());
-  reader->Update();
-  vtkImageData* img = reader->GetOutput();
-  int dims[3];
-  img->GetDimensions(dims);
-  ASSERT_EQ(dims[0], 400);
-  ASSERT_EQ(dims[1], 300);
+  const Counts n = count_colours(png);
+  ASSERT_EQ(n.width, 400);
+  ASSERT_EQ(n.height, 300);
   // Coronal view in LPS: patient left (+x) on the picture's right. Box 1 (x 0..10) is on the
   // left half, box 2 (x 20..30) on the right half; count reddish / bluish pixels per half.
-  int red_left = 0, blue_right = 0, red_right = 0, blue_left = 0;
-  for (int y = 0; y < dims[1]; ++y)
-    for (int x = 0; x < dims[0]; ++x) {
-      const Rgb c = pixel(img, x, y);
-      const bool red = c.r > 2 * c.b + 20 && c.r > 2 * c.g + 20;
-      const bool blue = c.b > 2 * c.r + 20 && c.b > c.g + 20;
-      (x < dims[0] / 2 ? red_left : red_right) += red;
-      (x < dims[0] / 2 ? blue_left : blue_right) += blue;
-    }
-  EXPECT_GT(red_left, 2000);
-  EXPECT_GT(blue_right, 2000);
-  EXPECT_LT(red_right, red_left / 20);
-  EXPECT_LT(blue_left, blue_right / 20);
+  EXPECT_GT(n.red_left, 2000);
+  EXPECT_GT(n.blue_right, 2000);
+  EXPECT_LT(n.red_right, n.red_left / 20);
+  EXPECT_LT(n.blue_left, n.blue_right / 20);
 }
 
 TEST(RenderCli, RejectsAFolderWithoutSurfaces) {
@@ -119,27 +129,6 @@ meshing::PolygonSoup two_cube_cells() {
     }
   }
   return s;
-}
-
-struct Counts { int red_left = 0, red_right = 0, blue_left = 0, blue_right = 0; };
-
-Counts count_colours(const fs::path& png) {
-  vtkNew<vtkPNGReader> reader;
-  reader->SetFileName(png.string().c_str());
-  reader->Update();
-  vtkImageData* img = reader->GetOutput();
-  int dims[3];
-  img->GetDimensions(dims);
-  Counts n;
-  for (int y = 0; y < dims[1]; ++y)
-    for (int x = 0; x < dims[0]; ++x) {
-      const Rgb c = pixel(img, x, y);
-      const bool red = c.r > 2 * c.b + 20 && c.r > 2 * c.g + 20;
-      const bool blue = c.b > 2 * c.r + 20 && c.b > c.g + 20;
-      (x < dims[0] / 2 ? n.red_left : n.red_right) += red;
-      (x < dims[0] / 2 ? n.blue_left : n.blue_right) += blue;
-    }
-  return n;
 }
 
 }  // namespace
