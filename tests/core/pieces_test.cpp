@@ -395,8 +395,10 @@ TEST(BuildPieces, ConvexPartialSectionPieceCountIsLinearInEdgesAndStrips) {
   for (const auto& p : im.parts) (p.offset ? outside : inside)++;
   std::cout << "[counts] 40-gon K + crossing disk: " << inside << " image parts, " << outside
             << " exterior parts, " << fp.pieces.size() - 6 << " pieces\n";
-  // Pieces ignore labels: convex K is one part (2 pieces), one exterior face per edge (3 each).
-  EXPECT_EQ(fp.pieces.size() - 6, 2u + 3u * 40u);
+  // Pieces ignore labels. tau = max(h, -h, a_e/w) is a maximum of m + 2 affine functions
+  // (DESIGN.md §3): one piece where h is the maximum (over K and every face), one for -h,
+  // one wedge { |h| <= a_e/w } per exterior face (one face per edge).
+  EXPECT_EQ(fp.pieces.size() - 6, 2u + 40u);
   EXPECT_EQ(fp.images[0].polygons.size(), inside + outside);
   EXPECT_LE(outside, 40u + 2u);
   EXPECT_GE(outside, 40u);  // every edge's face meets D here

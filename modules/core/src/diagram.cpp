@@ -34,8 +34,22 @@ struct InsertedPiece {
 /// winner region c ∩ Ω ∩ {f < g for every owner g} is not full-dimensional. `diffs` holds
 /// {f <= g} for c.owner, then for each co-owner. `label_on_cell(poly)` is the label the
 /// piece carries on all of poly, or -1 (internal/label_cells.h).
+/// Whether c may meet Ω's interior (no halfspace of Ω excludes all of c); `bounds`
+/// receives Ω's halfspaces that do not contain all of c.
+bool meets_omega(const ConvexPolyhedron& c, const InsertedPiece& ip, const PlaneTable& t,
+                 std::vector<OrientedPlane>& bounds) {
+  for (const auto& b : ip.omega) {
+    const int s = side_of(c, b, t);
+    if (s > 0) return false;  // c misses Ω's interior
+    if (s == 0) bounds.push_back(b);
+  }
+  return true;
+}
+
+/// `bounds`: from meets_omega (true).
 template <class LabelOn>
 std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const InsertedPiece& ip,
+                                                    const std::vector<OrientedPlane>& bounds,
                                                     const std::vector<Difference>& diffs,
                                                     const PlaneTable& t, LabelOn&& label_on_cell) {
   std::vector<OrientedPlane> cut;  // the halfspaces {f < g} that do not contain all of c
@@ -45,12 +59,6 @@ std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const 
     const int s = side_of(c.poly, d.h, t);
     if (s > 0) return std::nullopt;  // f >= g on all of c
     if (s == 0) cut.push_back(d.h);
-  }
-  std::vector<OrientedPlane> bounds;  // Ω's halfspaces that do not contain all of c
-  for (const auto& b : ip.omega) {
-    const int s = side_of(c.poly, b, t);
-    if (s > 0) return std::nullopt;  // c misses Ω's interior
-    if (s == 0) bounds.push_back(b);
   }
   // Envelope: every owner of c and the new piece carry one label on all of c ∩ Ω.
   // Box faces never join: inserted first, they cut the box into its six pyramids (one
@@ -142,11 +150,37 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     return r;
   };
 
+  // Pieces of one section with the same affine arrival time (every upper piece h >= a/w
+  // has tau = h, every lower one -h, the convex parts of one exterior-skeleton face share
+  // a/w) are one owner: the cell's time and label (the section's image) are the same
+  // whichever of them owns it, a later one never takes a cell from an earlier one (tie),
+  // and cells of one owner merge (cell_merge.h). As distinct owners they cut the diagram
+  // along every piece boundary for nothing. owner_of[pi] = the first such piece (with the
+  // same Piece::label: hand-made pieces without an image carry their own label).
+  std::vector<int> owner_of(pieces.size());
+  {
+    std::map<int, std::vector<int>> reps;  // section -> distinct-time pieces so far
+    for (std::size_t pi = 0; pi < pieces.size(); ++pi) {
+      const Piece& p = pieces[pi];
+      owner_of[pi] = static_cast<int>(pi);
+      if (p.section < 0) continue;  // box faces: one piece each
+      auto& r = reps[p.section];
+      for (int q : r)
+        if (pieces[std::size_t(q)].label == p.label && pieces[std::size_t(q)].tau_const == p.tau_const &&
+            pieces[std::size_t(q)].tau_grad == p.tau_grad) {
+          owner_of[pi] = q;
+          break;
+        }
+      if (owner_of[pi] == static_cast<int>(pi)) r.push_back(owner_of[pi]);
+    }
+  }
+
   // Inserts piece pi (nothing if it is not full-dimensional or wins nowhere).
   auto insert_piece = [&](std::size_t pi) {
     const Piece& piece = pieces[pi];
     InsertedPiece ip;
-    ip.index = static_cast<int>(pi);
+    std::vector<std::vector<OrientedPlane>> bounds;  // per candidate: Ω's cutting halfspaces
+    ip.index = owner_of[pi];
     ip.section = piece.section;
     // Exact Ω: drop pieces that are not full-dimensional.
     ConvexPolyhedron omega = box_poly;
@@ -168,6 +202,26 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     std::vector<std::size_t> candidates;
     for (std::size_t ci = 0; ci < d.cells.size(); ++ci)
       if (overlaps(d.cells[ci].poly.bbox, ip.bbox)) candidates.push_back(ci);
+    // Ω first: its planes are interned already, and most boxes that overlap miss Ω (fan
+    // phantom: 95% of 1.3M candidates change nothing); the time differences, interned
+    // (an exact evaluation each), only for the cells that meet it.
+    {
+      std::vector<std::vector<OrientedPlane>> b(candidates.size());
+      std::vector<char> meets(candidates.size());
+      parallel_for(candidates.size(), threads, [&](std::size_t k) {
+        meets[k] = meets_omega(d.cells[candidates[k]].poly, ip, d.planes, b[k]);
+      });
+      std::size_t n = 0;
+      for (std::size_t k = 0; k < candidates.size(); ++k)
+        if (meets[k]) {
+          candidates[n] = candidates[k];
+          if (n != k) b[n] = std::move(b[k]);
+          ++n;
+        }
+      candidates.resize(n);
+      b.resize(n);
+      bounds.swap(b);
+    }
     if (candidates.empty()) return;
     // Differences are interned here (the plane table is not thread-safe for intern()).
     std::vector<std::vector<Difference>> diffs(candidates.size());
@@ -179,7 +233,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
 
     std::vector<std::optional<std::vector<DiagramCell>>> out(candidates.size());
     parallel_for(candidates.size(), threads, [&](std::size_t k) {
-      out[k] = insert_into(d.cells[candidates[k]], ip, diffs[k], d.planes, [&](const ConvexPolyhedron& p) {
+      out[k] = insert_into(d.cells[candidates[k]], ip, bounds[k], diffs[k], d.planes, [&](const ConvexPolyhedron& p) {
         return uniform_piece_label(p, piece, images);
       });
     });

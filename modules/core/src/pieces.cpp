@@ -141,8 +141,9 @@ struct Assembler {
     return CGAL::Bbox_3(lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
   }
 
+  template <class Extra>
   void emit(int section, sections::Label label, const std::vector<Affine3>& prism,
-            std::initializer_list<Affine3> extra, const Affine3& tau, const CGAL::Bbox_3& bb) {
+            const Extra& extra, const Affine3& tau, const CGAL::Bbox_3& bb) {
     Piece p;
     p.section = section;
     p.label = label;
@@ -164,8 +165,9 @@ struct Assembler {
     // E_Q: labelled convex polygons (image on K, label strips outside K).
     std::vector<LabelledConvex2> labelled = std::move(img.inside);
     std::vector<LabelledConvex2> faces;  // affine-tau parts outside K
+    bool convex_max = false;             // a = max(0, max of the faces' offsets) on D
     if (sec.known) {
-      auto ext = extend_image(sec, img.boundaries, D, &faces);
+      auto ext = extend_image(sec, img.boundaries, D, &faces, &convex_max);
       labelled.insert(labelled.end(), std::make_move_iterator(ext.begin()), std::make_move_iterator(ext.end()));
     }
     image.section = index;
@@ -234,15 +236,52 @@ struct Assembler {
     };
     auto emit_known = [&](const Ring2E& ring) {
       const auto prism = prism_of(ring);
-      emit(index, 0, prism, {neg(H)}, H, prism_bbox(f, ring, IA(0), hhi));
-      emit(index, 0, prism, {H}, neg(H), prism_bbox(f, ring, hlo, IA(0)));
+      emit(index, 0, prism, std::array<Affine3, 1>{neg(H)}, H, prism_bbox(f, ring, IA(0), hhi));
+      emit(index, 0, prism, std::array<Affine3, 1>{H}, neg(H), prism_bbox(f, ring, hlo, IA(0)));
     };
+    // a/w on a face of the exterior (affine there), and its rigorous upper bound.
+    auto offset_over_w = [&](const LabelledConvex2& part, IA* sup) {
+      const Affine2& a = *part.offset;
+      double amax = 0;
+      for (const auto& p : part.ring) amax = std::max(amax, IA(CGAL::to_interval(a(p))).sup());
+      *sup = IA(amax) / IA(opt.extension_speed);
+      return lift(f, Affine2{a.a / w, a.b / w, a.c / w});
+    };
+    // The wedge piece of one exterior face: { |h| <= a/w }, tau = a/w.
+    auto emit_wedge = [&](const LabelledConvex2& part) {
+      IA aw;
+      const Affine3 A = offset_over_w(part, &aw);
+      emit(index, 0, prism_of(part.ring), std::array<Affine3, 2>{sub(H, A), sub(neg(H), A)}, A,
+           prism_bbox(f, part.ring, IA(-aw.sup()), IA(aw.sup())));
+    };
+    if (convex_max) {
+      // Convex K: tau = max(h, -h, a_e/w over the exterior faces e) on the prism over D, a
+      // maximum of m + 2 affine functions (DESIGN.md §3: m + 2 pieces for m edges). The
+      // region where h is the maximum, { h >= 0, h >= a_e/w for all e }, is ONE convex
+      // piece over K and every face (so is the one of -h); only the wedges { |h| <= a_e/w }
+      // remain per face. The per-face pieces (3 per face, 2 over K) had the same tau = h
+      // on each of their upper parts, but as different owners they cut the diagram along
+      // every face boundary for nothing (fan phantom: 1,348 pieces, 30k cells).
+      std::vector<Affine3> up{neg(H)}, down{H};
+      for (const auto& part : faces) {
+        IA aw;
+        const Affine3 A = offset_over_w(part, &aw);
+        up.push_back(sub(A, H));    // a_e/w - h <= 0
+        down.push_back(add(A, H));  // a_e/w + h <= 0
+      }
+      const auto prism = prism_of(D);
+      emit(index, 0, prism, up, H, prism_bbox(f, D, IA(0), hhi));
+      emit(index, 0, prism, down, neg(H), prism_bbox(f, D, hlo, IA(0)));
+      for (const auto& part : faces) emit_wedge(part);
+      return;
+    }
     if (!sec.known) {
       emit_known(D);  // a full section: two pieces over all of D
       return;
     }
-    // Convex K: one piece pair over K ∩ D (the labels-ignoring Hertel–Mehlhorn parts still
-    // follow the region vertices); otherwise those parts.
+    // Nonconvex exterior (the skeleton path), but K itself convex: one piece pair over
+    // K ∩ D (the labels-ignoring Hertel–Mehlhorn parts still follow the region vertices);
+    // otherwise those parts.
     std::vector<Ring2E> known_parts = std::move(img.known_parts);
     if (sec.known->size() == 1 && (*sec.known)[0].holes.empty()) {
       Ring2E k;
@@ -261,16 +300,12 @@ struct Assembler {
     }
     for (const auto& ring : known_parts) emit_known(ring);
     for (const auto& part : faces) {
+      IA aw;
+      const Affine3 A = offset_over_w(part, &aw);
       const auto prism = prism_of(part.ring);
-      const Affine2& a = *part.offset;
-      const Affine3 A = lift(f, Affine2{a.a / w, a.b / w, a.c / w});  // a/w
-      double amax = 0;
-      for (const auto& p : part.ring) amax = std::max(amax, IA(CGAL::to_interval(a(p))).sup());
-      const IA aw = IA(amax) / IA(opt.extension_speed);
-      emit(index, 0, prism, {sub(A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
-      emit(index, 0, prism, {add(A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
-      emit(index, 0, prism, {sub(H, A), sub(neg(H), A)}, A,
-           prism_bbox(f, part.ring, IA(-aw.sup()), IA(aw.sup())));
+      emit(index, 0, prism, std::array<Affine3, 1>{sub(A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
+      emit(index, 0, prism, std::array<Affine3, 1>{add(A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
+      emit_wedge(part);
     }
   }
 };

@@ -107,10 +107,15 @@ std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>
 std::vector<LabelledConvex2> extend_image(const sections::Section& sec,
                                           const std::vector<KnownPolygonRuns>& boundaries,
                                           const Ring2E& domain,
-                                          std::vector<LabelledConvex2>* faces) {
+                                          std::vector<LabelledConvex2>* faces,
+                                          bool* convex_max) {
+  if (convex_max) *convex_max = false;
   if (boundaries.size() == 1 && boundaries[0].holes.empty()) {
     const auto edges = straight_edges(boundaries[0].outer);
-    if (is_convex_ring(edges)) return extend_image_convex(edges, domain, faces);
+    if (is_convex_ring(edges)) {
+      if (convex_max) *convex_max = true;
+      return extend_image_convex(edges, domain, faces);
+    }
   }
   return extend_image_skeleton(sec, boundaries, domain, faces);
 }

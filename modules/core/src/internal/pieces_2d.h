@@ -70,10 +70,12 @@ Ring2E normalize_convex(const Ring2E& poly);
 /// { a_e >= a_j for all j }, cut into strips perpendicular to e through its label changes.
 /// Otherwise: exterior straight skeleton of K, recomputed exactly (docs/core-fronts.md).
 /// `faces` (optional) receives the convex parts before the cut into label strips (offset set,
-/// label meaningless): the affine-tau pieces outside K.
+/// label meaningless): the affine-tau pieces outside K. `convex_max` (optional) is set to
+/// whether K took the convex path, i.e. a = max(0, max over the faces' offsets) on all of D.
 std::vector<LabelledConvex2> extend_image(const sections::Section& sec,
                                           const std::vector<KnownPolygonRuns>& boundaries,
                                           const Ring2E& domain,
-                                          std::vector<LabelledConvex2>* faces = nullptr);
+                                          std::vector<LabelledConvex2>* faces = nullptr,
+                                          bool* convex_max = nullptr);
 
 }  // namespace xsect::core::internal
