@@ -1,9 +1,11 @@
 // `xsect reconstruct INPUT -o OUTDIR`: labelled sections -> labelled meshes + report.json.
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "xsect/command.h"
@@ -191,7 +193,10 @@ Register reg{30, [](CLI::App& app) -> std::function<int()> {
       ->capture_default_str();
   rc->add_option("--format", args->formats, "label surface formats: stl,ply,obj,vtp")
       ->capture_default_str();
-  rc->add_option("--threads", args->opt.threads, "worker threads")
+  // Default: every core of the machine (the output does not depend on the count).
+  args->opt.threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
+  rc->add_option("--threads", args->opt.threads,
+                 "worker threads (default: the machine's cores; the output does not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   rc->add_option("--labelmap", args->labelmap,
