@@ -172,50 +172,54 @@ KnownImage2 label_known_region(const sections::Section& sec, const Ring2E& domai
   }
 
   // Components of faces connected through unconstrained edges; one representative point each.
-  int ncomp = 0;
-  std::vector<FH> stack;
-  for (FH f : cdt.finite_face_handles()) {
-    if (f->info().comp >= 0) continue;
-    const int c = ncomp++;
-    f->info().comp = c;
-    stack.push_back(f);
-    const Point2E rep = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(),
-                                       f->vertex(2)->point());
-    FaceInfo proto;
-    proto.comp = c;
-    proto.in_d = strictly_inside(domain, rep);
-    for (const auto& k : known)
-      if (inside(k, rep)) proto.in_k = true;
-    if (proto.in_k) {
-      int found = -1;
-      for (std::size_t r = 0; r < regions.size(); ++r) {
-        if (!inside(regions[r], rep)) continue;
-        if (found >= 0)
-          throw InputError("", sec.id, "regions",
-                           "regions " + std::to_string(found) + " and " + std::to_string(r) +
-                               " overlap",
-                           "regions of one section must not overlap; adjacent regions share edges");
-        found = int(r);
+  // `with_regions`: also the label of each component (and the overlap check).
+  auto classify = [&](Cdt& cdt, bool with_regions) {
+    int ncomp = 0;
+    std::vector<FH> stack;
+    for (FH f : cdt.finite_face_handles()) {
+      if (f->info().comp >= 0) continue;
+      const int c = ncomp++;
+      f->info().comp = c;
+      stack.push_back(f);
+      const Point2E rep = CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(),
+                                         f->vertex(2)->point());
+      FaceInfo proto;
+      proto.comp = c;
+      proto.in_d = strictly_inside(domain, rep);
+      for (const auto& k : known)
+        if (inside(k, rep)) proto.in_k = true;
+      if (proto.in_k && with_regions) {
+        int found = -1;
+        for (std::size_t r = 0; r < regions.size(); ++r) {
+          if (!inside(regions[r], rep)) continue;
+          if (found >= 0)
+            throw InputError("", sec.id, "regions",
+                             "regions " + std::to_string(found) + " and " + std::to_string(r) +
+                                 " overlap",
+                             "regions of one section must not overlap; adjacent regions share edges");
+          found = int(r);
+        }
+        proto.label = found >= 0 ? sec.regions[std::size_t(found)].label : 0;
       }
-      proto.label = found >= 0 ? sec.regions[std::size_t(found)].label : 0;
-    }
-    while (!stack.empty()) {
-      FH g = stack.back();
-      stack.pop_back();
-      g->info() = proto;
-      for (int i = 0; i < 3; ++i) {
-        FH nb = g->neighbor(i);
-        if (cdt.is_infinite(nb) || nb->info().comp >= 0 || cdt.is_constrained({g, i})) continue;
-        nb->info().comp = c;
-        stack.push_back(nb);
+      while (!stack.empty()) {
+        FH g = stack.back();
+        stack.pop_back();
+        g->info() = proto;
+        for (int i = 0; i < 3; ++i) {
+          FH nb = g->neighbor(i);
+          if (cdt.is_infinite(nb) || nb->info().comp >= 0 || cdt.is_constrained({g, i})) continue;
+          nb->info().comp = c;
+          stack.push_back(nb);
+        }
       }
     }
-  }
+  };
+  classify(cdt, true);
 
   // Hertel–Mehlhorn: merge kept triangles (of the same label if `by_label`) while the
   // union stays convex.
-  auto kept = [&](FH f) { return !cdt.is_infinite(f) && f->info().in_k && f->info().in_d; };
-  auto merge_convex = [&](bool by_label) {
+  auto merge_convex = [&](Cdt& cdt, bool by_label) {
+    auto kept = [&](FH f) { return !cdt.is_infinite(f) && f->info().in_k && f->info().in_d; };
     std::vector<std::vector<VH>> polys;
     std::vector<int> parent;
     for (FH f : cdt.finite_face_handles()) {
@@ -273,8 +277,22 @@ KnownImage2 label_known_region(const sections::Section& sec, const Ring2E& domai
   };
 
   KnownImage2 out;
-  for (auto& [r, l] : merge_convex(true)) out.inside.push_back({std::move(r), l, std::nullopt});
-  for (auto& rl : merge_convex(false)) out.known_parts.push_back(std::move(rl.first));
+  for (auto& [r, l] : merge_convex(cdt, true)) out.inside.push_back({std::move(r), l, std::nullopt});
+  // Convex parts of K ∩ D alone (for the front pieces, which ignore labels): from a
+  // triangulation of D and K's rings only, so the parts do not follow the region vertices
+  // inside K (fan phantom frames: ~19 parts of the image's triangulation, 3–6 of K's own).
+  if (full) {
+    out.known_parts.push_back(domain);
+  } else {
+    Cdt kcdt;
+    kcdt.insert_constraint(domain.begin(), domain.end(), /*close=*/true);
+    for (const auto& k : known) {
+      kcdt.insert_constraint(k.outer.begin(), k.outer.end(), /*close=*/true);
+      for (const auto& h : k.holes) kcdt.insert_constraint(h.begin(), h.end(), /*close=*/true);
+    }
+    classify(kcdt, false);
+    for (auto& rl : merge_convex(kcdt, false)) out.known_parts.push_back(std::move(rl.first));
+  }
 
   // Labels along the boundary of K (partial sections), from the face left of each sub-edge.
   if (!full) {
