@@ -279,26 +279,8 @@ struct Assembler {
       emit_known(D);  // a full section: two pieces over all of D
       return;
     }
-    // Nonconvex exterior (the skeleton path), but K itself convex: one piece pair over
-    // K ∩ D (the labels-ignoring Hertel–Mehlhorn parts still follow the region vertices);
-    // otherwise those parts.
-    std::vector<Ring2E> known_parts = std::move(img.known_parts);
-    if (sec.known->size() == 1 && (*sec.known)[0].holes.empty()) {
-      Ring2E k;
-      for (const auto& p : (*sec.known)[0].outer) k.emplace_back(p.x, p.y);
-      if (CGAL::orientation_2(k.begin(), k.end(), K()) == CGAL::CLOCKWISE) std::reverse(k.begin(), k.end());
-      k = normalize_convex(k);
-      bool convex = k.size() >= 3;
-      for (std::size_t i = 0; convex && i < k.size(); ++i)
-        convex = CGAL::orientation(k[i], k[(i + 1) % k.size()], k[(i + 2) % k.size()]) == CGAL::LEFT_TURN;
-      if (convex) {
-        for (std::size_t i = 0, n = D.size(); i < n && !k.empty(); ++i)
-          k = clip_convex(k, left_of(D[i], D[(i + 1) % n]));
-        known_parts.clear();
-        if (!k.empty()) known_parts.push_back(std::move(k));
-      }
-    }
-    for (const auto& ring : known_parts) emit_known(ring);
+    // Two pieces per convex part of K ∩ D (K's own parts: label_known_region).
+    for (const auto& ring : img.known_parts) emit_known(ring);
     for (const auto& part : faces) {
       IA aw;
       const Affine3 A = offset_over_w(part, &aw);

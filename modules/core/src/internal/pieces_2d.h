@@ -43,7 +43,9 @@ struct KnownPolygonRuns {
 /// Result of labelling the image inside the known region.
 struct KnownImage2 {
   std::vector<LabelledConvex2> inside;       ///< convex parts of K ∩ D, one label each
-  std::vector<Ring2E> known_parts;           ///< convex parts of K ∩ D ignoring labels
+  /// Convex parts of K ∩ D from a triangulation of D and K's rings alone (labels and region
+  /// vertices inside K ignored; one part for convex K); D itself for a full section.
+  std::vector<Ring2E> known_parts;
   std::vector<KnownPolygonRuns> boundaries;  ///< empty for a full section
 };
 
