@@ -6,7 +6,6 @@
 #include <optional>
 #include <unordered_map>
 #include <tuple>
-#include <unordered_set>
 
 #include "internal/cell_merge.h"
 #include "internal/diagram_parallel.h"
@@ -58,7 +57,8 @@ std::vector<char> loop_mask(const ConvexPolyhedron& p, int f) {
 }
 
 struct FaceEntry {
-  int plane, owner;
+  int plane;
+  std::uint64_t owner;  ///< owner key (owner_key)
   std::int32_t label;
   bool flip;
   int cell, face, nverts;
@@ -69,59 +69,106 @@ struct Pair {
   int a, fa, b, fb;  // a < b (cell indices)
 };
 
+std::uint64_t mix(std::uint64_t h, std::uint64_t x) {  // splitmix64 step over h ^ x
+  std::uint64_t z = h ^ (x + 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+/// Cells merge only with the same owners: the owner piece, or for an envelope cell its
+/// owner set and known label (diagram_build.h). The key is the owner itself for a plain
+/// cell, else a hash of the set with the top bit set. Equal owners give equal keys; an
+/// equal key of two envelope cells is confirmed by same_owners (a hash may collide).
+std::uint64_t owner_key(const DiagramCell& c) {
+  if (c.co_owners.empty()) return std::uint64_t(std::uint32_t(c.owner));
+  std::uint64_t h = mix(std::uint64_t(std::uint32_t(c.owner)), std::uint64_t(std::uint32_t(c.uniform)));
+  for (int g : c.co_owners) h = mix(h, std::uint64_t(std::uint32_t(g)));
+  return h | (std::uint64_t(1) << 63);
+}
+
+bool same_owners(const DiagramCell& a, const DiagramCell& b) {
+  return a.owner == b.owner && a.co_owners == b.co_owners && (a.co_owners.empty() || a.uniform == b.uniform);
+}
+
+/// A set of 64-bit hash keys as a bitmap (one bit per key, by its low bits): no false
+/// negatives, a few false positives. Used only as a filter before the exact group
+/// comparison, where a false positive merely adds an index entry that pairs with nothing new.
+class KeyFilter {
+ public:
+  explicit KeyFilter(std::size_t expected) {
+    std::size_t bits = 64;
+    while (bits < 64 * expected) bits *= 2;
+    words_.assign(bits / 64, 0);
+    mask_ = bits - 1;
+  }
+  void insert(std::uint64_t k) { words_[(k & mask_) >> 6] |= std::uint64_t(1) << (k & 63); }
+  bool has(std::uint64_t k) const { return words_[(k & mask_) >> 6] >> (k & 63) & 1; }
+
+ private:
+  std::vector<std::uint64_t> words_;
+  std::uint64_t mask_ = 0;
+};
+
 /// Candidate pairs, sorted by (a, b, fa, fb), duplicates removed.
+/// Cost: O(C) hash lookups (one per cell: are its owners and label those of a cell not yet
+/// checked?), then faces of the cells that pass, a sweep per face group.
 std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
   // Only groups (plane, owner, label, face size) holding a face of an unchecked cell can
-  // give a new pair: index those alone.
-  using Key = std::tuple<int, int, std::int32_t, int>;
-  struct KeyHash {
-    std::size_t operator()(const Key& k) const {
-      std::size_t h = std::hash<int>()(std::get<0>(k));
-      for (std::size_t x : {std::size_t(std::get<1>(k)), std::size_t(std::get<2>(k)), std::size_t(std::get<3>(k))})
-        h = h * 1000003u ^ x;
-      return h;
-    }
+  // give a new pair: index those alone. Keys are hashed to 64 bits: a collision only adds
+  // entries to the index (the groups below compare the full key).
+  std::vector<std::uint64_t> okey(cells.size());
+  // wanted: the keys (with orientation) of the faces an unchecked cell could pair with, i.e.
+  // its own faces' keys with the opposite orientation. A face of a checked cell enters the
+  // index only if it is wanted; every face of an unchecked cell enters (it may pair with
+  // a checked cell's wanted face).
+  std::size_t nunchecked = 0, nfaces = 0;
+  for (const DiagramCell& c : cells)
+    if (!c.merge_checked) ++nunchecked, nfaces += c.poly.faces.size();
+  if (nunchecked == 0) return {};
+  KeyFilter live_cell(nunchecked), wanted(nfaces), found(nfaces);
+  auto cell_key = [&](std::size_t ci) { return mix(okey[ci], std::uint64_t(std::uint32_t(cells[ci].label))); };
+  auto face_key = [&](std::size_t ci, const PolyFace& f, bool flip) {
+    return mix(mix(cell_key(ci), std::uint64_t(std::uint32_t(f.plane.id)) << 1 | flip), f.loop.size());
   };
-  // Cells merge only with the same owners: the owner, or for an envelope cell its owner set
-  // and known label (diagram_build.h), numbered here.
-  std::vector<int> owners_id(cells.size());
-  {
-    std::map<std::tuple<int, std::vector<int>, std::int32_t>, int> ids;
-    for (std::size_t ci = 0; ci < cells.size(); ++ci) {
-      const DiagramCell& c = cells[ci];
-      if (c.co_owners.empty()) {
-        owners_id[ci] = c.owner;  // plain owners keep their piece index
-        continue;
-      }
-      auto it = ids.emplace(std::make_tuple(c.owner, c.co_owners, c.uniform), -2 - int(ids.size())).first;
-      owners_id[ci] = it->second;  // negative: never a piece index
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+    okey[ci] = owner_key(cells[ci]);
+    if (cells[ci].merge_checked) continue;
+    live_cell.insert(cell_key(ci));
+    for (const PolyFace& f : cells[ci].poly.faces) wanted.insert(face_key(ci, f, !f.plane.flip));
+  }
+  std::vector<FaceEntry> e;
+  auto add = [&](std::size_t ci, std::size_t fi) {
+    const ConvexPolyhedron& p = cells[ci].poly;
+    const PolyFace& f = p.faces[fi];
+    CGAL::Bbox_3 bb = approx_bbox(p.vertices[std::size_t(f.loop[0])]);
+    for (int v : f.loop) bb += approx_bbox(p.vertices[std::size_t(v)]);
+    e.push_back({f.plane.id, okey[ci], cells[ci].label, f.plane.flip, int(ci), int(fi),
+                 int(f.loop.size()), bb});
+  };
+  // Checked cells' wanted faces (their keys in `found`), then the unchecked cells' faces
+  // that can pair with one of them or with another unchecked cell's face.
+  std::vector<std::size_t> unchecked;
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+    if (!cells[ci].merge_checked) {
+      unchecked.push_back(ci);
+      continue;
+    }
+    if (!live_cell.has(cell_key(ci))) continue;
+    const ConvexPolyhedron& p = cells[ci].poly;
+    for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
+      const std::uint64_t k = face_key(ci, p.faces[fi], p.faces[fi].plane.flip);
+      if (!wanted.has(k)) continue;
+      found.insert(k);
+      add(ci, fi);
     }
   }
-  auto key_of = [&](std::size_t ci, const PolyFace& f) {
-    return Key(f.plane.id, owners_id[ci], cells[ci].label, int(f.loop.size()));
-  };
-  std::unordered_set<Key, KeyHash> live;
-  std::vector<char> live_plane;  // by plane id: a cheap first filter before the hash
-  for (std::size_t ci = 0; ci < cells.size(); ++ci)
-    if (!cells[ci].merge_checked)
-      for (const PolyFace& f : cells[ci].poly.faces) {
-        live.insert(key_of(ci, f));
-        if (std::size_t(f.plane.id) >= live_plane.size()) live_plane.resize(std::size_t(f.plane.id) + 1, 0);
-        live_plane[std::size_t(f.plane.id)] = 1;
-      }
-  std::vector<FaceEntry> e;
-  if (live.empty()) return {};
-  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+  for (std::size_t ci : unchecked) {
     const ConvexPolyhedron& p = cells[ci].poly;
     for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
       const PolyFace& f = p.faces[fi];
-      if (std::size_t(f.plane.id) >= live_plane.size() || !live_plane[std::size_t(f.plane.id)] ||
-          !live.count(key_of(ci, f)))
-        continue;
-      CGAL::Bbox_3 bb = p.vertices[std::size_t(f.loop[0])].bbox();
-      for (int v : f.loop) bb += p.vertices[std::size_t(v)].bbox();
-      e.push_back({f.plane.id, owners_id[ci], cells[ci].label, f.plane.flip, int(ci), int(fi),
-                   int(f.loop.size()), bb});
+      if (wanted.has(face_key(ci, f, f.plane.flip)) || found.has(face_key(ci, f, !f.plane.flip)))
+        add(ci, fi);
     }
   }
   auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
@@ -161,7 +208,8 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
         if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
         other[w++] = o;
         if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
-            !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked)) {
+            !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked) &&
+            same_owners(cells[std::size_t(e[o].cell)], cells[std::size_t(x.cell)])) {
           const FaceEntry& y = e[o];
           if (x.cell < y.cell) out.push_back({x.cell, x.face, y.cell, y.face});
           else out.push_back({y.cell, y.face, x.cell, x.face});

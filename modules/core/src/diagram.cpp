@@ -1,6 +1,6 @@
 // The exact minimization diagram of the front pieces (internal/diagram_build.h).
 #include <algorithm>
-#include <map>
+#include <cstdint>
 #include <optional>
 
 #include "internal/cell_merge.h"
@@ -30,26 +30,62 @@ struct InsertedPiece {
   CGAL::Bbox_3 bbox;                 ///< of the exact Ω
 };
 
-/// Inserts piece `ip` into cell `c`; returns the replacement cells, or nothing if the
-/// winner region c ∩ Ω ∩ {f < g for every owner g} is not full-dimensional. `diffs` holds
-/// {f <= g} for c.owner, then for each co-owner. `label_on_cell(poly)` is the label the
-/// piece carries on all of poly, or -1 (internal/label_cells.h).
+using IA = CGAL::Interval_nt<false>;  // callers protect the rounding mode
+
+/// Sign of the oriented plane `h` on all of `bb`, when the interval evaluation over the box
+/// decides it: +1 strictly positive everywhere on bb, -1 strictly negative, 0 unknown. The
+/// bbox of a cell is conservative (it holds the exact vertices) and the plane's interval
+/// approximation holds its exact coefficients, so +1 means every vertex is strictly on the
+/// positive side (side_of would be +1), -1 every vertex strictly on the negative side. A
+/// filter, not a tolerance: 0 leaves the decision to the exact side tests.
+/// \pre the FPU rounding mode is protected (CGAL::Protect_FPU_rounding).
+int box_sign(const CGAL::Bbox_3& bb, const K::Plane_3& h) {
+  const auto& H = CGAL::approx(h);
+  const IA s = H.a() * IA(bb.xmin(), bb.xmax()) + H.b() * IA(bb.ymin(), bb.ymax()) +
+               H.c() * IA(bb.zmin(), bb.zmax()) + H.d();
+  if (s.inf() > 0) return 1;
+  if (s.sup() < 0) return -1;
+  return 0;
+}
+
+/// What inserting a piece does to one cell.
+struct Insertion {
+  enum Kind { untouched, join, replace } kind = untouched;
+  std::vector<DiagramCell> parts;  ///< replace: the cells that take c's place (a partition of c)
+};
+
+/// Halfspaces of a candidate already known (by box_sign) to contain the whole cell: bit k
+/// for the k-th difference (owner, then co-owners), bit 32 + k for Ω's k-th bound.
+using KnownInside = std::uint64_t;
+
+/// Inserts piece `ip` into cell `c`. untouched: the winner region
+/// c ∩ Ω ∩ {f < g for every owner g} is not full-dimensional. join: c ⊂ Ω and the piece
+/// carries c's uniform label on all of c, so it becomes a co-owner (no geometry changes).
+/// replace: the cells that replace c. `diff_of[g]` holds {f <= g} for every owner g of c.
+/// `label_on_cell(poly)` is the label the piece carries on all of poly, or -1
+/// (internal/label_cells.h). The cell's polyhedron is clipped in place of a copy.
 template <class LabelOn>
-std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const InsertedPiece& ip,
-                                                    const std::vector<Difference>& diffs,
-                                                    const PlaneTable& t, LabelOn&& label_on_cell) {
+Insertion insert_into(const DiagramCell& c, const InsertedPiece& ip,
+                      const std::vector<Difference>& diff_of, KnownInside known,
+                      const PlaneTable& t, LabelOn&& label_on_cell) {
+  Insertion none;
   std::vector<OrientedPlane> cut;  // the halfspaces {f < g} that do not contain all of c
-  for (const Difference& d : diffs) {
-    if (d.kind == Difference::nowhere) return std::nullopt;
+  const std::size_t nowners = 1 + c.co_owners.size();
+  for (std::size_t k = 0; k < nowners; ++k) {
+    const Difference& d = diff_of[std::size_t(k == 0 ? c.owner : c.co_owners[k - 1])];
+    if (d.kind == Difference::nowhere) return none;
     if (d.kind == Difference::everywhere) continue;
+    if (k < 32 && (known >> k & 1)) continue;  // contains c (interval filter)
     const int s = side_of(c.poly, d.h, t);
-    if (s > 0) return std::nullopt;  // f >= g on all of c
+    if (s > 0) return none;  // f >= g on all of c
     if (s == 0) cut.push_back(d.h);
   }
   std::vector<OrientedPlane> bounds;  // Ω's halfspaces that do not contain all of c
-  for (const auto& b : ip.omega) {
+  for (std::size_t k = 0; k < ip.omega.size(); ++k) {
+    const OrientedPlane b = ip.omega[k];
+    if (k < 32 && (known >> (32 + k) & 1)) continue;
     const int s = side_of(c.poly, b, t);
-    if (s > 0) return std::nullopt;  // c misses Ω's interior
+    if (s > 0) return none;  // c misses Ω's interior
     if (s == 0) bounds.push_back(b);
   }
   // Envelope: every owner of c and the new piece carry one label on all of c ∩ Ω.
@@ -59,10 +95,9 @@ std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const 
   // against 1,234).
   const bool may_join = ip.section >= 0;
   if (may_join && c.uniform >= 0 && bounds.empty() && label_on_cell(c.poly) == c.uniform) {
-    // c ⊂ Ω: the piece joins the owners; no geometry changes.
-    DiagramCell joined = c;
-    joined.co_owners.push_back(ip.index);
-    return std::vector<DiagramCell>{std::move(joined)};
+    Insertion j;  // c ⊂ Ω: the piece joins the owners
+    j.kind = Insertion::join;
+    return j;
   }
   auto part = [&](ConvexPolyhedron&& p) {
     DiagramCell r;
@@ -72,40 +107,50 @@ std::optional<std::vector<DiagramCell>> insert_into(const DiagramCell& c, const 
     r.uniform = c.uniform;
     return r;
   };
-  std::vector<DiagramCell> parts;
-  ConvexPolyhedron cur = c.poly;
+  Insertion out;
+  out.kind = Insertion::replace;
+  std::vector<DiagramCell>& parts = out.parts;
+  // The current region: c's own polyhedron until the first clip (no copy).
+  std::optional<ConvexPolyhedron> owned;
+  const ConvexPolyhedron* cur = &c.poly;
+  auto keep_inside = [&](ClipResult& r) {
+    owned = std::move(*r.inside);
+    cur = &*owned;
+  };
   for (const auto& b : bounds) {
-    ClipResult r = clip(cur, b, t);
-    if (!r.inside) return std::nullopt;
+    ClipResult r = clip(*cur, b, t);
+    if (!r.inside) return none;
     if (r.outside) parts.push_back(part(std::move(*r.outside)));
-    cur = std::move(*r.inside);
+    keep_inside(r);
   }
-  if (may_join && c.uniform >= 0 && !bounds.empty() && label_on_cell(cur) == c.uniform) {
+  if (may_join && c.uniform >= 0 && !bounds.empty() && label_on_cell(*cur) == c.uniform) {
     // The piece joins the owners on c ∩ Ω, provided it wins somewhere there (else c would
     // be cut along Ω for nothing).
-    ConvexPolyhedron w = cur;
+    std::optional<ConvexPolyhedron> w;
+    const ConvexPolyhedron* wp = cur;
     for (const auto& h : cut) {
-      ClipResult r = clip(w, h, t);
-      if (!r.inside) return std::nullopt;
+      ClipResult r = clip(*wp, h, t);
+      if (!r.inside) return none;
       w = std::move(*r.inside);
+      wp = &*w;
     }
-    DiagramCell joined = part(std::move(cur));
+    DiagramCell joined = part(owned ? std::move(*owned) : ConvexPolyhedron(c.poly));
     joined.co_owners.push_back(ip.index);
     parts.push_back(std::move(joined));
-    return parts;
+    return out;
   }
   for (const auto& h : cut) {
-    ClipResult r = clip(cur, h, t);
-    if (!r.inside) return std::nullopt;
+    ClipResult r = clip(*cur, h, t);
+    if (!r.inside) return none;
     if (r.outside) parts.push_back(part(std::move(*r.outside)));
-    cur = std::move(*r.inside);
+    keep_inside(r);
   }
   DiagramCell winner;
-  winner.uniform = label_on_cell(cur);
-  winner.poly = std::move(cur);
+  winner.uniform = label_on_cell(*cur);
+  winner.poly = owned ? std::move(*owned) : c.poly;
   winner.owner = ip.index;
   parts.push_back(std::move(winner));
-  return parts;
+  return out;
 }
 
 }  // namespace
@@ -125,20 +170,25 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   }
   d.pieces_used = 1;
 
-  std::map<std::pair<int, int>, Difference> differences;
-  auto difference = [&](int f, int g) -> Difference {
-    auto it = differences.find({f, g});
-    if (it != differences.end()) return it->second;
+  // {f <= g} for the piece f being inserted, by owner g (filled for the owners met:
+  // `diff_piece[g] == f`). Interned sequentially (the plane table is not thread-safe for
+  // intern()), so the parallel part only reads.
+  const std::size_t np = pieces.size();
+  std::vector<Difference> diff_of(np);
+  std::vector<int> diff_piece(np, -1);
+  auto difference = [&](int f, int g) -> const Difference& {
+    Difference& r = diff_of[std::size_t(g)];
+    if (diff_piece[std::size_t(g)] == f) return r;
+    diff_piece[std::size_t(g)] = f;
     const K::Vector_3 grad = pieces[f].tau_grad - pieces[g].tau_grad;
     const FT c = pieces[f].tau_const - pieces[g].tau_const;
-    Difference r;
+    r = Difference{};
     if (grad == CGAL::NULL_VECTOR)
       r.kind = CGAL::is_negative(c) ? Difference::everywhere : Difference::nowhere;
     else {
       r.kind = Difference::plane;
       r.h = d.planes.intern(K::Plane_3(grad.x(), grad.y(), grad.z(), c));
     }
-    differences.emplace(std::make_pair(f, g), r);
     return r;
   };
 
@@ -165,49 +215,66 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     ++d.pieces_used;
     ip.bbox = omega.bbox;
 
+    // Cheap rejection of every cell, sequentially: bounding boxes, then the sign of Ω's
+    // bounds and of the differences {f <= g} over the cell's bounding box (interval
+    // arithmetic, box_sign). A cell rejected here is one the exact test would reject too;
+    // halfspaces found to contain the cell's box are not tested again.
     std::vector<std::size_t> candidates;
-    for (std::size_t ci = 0; ci < d.cells.size(); ++ci)
-      if (overlaps(d.cells[ci].poly.bbox, ip.bbox)) candidates.push_back(ci);
-    if (candidates.empty()) return;
-    // Differences are interned here (the plane table is not thread-safe for intern()).
-    std::vector<std::vector<Difference>> diffs(candidates.size());
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      const DiagramCell& c = d.cells[candidates[k]];
-      diffs[k].push_back(difference(ip.index, c.owner));
-      for (int g : c.co_owners) diffs[k].push_back(difference(ip.index, g));
+    std::vector<KnownInside> known;
+    {
+      CGAL::Protect_FPU_rounding<true> guard;
+      for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
+        const DiagramCell& c = d.cells[ci];
+        if (!overlaps(c.poly.bbox, ip.bbox)) continue;
+        KnownInside in = 0;
+        bool reject = false;
+        // (No plane references kept across the loop: difference() may grow the table.)
+        for (std::size_t k = 0; k < ip.omega.size() && !reject; ++k) {
+          const int s = box_sign(c.poly.bbox, d.planes.oriented(ip.omega[k]));
+          reject = s > 0;
+          if (s < 0 && k < 32) in |= KnownInside(1) << (32 + k);
+        }
+        const std::size_t nowners = 1 + c.co_owners.size();
+        for (std::size_t k = 0; k < nowners && !reject; ++k) {
+          const Difference& df = difference(ip.index, k == 0 ? c.owner : c.co_owners[k - 1]);
+          if (df.kind == Difference::nowhere) reject = true;
+          if (df.kind != Difference::plane) continue;
+          const int s = box_sign(c.poly.bbox, d.planes.oriented(df.h));
+          reject = s > 0;
+          if (s < 0 && k < 32) in |= KnownInside(1) << k;
+        }
+        if (reject) continue;
+        candidates.push_back(ci);
+        known.push_back(in);
+      }
     }
+    if (candidates.empty()) return;
 
-    std::vector<std::optional<std::vector<DiagramCell>>> out(candidates.size());
+    std::vector<Insertion> out(candidates.size());
     parallel_for(candidates.size(), threads, [&](std::size_t k) {
-      out[k] = insert_into(d.cells[candidates[k]], ip, diffs[k], d.planes, [&](const ConvexPolyhedron& p) {
-        return uniform_piece_label(p, piece, images);
-      });
+      out[k] = insert_into(d.cells[candidates[k]], ip, diff_of, known[k], d.planes,
+                           [&](const ConvexPolyhedron& p) { return uniform_piece_label(p, piece, images); });
     });
 
-    bool any = false;
-    for (const auto& o : out) any |= o.has_value();
-    if (!any) return;
-    std::vector<DiagramCell> next;
-    next.reserve(d.cells.size() + candidates.size() * 2);
-    std::size_t k = 0;
-    for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
-      if (k < candidates.size() && candidates[k] == ci) {
-        if (out[k]) {
-          for (auto& part : *out[k]) next.push_back(std::move(part));
-          ++k;
-          continue;
-        }
-        ++k;
+    // In place: a changed cell's first part takes its slot, the others are appended (in
+    // candidate order: deterministic, independent of `threads`). No copy of the cells.
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      DiagramCell& c = d.cells[candidates[k]];
+      if (out[k].kind == Insertion::join) {
+        // The geometry is unchanged, so a merge check against the old neighbours still
+        // holds; new cells of the same owners are unchecked and will be tried.
+        c.co_owners.push_back(ip.index);
+      } else if (out[k].kind == Insertion::replace) {
+        std::vector<DiagramCell>& parts = out[k].parts;
+        c = std::move(parts[0]);
+        for (std::size_t j = 1; j < parts.size(); ++j) d.cells.push_back(std::move(parts[j]));
       }
-      next.push_back(std::move(d.cells[ci]));
     }
-    d.cells = std::move(next);
   };
 
   // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
   // has grown by half since the last merge, so the peak cell count drops too: same-owner
   // neighbours with a convex union become one cell (insertion splits cells, never joins).
-  const std::size_t np = pieces.size();
   std::size_t merged_count = d.cells.size();
   for (std::size_t pi = 1; pi < np; ++pi) {
     progress("diagram", double(pi) / double(np));

@@ -161,8 +161,8 @@ K::Point_3 three_plane_point(const VertexPlanes& def, const PlaneTable& t) {
 
 void ConvexPolyhedron::update_bbox() {
   XSECT_CHECK(!vertices.empty(), "empty polyhedron");
-  bbox = vertices[0].bbox();
-  for (const auto& v : vertices) bbox += v.bbox();
+  bbox = approx_bbox(vertices[0]);
+  for (const auto& v : vertices) bbox += approx_bbox(v);
 }
 
 ConvexPolyhedron make_box_polyhedron(const Box3& box, PlaneTable& t,

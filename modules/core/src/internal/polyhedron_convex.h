@@ -86,6 +86,15 @@ std::pair<bool, bool> vertex_sides(const std::vector<K::Point_3>& points,
 /// \pre the three planes meet in one point (checked exactly).
 K::Point_3 three_plane_point(const VertexPlanes& def, const PlaneTable& t);
 
+/// The bounding box of the interval approximation of `v` (conservative: holds the exact
+/// point). Read directly from the stored intervals: Point_3::bbox() of the lazy kernel
+/// switches the FPU rounding mode on every call, which cost more than the rest of the merge
+/// index (measured: 1.6 µs per face of the oblique 40-plane set).
+inline CGAL::Bbox_3 approx_bbox(const K::Point_3& v) {
+  const auto& a = CGAL::approx(v);
+  return CGAL::Bbox_3(a.x().inf(), a.y().inf(), a.z().inf(), a.x().sup(), a.y().sup(), a.z().sup());
+}
+
 /// A bounded, full-dimensional convex polyhedron.
 struct ConvexPolyhedron {
   std::vector<K::Point_3> vertices;
