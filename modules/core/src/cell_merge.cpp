@@ -110,33 +110,115 @@ class KeyFilter {
   std::uint64_t mask_ = 0;
 };
 
-/// Candidate pairs, sorted by (a, b, fa, fb), duplicates removed.
-/// Cost: O(C) hash lookups (one per cell: are its owners and label those of a cell not yet
-/// checked?), then faces of the cells that pass, a sweep per face group.
-std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
+/// Which cells can share a point with a cell not yet checked: a uniform n³ grid over the
+/// domain marks the grid cells covered by the unchecked cells' bounding boxes (a difference
+/// array, O(1) per box), and answers "does this box cover a marked grid cell?" in O(1)
+/// (prefix sums). Two closed boxes that overlap share a point, whose grid cell is in both
+/// index ranges (the index map x -> floor((x - lo) / size), clamped, is monotone in x), so a
+/// cell that shares a face with an unchecked cell always passes: an exact filter, no
+/// tolerance. Cost O(n³) per build.
+class TouchGrid {
+ public:
+  TouchGrid(const CGAL::Bbox_3& domain, int n) : n_(n), sum_(std::size_t(n + 1) * (n + 1) * (n + 1), 0) {
+    for (int d = 0; d < 3; ++d) {
+      lo_[d] = domain.min(d);
+      const double w = domain.max(d) - domain.min(d);
+      inv_[d] = w > 0 ? n / w : 0;
+    }
+  }
+  void mark(const CGAL::Bbox_3& b) {
+    int a[3], c[3];
+    range(b, a, c);
+    for (int m = 0; m < 8; ++m) {  // corners of [a, c + 1) with alternating signs
+      const int i = m & 1 ? c[0] + 1 : a[0], j = m & 2 ? c[1] + 1 : a[1], k = m & 4 ? c[2] + 1 : a[2];
+      at(i, j, k) += (__builtin_popcount(unsigned(m)) & 1) ? -1 : 1;
+    }
+  }
+  /// After the last mark: coverage -> marked (0/1) -> prefix sums over [0, i) x [0, j) x [0, k).
+  void finish() {
+    prefix();  // coverage at (i, j, k) for i, j, k < n
+    for (int i = n_; i >= 0; --i)
+      for (int j = n_; j >= 0; --j)
+        for (int k = n_; k >= 0; --k) {
+          const bool inside = i > 0 && j > 0 && k > 0;
+          at(i, j, k) = inside && at(i - 1, j - 1, k - 1) > 0 ? 1 : 0;  // shifted by one
+        }
+    prefix();
+  }
+  bool touches(const CGAL::Bbox_3& b) const {
+    int a[3], c[3];
+    range(b, a, c);
+    long s = 0;
+    for (int m = 0; m < 8; ++m) {
+      const int i = m & 1 ? c[0] + 1 : a[0], j = m & 2 ? c[1] + 1 : a[1], k = m & 4 ? c[2] + 1 : a[2];
+      s += ((__builtin_popcount(unsigned(m)) & 1) ? -1 : 1) * long(cat(i, j, k));
+    }
+    return s != 0;
+  }
+
+ private:
+  int n_;
+  double lo_[3], inv_[3];
+  std::vector<int> sum_;
+  int& at(int i, int j, int k) { return sum_[(std::size_t(i) * (n_ + 1) + std::size_t(j)) * (n_ + 1) + std::size_t(k)]; }
+  int cat(int i, int j, int k) const { return sum_[(std::size_t(i) * (n_ + 1) + std::size_t(j)) * (n_ + 1) + std::size_t(k)]; }
+  int index(double x, int d) const {
+    const double t = std::floor((x - lo_[d]) * inv_[d]);
+    return t < 0 ? 0 : (t > n_ - 1 ? n_ - 1 : int(t));
+  }
+  void range(const CGAL::Bbox_3& b, int* a, int* c) const {
+    for (int d = 0; d < 3; ++d) a[d] = index(b.min(d), d), c[d] = index(b.max(d), d);
+  }
+  void prefix() {  // in place, inclusive, over all (n + 1)³ entries
+    for (int i = 0; i <= n_; ++i)
+      for (int j = 0; j <= n_; ++j)
+        for (int k = 0; k <= n_; ++k) {
+          int v = at(i, j, k);
+          if (i > 0) v += at(i - 1, j, k);
+          if (j > 0) v += at(i, j - 1, k);
+          if (k > 0) v += at(i, j, k - 1);
+          if (i > 0 && j > 0) v -= at(i - 1, j - 1, k);
+          if (i > 0 && k > 0) v -= at(i - 1, j, k - 1);
+          if (j > 0 && k > 0) v -= at(i, j - 1, k - 1);
+          if (i > 0 && j > 0 && k > 0) v += at(i - 1, j - 1, k - 1);
+          at(i, j, k) = v;
+        }
+  }
+};
+
+/// Candidate pairs, sorted by (a, b, fa, fb), duplicates removed. `domain` holds every cell.
+/// Cost: one pass over the cells' bounding boxes (TouchGrid), then owner keys and faces of
+/// the unchecked cells and of the checked cells that touch one, a sweep per face group.
+std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const CGAL::Bbox_3& domain) {
   // Only groups (plane, owner, label, face size) holding a face of an unchecked cell can
   // give a new pair: index those alone. Keys are hashed to 64 bits: a collision only adds
   // entries to the index (the groups below compare the full key).
-  std::vector<std::uint64_t> okey(cells.size());
   // wanted: the keys (with orientation) of the faces an unchecked cell could pair with, i.e.
   // its own faces' keys with the opposite orientation. A face of a checked cell enters the
-  // index only if it is wanted; every face of an unchecked cell enters (it may pair with
-  // a checked cell's wanted face).
-  std::size_t nunchecked = 0, nfaces = 0;
-  for (const DiagramCell& c : cells)
-    if (!c.merge_checked) ++nunchecked, nfaces += c.poly.faces.size();
-  if (nunchecked == 0) return {};
-  KeyFilter live_cell(nunchecked), wanted(nfaces), found(nfaces);
+  // index only if it is wanted; an unchecked cell's face enters if it is wanted or can pair
+  // with a checked cell's face that entered.
+  std::size_t nfaces = 0;
+  std::vector<std::size_t> unchecked;
+  for (std::size_t ci = 0; ci < cells.size(); ++ci)
+    if (!cells[ci].merge_checked) {
+      unchecked.push_back(ci);
+      nfaces += cells[ci].poly.faces.size();
+    }
+  if (unchecked.empty()) return {};
+  std::vector<std::uint64_t> okey(cells.size());
+  KeyFilter live_cell(unchecked.size()), wanted(nfaces), found(nfaces);
   auto cell_key = [&](std::size_t ci) { return mix(okey[ci], std::uint64_t(std::uint32_t(cells[ci].label))); };
   auto face_key = [&](std::size_t ci, const PolyFace& f, bool flip) {
     return mix(mix(cell_key(ci), std::uint64_t(std::uint32_t(f.plane.id)) << 1 | flip), f.loop.size());
   };
-  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+  TouchGrid grid(domain, 48);
+  for (std::size_t ci : unchecked) {
     okey[ci] = owner_key(cells[ci]);
-    if (cells[ci].merge_checked) continue;
     live_cell.insert(cell_key(ci));
     for (const PolyFace& f : cells[ci].poly.faces) wanted.insert(face_key(ci, f, !f.plane.flip));
+    grid.mark(cells[ci].poly.bbox);
   }
+  grid.finish();
   std::vector<FaceEntry> e;
   auto add = [&](std::size_t ci, std::size_t fi) {
     const ConvexPolyhedron& p = cells[ci].poly;
@@ -148,12 +230,9 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells) {
   };
   // Checked cells' wanted faces (their keys in `found`), then the unchecked cells' faces
   // that can pair with one of them or with another unchecked cell's face.
-  std::vector<std::size_t> unchecked;
   for (std::size_t ci = 0; ci < cells.size(); ++ci) {
-    if (!cells[ci].merge_checked) {
-      unchecked.push_back(ci);
-      continue;
-    }
+    if (!cells[ci].merge_checked || !grid.touches(cells[ci].poly.bbox)) continue;
+    okey[ci] = owner_key(cells[ci]);
     if (!live_cell.has(cell_key(ci))) continue;
     const ConvexPolyhedron& p = cells[ci].poly;
     for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
@@ -413,7 +492,7 @@ MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& 
   MergeStats st;
   while (st.passes < std::size_t(max_passes)) {
     ++st.passes;
-    const std::vector<Pair> pairs = candidate_pairs(cells);
+    const std::vector<Pair> pairs = candidate_pairs(cells, box.bbox);
     st.candidates += pairs.size();
     std::vector<char> ok(pairs.size(), 0);
     parallel_for(pairs.size(), threads, [&](std::size_t k) {
