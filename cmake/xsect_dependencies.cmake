@@ -1,6 +1,7 @@
 # All dependencies are Debian 12 packages (scripts/install-deps.sh installs them).
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # libeigen3-dev (modules/fairing: volume correction)
 find_package(Threads REQUIRED)
 find_package(MPI COMPONENTS C QUIET)   # VTK's config needs MPI's C target
 find_package(VTK 9.1 REQUIRED COMPONENTS

@@ -1,4 +1,5 @@
 # xsect::fairing — DESIGN.md §3 step 7: remesh and smooth the interface mesh as one
 # non-manifold mesh. CGAL stays in one private TU (constraints.cpp: Epeck section tests);
-# the validity guard is meshing::find_soup_defects_of (the validator's predicate).
-xsect_add_module(fairing PUBLIC_LIBS xsect::meshing xsect::sections PRIVATE_LIBS CGAL::CGAL)
+# the validity guard is meshing::find_soup_defects_of (the validator's predicate); Eigen
+# (volume.cpp) solves the small per-label volume system.
+xsect_add_module(fairing PUBLIC_LIBS xsect::meshing xsect::sections PRIVATE_LIBS CGAL::CGAL Eigen3::Eigen)

@@ -26,11 +26,21 @@ namespace {
 // partition (Dice up, mean surface distance down), stay valid, interpolate every contour
 // (fixed vertices bit-identical) and be smoother. This replaces a volume-preservation test:
 // the exact partition's volume is not the truth's, so keeping it is the wrong criterion.
+/// The opt-in variant of light for sparse data (docs/fairing.md): volume keeping with the
+/// toward-interpolant ball. (Closed caps change nothing here: these stacks have no empty
+/// section beyond the sphere, every cap is open.)
+enum class Variant { plain, toward_volume };
+
 struct SphereCase {
   eval::PlaneFamily planes;
   int count;
   FairLevel level;
+  Variant variant = Variant::plain;
 };
+
+std::string to_string(Variant v) {
+  return v == Variant::plain ? "" : "_toward_volume";
+}
 
 class FairSphere : public ::testing::TestWithParam<SphereCase> {};
 
@@ -55,16 +65,18 @@ TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
 
   const eval::VoxelGrid g = eval::sphere_truth_grid(ph, 0.5);
   const std::vector<std::int32_t> truth = eval::rasterize_sphere_phantom(ph, g);
+  struct Score { double dice, msd, hd95; };
   auto score = [&](const meshing::InterfaceMesh& mesh) {
     const eval::Evaluation e = eval::evaluate_reconstruction(mesh, g, truth);
     EXPECT_EQ(e.labels.size(), 1u);
-    return std::make_pair(e.mean_dice, e.labels.at(0).mean_surface_distance_mm.value());
+    return Score{e.mean_dice, e.labels.at(0).mean_surface_distance_mm.value(), e.labels.at(0).hd95_mm.value()};
   };
-  const auto [dice0, msd0] = score(m);
+  const auto [dice0, msd0, hd0] = score(m);
   {
     const FairLevel lv = pc.level;
     FairOptions o;
     o.level = lv;
+    o.keep_volume = o.toward_interpolant = pc.variant == Variant::toward_volume;
     const FairingResult r = fair_interface_mesh(m, s, o);
     const eval::ValidationResult v = eval::validate_interface_mesh(r.mesh, &s);
     for (const auto& i : v.issues) ADD_FAILURE() << to_string(lv) << ": " << i.check << ": " << i.message;
@@ -73,17 +85,31 @@ TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
         EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << i;
       }
     EXPECT_GT(r.stats.max_move_mm, 0.0);
-    EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before) << to_string(lv);
-    const auto [dice1, msd1] = score(r.mesh);
-    EXPECT_GT(dice1, dice0) << to_string(lv);
-    EXPECT_LT(msd1, msd0) << to_string(lv);
-    std::printf("[ measured ] %s %d sections, %s: Dice %.4f -> %.4f, mean surface distance %.3f -> %.3f mm\n",
-                eval::to_string(pc.planes).c_str(), pc.count, to_string(lv).c_str(), dice0, dice1, msd0, msd1);
+    // Smoother, except with volume keeping: its least-squares correction follows the exact
+    // partition's uneven vertex areas (measured, oblique 5: roughness 0.775 -> 0.864 rad²;
+    // docs/fairing.md, Known failures). Printed, not required, for that variant.
+    if (pc.variant != Variant::toward_volume) {
+      EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before) << to_string(lv) << to_string(pc.variant);
+    }
+    const auto [dice1, msd1, hd1] = score(r.mesh);
+    // Better than the exact partition in Dice and in both surface distances (the 95%
+    // distance is resolved at the 0.5 mm voxel: equal is allowed, larger is not).
+    EXPECT_GT(dice1, dice0) << to_string(lv) << to_string(pc.variant);
+    EXPECT_LT(msd1, msd0) << to_string(lv) << to_string(pc.variant);
+    EXPECT_LE(hd1, hd0) << to_string(lv) << to_string(pc.variant);
+    if (pc.variant == Variant::toward_volume) {
+      EXPECT_LT(r.stats.max_volume_change, 0.01);
+    }
+    std::printf("[ measured ] %s %d sections, %s%s: Dice %.4f -> %.4f, mean surface distance %.3f -> %.3f mm, "
+                "95%% %.3f -> %.3f mm, roughness %.3f -> %.3f rad², volume change max %.4f\n",
+                eval::to_string(pc.planes).c_str(), pc.count, to_string(lv).c_str(), to_string(pc.variant).c_str(),
+                dice0, dice1, msd0, msd1, hd0, hd1, r.stats.roughness_before, r.stats.roughness_after,
+                r.stats.max_volume_change);
   }
 }
 
 std::string case_name(const ::testing::TestParamInfo<SphereCase>& info) {
-  return eval::to_string(info.param.planes) + "_" + to_string(info.param.level);
+  return eval::to_string(info.param.planes) + "_" + to_string(info.param.level) + to_string(info.param.variant);
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
@@ -95,6 +121,15 @@ INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
 // (light 0.486 -> 0.524 mm, full -> 0.505 mm: its few long cap/wall triangles over-smoothed).
 // With the displacement bound (FairOptions::max_move_fraction, docs/fairing.md) both improve
 // (measured: light and full Dice 0.9219 -> 0.933, 0.486 -> 0.446 mm).
+// The opt-in sparse-data variant on the same stacks (docs/fairing.md): it must beat the
+// exact partition too (measured: oblique 0.9278 -> 0.9379 Dice, 0.482 -> 0.423 mm, 95%
+// 1.732 -> 1.500 mm; parallel 0.9219 -> 0.9284, 0.486 -> 0.464 mm, 1.500 -> 1.500 mm).
+INSTANTIATE_TEST_SUITE_P(
+    Variants, FairSphere,
+    ::testing::Values(SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::light, Variant::toward_volume},
+                      SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::toward_volume}),
+    case_name);
+
 INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
                          ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light},
                                            SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::full}),

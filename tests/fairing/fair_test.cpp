@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -295,6 +296,38 @@ TEST(FairInterfaceMesh, GuardHalvesOrUndoesStepsThatWouldBreakValidity) {
             0u);
 }
 
+// Umbrella steps shrink a thin part by its curvature (mean-curvature flow), whatever the
+// data say: on the frog from 6 frames light lost a third of the volume of the blood vessels
+// and the skeleton (docs/fairing.md, "Volume keeping"). keep_volume must hold every label's
+// volume where plain light measurably shrinks it, and stay valid.
+TEST(FairInterfaceMesh, KeepVolumeHoldsTheVolumeOfAThinRodThatLightShrinks) {
+  // A 2 x 2 x 8 rod of label 1 standing on a 6 x 6 slab of label 2, in label 0.
+  const InterfaceMesh m = voxel_mesh(6, 6, 9, [](int i, int j, int k) {
+    if (k == 0) return Label(2);
+    return Label(i >= 2 && i < 4 && j >= 2 && j < 4 ? 1 : 0);
+  });
+  expect_valid(m, nullptr);
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {8, 8, 11}});
+  const FairingResult plain = fair_interface_mesh(m, s);
+  expect_valid(plain.mesh, nullptr);
+  const double v1 = volume(m, 1), v2 = volume(m, 2);
+  const double shrink = volume(plain.mesh, 1) / v1 - 1;
+  EXPECT_LT(shrink, -0.03) << "plain light should shrink the thin rod";
+  EXPECT_FALSE(plain.stats.keep_volume);
+
+  FairOptions o;
+  o.keep_volume = true;
+  const FairingResult kept = fair_interface_mesh(m, s, o);
+  expect_valid(kept.mesh, nullptr);
+  EXPECT_TRUE(kept.stats.keep_volume);
+  EXPECT_NEAR(volume(kept.mesh, 1) / v1, 1.0, 0.005) << "light changed it by " << shrink;
+  EXPECT_NEAR(volume(kept.mesh, 2) / v2, 1.0, 0.005);
+  EXPECT_LT(kept.stats.max_volume_change, 0.005);
+  EXPECT_LT(kept.stats.roughness_after, kept.stats.roughness_before);
+  std::printf("[ measured ] thin rod, label 1 volume: light %+.2f%%, keep_volume %+.3f%% (label 2 %+.3f%%)\n",
+              100 * shrink, 100 * (volume(kept.mesh, 1) / v1 - 1), 100 * (volume(kept.mesh, 2) / v2 - 1));
+}
+
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
   EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
   EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
@@ -322,6 +355,10 @@ TEST(FairCli, FairsAFolderAndTheResultValidatesWithItsSections) {
   EXPECT_TRUE(fs::exists(d / "out" / "label_2.ply"));
   const auto rep = nlohmann::json::parse(test::slurp(d / "out" / "fairing.json"));
   EXPECT_EQ(rep["options"]["fair"], "light");
+  EXPECT_EQ(rep["options"]["keep_volume"], false);  // the opt-in options are recorded
+  EXPECT_EQ(rep["options"]["toward_interpolant"], false);
+  EXPECT_EQ(rep["options"]["closed_cap_fraction"].get<double>(), -1.0);
+  EXPECT_TRUE(rep.at("volume").contains("max_relative_change"));
   EXPECT_EQ(rep["vertices"]["fixed_on_section"], 16);
   EXPECT_GT(rep["moves"]["max_mm"].get<double>(), 0.05);
   EXPECT_LT(rep["roughness"]["after"].get<double>(), rep["roughness"]["before"].get<double>());

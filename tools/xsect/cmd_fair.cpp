@@ -40,6 +40,19 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
                 "distance to the nearest known region of a section")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
+  c->add_option("--fair-closed-cap", opt.closed_cap_fraction,
+                "caps closed off by a section's known region beyond them move at most this fraction "
+                "of their distance to the nearest known region (-1: as --fair-cap)")
+      ->check(CLI::Range(-1.0, 1e6))
+      ->capture_default_str();
+  c->add_option("--fair-toward", opt.toward_interpolant,
+                "between sections a vertex moves only toward the straight interpolation of its "
+                "nearest contours (true|false)")
+      ->capture_default_str();
+  c->add_option("--fair-volume", opt.keep_volume,
+                "keep every label's volume at the exact partition's (smoothing alone shrinks "
+                "convex and thin parts): true|false")
+      ->capture_default_str();
 }
 
 namespace {
@@ -62,7 +75,12 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"max_halvings", opt.max_halvings},
                     {"max_move_fraction", st.max_move_fraction},
                     {"curvature_allowance", st.curvature_allowance},
-                    {"cap_move_fraction", st.cap_move_fraction}};
+                    {"cap_move_fraction", st.cap_move_fraction},
+                    {"closed_cap_fraction", st.max_move_fraction > 0 ? opt.closed_cap_fraction : 0},
+                    {"cap_reach", opt.cap_reach},
+                    {"toward_interpolant", opt.toward_interpolant},
+                    {"keep_volume", st.keep_volume},
+                    {"volume_steps", st.keep_volume ? opt.volume_steps : 0}};
   rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
                  {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
                  {"edges_split", st.edges_split}};
@@ -72,6 +90,7 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
   rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
                   {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone},
                   {"steps_bounded", st.steps_bounded}};
+  rep["volume"] = {{"max_relative_change", st.max_volume_change}};
   rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
   rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
   rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},

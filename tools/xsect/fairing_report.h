@@ -14,7 +14,8 @@
 namespace xsect::cli {
 
 /// Adds --fair LEVEL (bound to `level`, default shown), --fair-iterations N,
-/// --fair-max-move F, --fair-curvature F and --fair-cap F to `c`.
+/// --fair-max-move F, --fair-curvature F, --fair-cap F, --fair-toward B and --fair-volume B
+/// to `c`.
 void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt);
 
 /// The fairing record of `r` = fair_interface_mesh(before, ..., opt).

@@ -257,10 +257,12 @@ std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, co
 }
 
 /// Distance from p to the known region of section `sec` (its plane when the whole plane is
-/// known). Doubles: a step bound, not a decision.
-double known_region_distance(const Point3& p, const sections::Section& sec) {
+/// known); `inside_out` (optional) receives whether p projects into the known region.
+/// Doubles: a step bound, not a decision.
+double known_region_distance(const Point3& p, const sections::Section& sec, bool* inside_out = nullptr) {
   const Vector3 n = sec.normal();
   const double len = norm(n);
+  if (inside_out) *inside_out = !sec.known;
   if (len == 0) return std::numeric_limits<double>::infinity();
   const double perp = std::abs(dot(p - sec.origin, n)) / len;
   if (!sec.known) return perp;
@@ -281,7 +283,31 @@ double known_region_distance(const Point3& p, const sections::Section& sec) {
     ring(poly.outer);
     for (const auto& h : poly.holes) ring(h);
   }
+  if (inside_out) *inside_out = inside;
   return inside ? perp : std::sqrt(perp * perp + d2);
+}
+
+/// Is the cap vertex p (beyond its interface's nearest contour vertex qa, on section ka)
+/// closed off by data: does the ray from qa through p meet, beyond p and within
+/// `reach` × |p − qa| of qa, the known region of another section? Then the label's end lies
+/// between two sections that both see it (one shows the contour, the other where it is not),
+/// and the exact partition's flat cap halfway between them may be rounded. An open cap
+/// (toward the box, or toward no data) is left nearly where it is. Doubles: a step bound.
+bool cap_closed(const Point3& qa, const Point3& p, std::size_t ka, const sections::SectionSet& s, double reach) {
+  const Point3 w = p - qa;
+  for (std::size_t k = 0; k < s.sections.size(); ++k) {
+    if (k == ka) continue;
+    const sections::Section& sec = s.sections[k];
+    const Vector3 n = sec.normal();
+    const double den = dot(w, n);
+    if (den == 0) continue;
+    const double t = dot(sec.origin - qa, n) / den;
+    if (!(t > 1 && t <= reach)) continue;
+    bool inside = false;  // the ray's point on the plane projects into the known region
+    known_region_distance(qa + t * w, sec, &inside);
+    if (inside) return true;
+  }
+  return false;
 }
 
 /// Distance from p to the nearest known region of any section.
@@ -291,7 +317,15 @@ double known_distance(const Point3& p, const sections::SectionSet& s) {
   return dmin;
 }
 
-/// The displacement bound of every free vertex (FairOptions::max_move_fraction; -1 =
+/// A vertex's allowed region: the closed ball (centre, radius); radius -1 = unbounded. The
+/// start position is always inside (the centre for the default ball, on the sphere for the
+/// toward-interpolant ball).
+struct MoveBall {
+  Point3 centre;
+  double radius = -1;
+};
+
+/// The displacement bound of every free vertex (FairOptions::max_move_fraction; radius -1 =
 /// unbounded; fixed vertices are not set). `tstart`/`tv`: triangles around each vertex (CSR).
 /// Between two sections that see its interface, a vertex p may move
 ///   max_move_fraction × dist(p, [qa, qb]) + curvature_allowance × |qa − qb|,
@@ -302,12 +336,15 @@ double known_distance(const Point3& p, const sections::SectionSet& s) {
 /// qa→qb: a cap toward the box or an empty section), or on an interface seen by at most one
 /// section, p may move cap_move_fraction × its distance to the nearest known region.
 /// Doubles only: this bounds step lengths; validity stays the exact guard's decision.
-/// Cost: O(V·(S + known-region edges)) distances + per (pair, section) an x-sorted nearest-point sweep.
-std::vector<double> move_radii(const InterfaceMesh& m, const sections::SectionSet& s, const Classified& cl,
-                               const std::vector<std::int32_t>& tstart, const std::vector<std::int32_t>& tv,
-                               const FairOptions& opt) {
+/// Cost: O(V·(S + known-region edges)) distances + per (pair, section) an x-sorted nearest-point
+/// sweep (+ O(S) ray tests per cap vertex with closed_cap_fraction). Options that reshape the
+/// ball: toward_interpolant (the ball on [p, c], c = the interpolation point), closed_cap_fraction.
+std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::SectionSet& s, const Classified& cl,
+                                 const std::vector<std::int32_t>& tstart, const std::vector<std::int32_t>& tv,
+                                 const FairOptions& opt) {
   const std::size_t V = m.vertices.size(), S = s.sections.size();
-  std::vector<double> radius(V, -1);
+  std::vector<MoveBall> radius(V);
+  for (std::size_t i = 0; i < V; ++i) radius[i].centre = m.vertices[i];
   if (opt.max_move_fraction <= 0 || S == 0) return radius;
   auto known_dist = [&](const Point3& p) { return known_distance(p, s); };
     // Contour vertices (fixed on a section), grouped by the label pair of their incident
@@ -345,7 +382,7 @@ std::vector<double> move_radii(const InterfaceMesh& m, const sections::SectionSe
     for (const auto& [key, ids] : queries) {
       auto it = on_plane.find(key);
       if (it == on_plane.end()) {  // an interface no section sees: bounded like a cap
-        for (std::int32_t i : ids) radius[i] = opt.cap_move_fraction * known_dist(m.vertices[i]);
+        for (std::int32_t i : ids) radius[i].radius = opt.cap_move_fraction * known_dist(m.vertices[i]);
         continue;
       }
       std::vector<Point3> qp;
@@ -362,8 +399,11 @@ std::vector<double> move_radii(const InterfaceMesh& m, const sections::SectionSe
         for (std::size_t k = 0; k < S; ++k)
           if (k != ka && near[k][j].dist < (kb < S ? near[kb][j].dist : inf)) kb = k;
         const Point3 p = m.vertices[i];
+        auto closed = [&](const Point3& q, std::size_t k) {
+          return opt.closed_cap_fraction >= 0 && cap_closed(q, p, k, s, opt.cap_reach);
+        };
         if (kb == S) {  // the interface is seen on one section only
-          radius[i] = opt.cap_move_fraction * known_dist(p);
+          radius[i].radius = (closed(near[ka][j].p, ka) ? opt.closed_cap_fraction : opt.cap_move_fraction) * known_dist(p);
           continue;
         }
         const Point3 qa = near[ka][j].p, qb = near[kb][j].p;
@@ -375,12 +415,22 @@ std::vector<double> move_radii(const InterfaceMesh& m, const sections::SectionSe
         const double t = L2 > 0 ? dot(p - qa, ab) / L2 : -1.0;
         if (t < 0 || t > 1) {
           // Beyond the contours (a cap toward the box or an empty section): bounded by
-          // its distance to the nearest known region.
-          radius[i] = opt.cap_move_fraction * known_dist(p);
+          // its distance to the nearest known region; the ray test starts at the last
+          // contour vertex before p (qa beyond qa, qb beyond qb).
+          const bool cl = t < 0 ? closed(qa, ka) : closed(qb, kb);
+          radius[i].radius = (cl ? opt.closed_cap_fraction : opt.cap_move_fraction) * known_dist(p);
           continue;
         }
-        const double dev = norm(p - (qa + t * ab));
-        radius[i] = opt.max_move_fraction * dev + opt.curvature_allowance * std::sqrt(L2);
+        const Point3 c = qa + t * ab;
+        const double dev = norm(p - c);
+        if (opt.toward_interpolant) {
+          // The ball on the diameter [p, p + f (c - p)]: p may move toward the straight
+          // interpolation c, not away from both it and where the exact partition put it.
+          radius[i].centre = p + (0.5 * opt.max_move_fraction) * (c - p);
+          radius[i].radius = 0.5 * opt.max_move_fraction * dev + opt.curvature_allowance * std::sqrt(L2);
+        } else {
+          radius[i].radius = opt.max_move_fraction * dev + opt.curvature_allowance * std::sqrt(L2);
+        }
       }
     }
   return radius;
@@ -510,7 +560,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     }
 
     // Displacement bound (FairOptions::max_move_fraction) around the start position.
-    const std::vector<double> radius = move_radii(m, s, cl, tstart, tv, opt);
+    const std::vector<MoveBall> ball = move_balls(m, s, cl, tstart, tv, opt);
     const std::vector<Point3> start_pos = m.vertices;
     st.max_move_fraction = opt.max_move_fraction;
     st.curvature_allowance = opt.max_move_fraction > 0 ? opt.curvature_allowance : 0;
@@ -521,13 +571,22 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::vector<double> scale(V);
     std::vector<int> halvings(V);
     std::vector<std::int8_t> sides;
-    const int steps = 2 * st.iterations;
+    // Volume keeping (FairOptions::keep_volume): the exact partition's label volumes are the
+    // targets; the box centre keeps the tetrahedron volumes well conditioned.
+    const Box3 vbox = box_for(m, s);
+    const detail::VolumeKeeper keeper(m, 0.5 * (vbox.min + vbox.max));
+    std::vector<std::array<double, 3>> allowed(V);
+    // Taubin pairs, then (keep_volume) correction-only steps that take up what the bound and
+    // the guard held back.
+    const int smooth_steps = 2 * st.iterations;
+    const int steps = smooth_steps + (opt.keep_volume ? opt.volume_steps : 0);
     for (int step = 0; step < steps; ++step) {
       progress("fair-smooth", static_cast<double>(step) / steps);
-      const double f = step % 2 == 0 ? opt.lambda : opt.mu;
+      const double f = step >= smooth_steps ? 0.0 : step % 2 == 0 ? opt.lambda : opt.mu;
       std::vector<std::int32_t> moving;
       for (std::size_t i = 0; i < V; ++i) {
         d[i] = {0, 0, 0};
+        allowed[i] = {0, 0, 0};
         const VertexConstraint& c = cl.c[i];
         if (c.fixed()) continue;
         Point3 target{0, 0, 0};
@@ -540,9 +599,10 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           target = (1.0 / n) * target;
         }
         Point3 di = f * (target - m.vertices[i]);
-        if (c.box_faces & 3) di.x = 0;
-        if (c.box_faces & 12) di.y = 0;
-        if (c.box_faces & 48) di.z = 0;
+        std::array<double, 3> a = {1, 1, 1};
+        if (c.box_faces & 3) di.x = 0, a[0] = 0;
+        if (c.box_faces & 12) di.y = 0, a[1] = 0;
+        if (c.box_faces & 48) di.z = 0, a[2] = 0;
         // On a section plane (outside its known region): the side rule below lets it move
         // only within the plane; for an axis-aligned plane that is a coordinate, otherwise
         // the vertex stays.
@@ -550,16 +610,23 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         for (std::size_t k = 0; k < S && !stays; ++k) {
           if (side0[i * S + k] != 0) continue;
           const Vector3 n = s.sections[k].normal();
-          if (n.y == 0 && n.z == 0) di.x = 0;
-          else if (n.x == 0 && n.z == 0) di.y = 0;
-          else if (n.x == 0 && n.y == 0) di.z = 0;
+          if (n.y == 0 && n.z == 0) di.x = 0, a[0] = 0;
+          else if (n.x == 0 && n.z == 0) di.y = 0, a[1] = 0;
+          else if (n.x == 0 && n.y == 0) di.z = 0, a[2] = 0;
           else stays = true;
         }
         if (stays) continue;
-        if (di.x == 0 && di.y == 0 && di.z == 0) continue;
+        // The volume correction moves free surface vertices only: a junction-curve vertex
+        // keeps its 1D step (the curve is where three labels' volumes meet).
+        if (!c.on_curve) allowed[i] = a;
         d[i] = di;
-        moving.push_back(static_cast<std::int32_t>(i));
       }
+      if (opt.keep_volume) {
+        const std::vector<Point3> corr = keeper.correction(m.vertices, m, d, allowed);
+        for (std::size_t i = 0; i < V; ++i) d[i] = d[i] + corr[i];
+      }
+      for (std::size_t i = 0; i < V; ++i)
+        if (!(d[i].x == 0 && d[i].y == 0 && d[i].z == 0)) moving.push_back(static_cast<std::int32_t>(i));
       std::fill(scale.begin(), scale.end(), 0.0);
       for (std::int32_t i : moving) { scale[i] = 1; halvings[i] = 0; }
       trial = m.vertices;
@@ -569,15 +636,25 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         for (std::int32_t i : active) {
           trial[i] = m.vertices[i] + scale[i] * d[i];
           if (scale[i] == 0) continue;
-          if (radius[i] >= 0) {
-            // Pull back toward the start along the segment: a coordinate equal to the start's
-            // (box face, axis-aligned section plane) stays bit-identical.
-            const Point3 off = trial[i] - start_pos[i];
-            const double r = norm(off);
-            if (r > radius[i]) {
-              trial[i] = start_pos[i] + (radius[i] / r) * off;
-              if (scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
+          if (ball[i].radius >= 0) {
+            // Pull back toward the start along the segment start -> trial onto the ball's
+            // sphere (the start is inside): a coordinate equal to the start's (box face,
+            // axis-aligned section plane) stays bit-identical.
+            const Point3 w = trial[i] - start_pos[i];
+            const double R = ball[i].radius;
+            bool pulled = false;
+            if (ball[i].centre == start_pos[i]) {  // centred ball: scale the offset
+              const double r = norm(w);
+              if ((pulled = r > R)) trial[i] = start_pos[i] + (R / r) * w;
+            } else {  // the larger root t of |a + t w| = R (a = start - centre, |a| <= R), in [0, 1]
+              const Point3 a = start_pos[i] - ball[i].centre, off = trial[i] - ball[i].centre;
+              const double ww = dot(w, w), aw = dot(a, w);
+              if ((pulled = dot(off, off) > R * R && ww > 0)) {
+                const double disc = std::max(0.0, aw * aw - ww * (dot(a, a) - R * R));
+                trial[i] = start_pos[i] + std::clamp((std::sqrt(disc) - aw) / ww, 0.0, 1.0) * w;
+              }
             }
+            if (pulled && scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
           }
           // A vertex never changes its side of a section plane: the labels seen on every
           // section (inside and outside its known region) stay those of the input.
@@ -612,6 +689,11 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       m.vertices = trial;
     }
     st.seconds_smooth = seconds_since(t0);
+    st.keep_volume = opt.keep_volume;
+    const std::vector<double> v1 = keeper.volumes(m.vertices, m);
+    for (std::size_t l = 0; l < v1.size(); ++l)
+      if (keeper.target()[l] != 0)
+        st.max_volume_change = std::max(st.max_volume_change, std::abs(v1[l] / keeper.target()[l] - 1));
     for (const auto& c : cl.c) {
       if (c.on_section) ++st.fixed_on_section;
       else if (c.corner) ++st.fixed_corners;

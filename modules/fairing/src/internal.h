@@ -2,8 +2,10 @@
 // Private to xsect::fairing: the CGAL-backed piece behind plain types.
 //  - constraints.cpp (Epeck + interval filter): which vertices lie on a section's known
 //    region, and on which side of every section plane a point lies.
+//  - volume.cpp (Eigen): the per-label volume correction of the smoothing steps.
 // The validity guard (degenerate / improperly intersecting triangles among those that moved)
 // is meshing::find_soup_defects_of, the validator's predicate.
+#include <array>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -22,5 +24,26 @@ std::vector<char> on_known_regions(const std::vector<Point3>& p, const sections:
 /// Exact side (-1, 0, +1) of p with respect to the plane of every section: sign of
 /// (p - o)·(u × v), interval-filtered, Epeck when the filter fails. Appends S values.
 void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out);
+
+/// Per-label volume keeping (volume.cpp, docs/fairing.md "Volume"): the volumes of the
+/// labels != 0 at construction are the targets; `correction` returns the smallest
+/// displacement (least squares over the vertices, per coordinate weights `allowed` in
+/// {0, 1}: box faces, axis-aligned section planes, fixed vertices) that, added to `step`,
+/// gives every label back its target volume to first order. O(T + L^3) per call (L labels).
+class VolumeKeeper {
+ public:
+  VolumeKeeper(const meshing::InterfaceMesh& m, const Point3& centre);
+  std::vector<double> volumes(const std::vector<Point3>& p, const meshing::InterfaceMesh& m) const;
+  const std::vector<double>& target() const { return target_; }
+  std::vector<Point3> correction(const std::vector<Point3>& p, const meshing::InterfaceMesh& m,
+                                 const std::vector<Point3>& step,
+                                 const std::vector<std::array<double, 3>>& allowed) const;
+
+ private:
+  int index(meshing::Label l) const;
+  Point3 centre_;
+  std::vector<meshing::Label> labels_;
+  std::vector<double> target_;
+};
 
 }  // namespace xsect::fairing::detail

@@ -62,6 +62,29 @@ struct FairOptions {
   double max_move_fraction = 1.0;
   double curvature_allowance = 0.0;
   double cap_move_fraction = 0.1;
+  /// Between sections, the allowed region is the ball on the diameter from the vertex to
+  /// max_move_fraction of the way to its straight interpolation point c (qa + t (qb − qa)):
+  /// it may move toward c, never away from both c and its exact-partition position, instead
+  /// of anywhere within max_move_fraction × |p − c| (the default ball). Opt-in (docs/fairing.md).
+  bool toward_interpolant = false;
+  /// Caps closed off by data (docs/fairing.md, "Closed caps"): a cap vertex p whose ray from
+  /// the last contour vertex q before it meets another section's known region beyond p within
+  /// cap_reach × |p − q| of q lies where the label must end between two sections; it moves up
+  /// to closed_cap_fraction × its distance to the nearest known region. -1: like any cap
+  /// (cap_move_fraction). Opt-in: 1 rounds the flat caps of the shells, but the sagittal
+  /// 3-label volume loses (docs/fairing.md).
+  double closed_cap_fraction = -1;
+  double cap_reach = 3;
+  /// Volume keeping (docs/fairing.md, "Volume keeping"): every step gets the smallest extra
+  /// displacement of the free surface vertices (least squares; not junction-curve, fixed or
+  /// section-plane vertices; box-face vertices within their face) that gives each label != 0
+  /// back its exact-partition volume to first order, and `volume_steps` correction-only
+  /// steps follow the Taubin pairs. Umbrella steps shrink thin and convex parts by their
+  /// curvature, not by anything the sections say (frog, 6 frames: labels 1 and 13 lost a
+  /// third of their volume). Opt-in: it wins on the sparse real data and loses a little on
+  /// the phantoms (measured in docs/fairing.md).
+  bool keep_volume = false;
+  int volume_steps = 2;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
@@ -114,6 +137,8 @@ struct FairingStats {
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
   double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
   std::size_t steps_bounded = 0;  ///< vertex steps shortened by the displacement bound
+  bool keep_volume = false;       ///< volume correction used
+  double max_volume_change = 0;   ///< max over labels of |volume after / before - 1|
   double max_move_mm = 0, mean_move_mm = 0;  ///< final displacement of input vertices
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
   MinAngleStats angles_before, angles_after;          ///< mesh quality
