@@ -328,6 +328,58 @@ TEST(FairInterfaceMesh, KeepVolumeHoldsTheVolumeOfAThinRodThatLightShrinks) {
               100 * shrink, 100 * (volume(kept.mesh, 1) / v1 - 1), 100 * (volume(kept.mesh, 2) / v2 - 1));
 }
 
+// Closed caps (FairOptions::closed_cap_fraction, docs/fairing.md): a 4 x 4 x 4 block of
+// label 1 cut by a section at z = 2; its flat top (z = 4) is a cap. With a second section
+// at z = 6 whose known region shows no label 1 above the block, the cap is closed off by
+// data and may round by up to closed_cap_fraction x its distance to the known regions; with
+// no such section (open cap, toward the box) closed_cap_fraction changes nothing.
+TEST(FairInterfaceMesh, ClosedCapRoundsOnlyWhereASectionBeyondShowsTheLabelEnds) {
+  const InterfaceMesh m = voxel_mesh(4, 4, 4, [](int, int, int) { return Label(1); });
+  auto stack = [](bool with_empty_section) {
+    sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
+    sections::Section q;
+    q.id = "z2";
+    q.origin = {0, 0, 2};
+    q.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
+    q.regions.push_back({1, {{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}});
+    s.sections.push_back(q);
+    if (with_empty_section) {
+      sections::Section e;
+      e.id = "z6_empty";
+      e.origin = {0, 0, 6};
+      e.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
+      s.sections.push_back(e);
+    }
+    sections::validate_sections(s, "test");
+    return s;
+  };
+  auto top_move = [&](const FairingResult& r) {
+    double mx = 0;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i)
+      if (m.vertices[i].z == 4) mx = std::max(mx, norm(r.mesh.vertices[i] - m.vertices[i]));
+    return mx;
+  };
+  FairOptions closed;
+  closed.closed_cap_fraction = 1;
+  const sections::SectionSet open_s = stack(false), closed_s = stack(true);
+  const FairingResult open_default = fair_interface_mesh(m, open_s);
+  const FairingResult open_closed = fair_interface_mesh(m, open_s, closed);
+  EXPECT_EQ(open_closed.mesh.vertices, open_default.mesh.vertices) << "an open cap is not closed";
+  const FairingResult shut_default = fair_interface_mesh(m, closed_s);
+  const FairingResult shut_closed = fair_interface_mesh(m, closed_s, closed);
+  expect_valid(shut_closed.mesh, &closed_s);
+  // the top is 2 mm from both sections: 0.2 mm allowed by default, 2 mm when closed
+  EXPECT_LE(top_move(shut_default), 0.2 + 1e-12);
+  EXPECT_GT(top_move(shut_closed), 0.25);
+  EXPECT_LE(top_move(shut_closed), 2.0 + 1e-12);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (m.vertices[i].z == 2) {
+      EXPECT_EQ(shut_closed.mesh.vertices[i], m.vertices[i]) << i;  // the contour stays
+    }
+  std::printf("[ measured ] cap top move: default %.3f mm, closed caps %.3f mm\n", top_move(shut_default),
+              top_move(shut_closed));
+}
+
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
   EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
   EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
