@@ -158,7 +158,8 @@ TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
     EXPECT_EQ(f["options"]["fair"], expect);
     // the displacement bound used is recorded (0 for none: nothing moves)
     EXPECT_EQ(f["options"]["max_move_fraction"].get<double>(), expect == "none" ? 0.0 : 1.0);
-    EXPECT_EQ(f["options"]["cap_move_fraction"].get<double>(), expect == "none" ? 0.0 : 0.1);
+    EXPECT_EQ(f["options"]["cap_move_fraction"].get<double>(), 0.0);  // open caps stay
+    EXPECT_EQ(f["options"]["keep_volume"].get<bool>(), expect != "none");
     EXPECT_EQ(f["mesh"]["vertices_in"], rep["table1"]["output_vertices"]);
     if (expect == "none") {
       EXPECT_EQ(f["moves"]["max_mm"].get<double>(), 0.0);

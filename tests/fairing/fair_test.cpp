@@ -188,7 +188,11 @@ TEST(FairInterfaceMesh, VerticesOnKnownRegionsStayBitIdenticalAndContoursAreInte
     fixed += c[i].on_section;
   }
   EXPECT_EQ(fixed, 16u);  // the contour square's lattice vertices
-  const FairingResult r = fair_interface_mesh(m, s);
+  // Every free vertex here is a cap (its interfaces are seen by one section at most), and
+  // open caps stay by default (cap_move_fraction 0): let them move to test the constraints.
+  FairOptions o;
+  o.cap_move_fraction = 0.1;
+  const FairingResult r = fair_interface_mesh(m, s, o);
   expect_valid(r.mesh, &s);
   EXPECT_EQ(r.stats.fixed_on_section, 16u);
   bool moved_in_z4 = false;
@@ -308,16 +312,16 @@ TEST(FairInterfaceMesh, KeepVolumeHoldsTheVolumeOfAThinRodThatLightShrinks) {
   });
   expect_valid(m, nullptr);
   const sections::SectionSet s = no_sections({{-2, -2, -2}, {8, 8, 11}});
-  const FairingResult plain = fair_interface_mesh(m, s);
+  FairOptions no_volume;
+  no_volume.keep_volume = false;
+  const FairingResult plain = fair_interface_mesh(m, s, no_volume);
   expect_valid(plain.mesh, nullptr);
   const double v1 = volume(m, 1), v2 = volume(m, 2);
   const double shrink = volume(plain.mesh, 1) / v1 - 1;
-  EXPECT_LT(shrink, -0.03) << "plain light should shrink the thin rod";
+  EXPECT_LT(shrink, -0.03) << "light without volume keeping should shrink the thin rod";
   EXPECT_FALSE(plain.stats.keep_volume);
 
-  FairOptions o;
-  o.keep_volume = true;
-  const FairingResult kept = fair_interface_mesh(m, s, o);
+  const FairingResult kept = fair_interface_mesh(m, s);  // the default keeps volumes
   expect_valid(kept.mesh, nullptr);
   EXPECT_TRUE(kept.stats.keep_volume);
   EXPECT_NEAR(volume(kept.mesh, 1) / v1, 1.0, 0.005) << "light changed it by " << shrink;
@@ -368,8 +372,9 @@ TEST(FairInterfaceMesh, ClosedCapRoundsOnlyWhereASectionBeyondShowsTheLabelEnds)
   const FairingResult shut_default = fair_interface_mesh(m, closed_s);
   const FairingResult shut_closed = fair_interface_mesh(m, closed_s, closed);
   expect_valid(shut_closed.mesh, &closed_s);
-  // the top is 2 mm from both sections: 0.2 mm allowed by default, 2 mm when closed
-  EXPECT_LE(top_move(shut_default), 0.2 + 1e-12);
+  // the top is 2 mm from both sections: open caps do not move by default
+  // (cap_move_fraction 0), closed ones up to 2 mm
+  EXPECT_EQ(top_move(shut_default), 0.0);
   EXPECT_GT(top_move(shut_closed), 0.25);
   EXPECT_LE(top_move(shut_closed), 2.0 + 1e-12);
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
@@ -401,13 +406,14 @@ TEST(FairCli, FairsAFolderAndTheResultValidatesWithItsSections) {
   io::write_output_meshes(stacked_boxes(), (d / "in").string(), {io::MeshFormat::ply}, s.labels);
   sections::write_sections_json(s, (d / "in" / "sections.json").string());
   const auto r = test::run_cli("fair '" + (d / "in").string() + "' -o '" + (d / "out").string() +
-                               "' --fair light -q");
+                               "' --fair light --fair-cap 0.1 -q");  // caps only here: let them move
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(d / "out" / "label_1.ply"));
   EXPECT_TRUE(fs::exists(d / "out" / "label_2.ply"));
   const auto rep = nlohmann::json::parse(test::slurp(d / "out" / "fairing.json"));
   EXPECT_EQ(rep["options"]["fair"], "light");
-  EXPECT_EQ(rep["options"]["keep_volume"], false);  // the opt-in options are recorded
+  EXPECT_EQ(rep["options"]["cap_move_fraction"].get<double>(), 0.1);
+  EXPECT_EQ(rep["options"]["keep_volume"], true);  // the default, and the opt-in options, are recorded
   EXPECT_EQ(rep["options"]["toward_interpolant"], false);
   EXPECT_EQ(rep["options"]["closed_cap_fraction"].get<double>(), -1.0);
   EXPECT_TRUE(rep.at("volume").contains("max_relative_change"));

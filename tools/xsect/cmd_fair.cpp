@@ -37,7 +37,7 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
       ->capture_default_str();
   c->add_option("--fair-cap", opt.cap_move_fraction,
                 "beyond the last contour (caps) a free vertex moves at most this fraction of its "
-                "distance to the nearest known region of a section")
+                "distance to the nearest known region of a section (0: open caps stay)")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   c->add_option("--fair-closed-cap", opt.closed_cap_fraction,

@@ -58,10 +58,13 @@ struct FairOptions {
   /// length (a staircase step or a spike may be smoothed away, a wall already straight
   /// between its contours stays). Beyond the last contour (caps toward the box or an empty
   /// section) or on an interface seen by one section at most: cap_move_fraction × its
-  /// distance to the nearest known region of a section (the plane if wholly known). max_move_fraction = 0: no bound (pure Taubin).
+  /// distance to the nearest known region of a section (the plane if wholly known); 0 by
+  /// default: nothing in the data says where such an open cap ends, and moving caps was
+  /// wrong for most cap vertices on the frog (docs/fairing.md). max_move_fraction = 0: no
+  /// bound (pure Taubin).
   double max_move_fraction = 1.0;
   double curvature_allowance = 0.0;
-  double cap_move_fraction = 0.1;
+  double cap_move_fraction = 0.0;
   /// Between sections, the allowed region is the ball on the diameter from the vertex to
   /// max_move_fraction of the way to its straight interpolation point c (qa + t (qb − qa)):
   /// it may move toward c, never away from both c and its exact-partition position, instead
@@ -81,9 +84,9 @@ struct FairOptions {
   /// back its exact-partition volume to first order, and `volume_steps` correction-only
   /// steps follow the Taubin pairs. Umbrella steps shrink thin and convex parts by their
   /// curvature, not by anything the sections say (frog, 6 frames: labels 1 and 13 lost a
-  /// third of their volume). Opt-in: it wins on the sparse real data and loses a little on
-  /// the phantoms (measured in docs/fairing.md).
-  bool keep_volume = false;
+  /// third of their volume). On by default (with cap_move_fraction 0: better than the exact
+  /// partition on every measured case but the 20-frame frog, docs/fairing.md).
+  bool keep_volume = true;
   int volume_steps = 2;
 };
 
