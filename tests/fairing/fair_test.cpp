@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -187,7 +188,11 @@ TEST(FairInterfaceMesh, VerticesOnKnownRegionsStayBitIdenticalAndContoursAreInte
     fixed += c[i].on_section;
   }
   EXPECT_EQ(fixed, 16u);  // the contour square's lattice vertices
-  const FairingResult r = fair_interface_mesh(m, s);
+  // Every free vertex here is a cap (its interfaces are seen by one section at most), and
+  // open caps stay by default (cap_move_fraction 0): let them move to test the constraints.
+  FairOptions o;
+  o.cap_move_fraction = 0.1;
+  const FairingResult r = fair_interface_mesh(m, s, o);
   expect_valid(r.mesh, &s);
   EXPECT_EQ(r.stats.fixed_on_section, 16u);
   bool moved_in_z4 = false;
@@ -295,6 +300,91 @@ TEST(FairInterfaceMesh, GuardHalvesOrUndoesStepsThatWouldBreakValidity) {
             0u);
 }
 
+// Umbrella steps shrink a thin part by its curvature (mean-curvature flow), whatever the
+// data say: on the frog from 6 frames light lost a third of the volume of the blood vessels
+// and the skeleton (docs/fairing.md, "Volume keeping"). keep_volume must hold every label's
+// volume where plain light measurably shrinks it, and stay valid.
+TEST(FairInterfaceMesh, KeepVolumeHoldsTheVolumeOfAThinRodThatLightShrinks) {
+  // A 2 x 2 x 8 rod of label 1 standing on a 6 x 6 slab of label 2, in label 0.
+  const InterfaceMesh m = voxel_mesh(6, 6, 9, [](int i, int j, int k) {
+    if (k == 0) return Label(2);
+    return Label(i >= 2 && i < 4 && j >= 2 && j < 4 ? 1 : 0);
+  });
+  expect_valid(m, nullptr);
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {8, 8, 11}});
+  FairOptions no_volume;
+  no_volume.keep_volume = false;
+  const FairingResult plain = fair_interface_mesh(m, s, no_volume);
+  expect_valid(plain.mesh, nullptr);
+  const double v1 = volume(m, 1), v2 = volume(m, 2);
+  const double shrink = volume(plain.mesh, 1) / v1 - 1;
+  EXPECT_LT(shrink, -0.03) << "light without volume keeping should shrink the thin rod";
+  EXPECT_FALSE(plain.stats.keep_volume);
+
+  const FairingResult kept = fair_interface_mesh(m, s);  // the default keeps volumes
+  expect_valid(kept.mesh, nullptr);
+  EXPECT_TRUE(kept.stats.keep_volume);
+  EXPECT_NEAR(volume(kept.mesh, 1) / v1, 1.0, 0.005) << "light changed it by " << shrink;
+  EXPECT_NEAR(volume(kept.mesh, 2) / v2, 1.0, 0.005);
+  EXPECT_LT(kept.stats.max_volume_change, 0.005);
+  EXPECT_LT(kept.stats.roughness_after, kept.stats.roughness_before);
+  std::printf("[ measured ] thin rod, label 1 volume: light %+.2f%%, keep_volume %+.3f%% (label 2 %+.3f%%)\n",
+              100 * shrink, 100 * (volume(kept.mesh, 1) / v1 - 1), 100 * (volume(kept.mesh, 2) / v2 - 1));
+}
+
+// Closed caps (FairOptions::closed_cap_fraction, docs/fairing.md): a 4 x 4 x 4 block of
+// label 1 cut by a section at z = 2; its flat top (z = 4) is a cap. With a second section
+// at z = 6 whose known region shows no label 1 above the block, the cap is closed off by
+// data and may round by up to closed_cap_fraction x its distance to the known regions; with
+// no such section (open cap, toward the box) closed_cap_fraction changes nothing.
+TEST(FairInterfaceMesh, ClosedCapRoundsOnlyWhereASectionBeyondShowsTheLabelEnds) {
+  const InterfaceMesh m = voxel_mesh(4, 4, 4, [](int, int, int) { return Label(1); });
+  auto stack = [](bool with_empty_section) {
+    sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
+    sections::Section q;
+    q.id = "z2";
+    q.origin = {0, 0, 2};
+    q.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
+    q.regions.push_back({1, {{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}});
+    s.sections.push_back(q);
+    if (with_empty_section) {
+      sections::Section e;
+      e.id = "z6_empty";
+      e.origin = {0, 0, 6};
+      e.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
+      s.sections.push_back(e);
+    }
+    sections::validate_sections(s, "test");
+    return s;
+  };
+  auto top_move = [&](const FairingResult& r) {
+    double mx = 0;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i)
+      if (m.vertices[i].z == 4) mx = std::max(mx, norm(r.mesh.vertices[i] - m.vertices[i]));
+    return mx;
+  };
+  FairOptions closed;
+  closed.closed_cap_fraction = 1;
+  const sections::SectionSet open_s = stack(false), closed_s = stack(true);
+  const FairingResult open_default = fair_interface_mesh(m, open_s);
+  const FairingResult open_closed = fair_interface_mesh(m, open_s, closed);
+  EXPECT_EQ(open_closed.mesh.vertices, open_default.mesh.vertices) << "an open cap is not closed";
+  const FairingResult shut_default = fair_interface_mesh(m, closed_s);
+  const FairingResult shut_closed = fair_interface_mesh(m, closed_s, closed);
+  expect_valid(shut_closed.mesh, &closed_s);
+  // the top is 2 mm from both sections: open caps do not move by default
+  // (cap_move_fraction 0), closed ones up to 2 mm
+  EXPECT_EQ(top_move(shut_default), 0.0);
+  EXPECT_GT(top_move(shut_closed), 0.25);
+  EXPECT_LE(top_move(shut_closed), 2.0 + 1e-12);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (m.vertices[i].z == 2) {
+      EXPECT_EQ(shut_closed.mesh.vertices[i], m.vertices[i]) << i;  // the contour stays
+    }
+  std::printf("[ measured ] cap top move: default %.3f mm, closed caps %.3f mm\n", top_move(shut_default),
+              top_move(shut_closed));
+}
+
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
   EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
   EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
@@ -316,12 +406,17 @@ TEST(FairCli, FairsAFolderAndTheResultValidatesWithItsSections) {
   io::write_output_meshes(stacked_boxes(), (d / "in").string(), {io::MeshFormat::ply}, s.labels);
   sections::write_sections_json(s, (d / "in" / "sections.json").string());
   const auto r = test::run_cli("fair '" + (d / "in").string() + "' -o '" + (d / "out").string() +
-                               "' --fair light -q");
+                               "' --fair light --fair-cap 0.1 -q");  // caps only here: let them move
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(d / "out" / "label_1.ply"));
   EXPECT_TRUE(fs::exists(d / "out" / "label_2.ply"));
   const auto rep = nlohmann::json::parse(test::slurp(d / "out" / "fairing.json"));
   EXPECT_EQ(rep["options"]["fair"], "light");
+  EXPECT_EQ(rep["options"]["cap_move_fraction"].get<double>(), 0.1);
+  EXPECT_EQ(rep["options"]["keep_volume"], true);  // the default, and the opt-in options, are recorded
+  EXPECT_EQ(rep["options"]["toward_interpolant"], false);
+  EXPECT_EQ(rep["options"]["closed_cap_fraction"].get<double>(), -1.0);
+  EXPECT_TRUE(rep.at("volume").contains("max_relative_change"));
   EXPECT_EQ(rep["vertices"]["fixed_on_section"], 16);
   EXPECT_GT(rep["moves"]["max_mm"].get<double>(), 0.05);
   EXPECT_LT(rep["roughness"]["after"].get<double>(), rep["roughness"]["before"].get<double>());
