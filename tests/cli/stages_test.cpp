@@ -97,8 +97,9 @@ TEST(StagesCli, DumpsEveryStageWithItsArraysAndCellsThatTileTheBox) {
   for (std::size_t i = 0; i < fronts.polygons.size(); ++i) {
     const std::int32_t o = (*fronts.cell_array("owner"))[i];
     front_owners.insert(o);
-    if (o == 0)
+    if (o == 0) {
       for (std::int32_t v : fronts.polygons[i]) EXPECT_NEAR(std::abs(fronts.vertices[v].z), t, 1e-9);
+    }
   }
   EXPECT_EQ(front_owners, (std::set<std::int32_t>{0, 1, 2}));  // box-face fronts left out
   for (double x : *time) EXPECT_EQ(x, t);
@@ -182,9 +183,11 @@ TEST(StagesCli, WritesNoStagesUnlessAskedAndHonoursTheFrontTime) {
   rep = nlohmann::json::parse(test::slurp(dir / "rec" / "report.json"));
   EXPECT_EQ(rep.at("stage_front_time_mm").get<double>(), 2.5);
   const meshing::PolygonSoup fronts = io::read_polygon_soup_vtp((dir / "st" / "stage_fronts.vtp").string());
-  for (std::size_t i = 0; i < fronts.polygons.size(); ++i)
-    if ((*fronts.cell_array("owner"))[i] == 1)  // "top", the full plane z = 12
+  for (std::size_t i = 0; i < fronts.polygons.size(); ++i) {
+    if ((*fronts.cell_array("owner"))[i] == 1) {  // "top", the full plane z = 12
       for (std::int32_t v : fronts.polygons[i]) EXPECT_NEAR(std::abs(fronts.vertices[v].z - 12), 2.5, 1e-9);
+    }
+  }
   // The same decomposition and the same triangles with and without the dump: the dump's
   // exact work tightens the interval approximations that the label-cell candidate filter
   // reads, but the split is decided exactly (docs/core.md, determinism). Before, a
