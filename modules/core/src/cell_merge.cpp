@@ -43,6 +43,14 @@ bool inside_other_planes(const ConvexPolyhedron& a, int fa, const ConvexPolyhedr
     const int fs = face_side(b, h);  // b has a face on this plane: decided by ids
     if (fs < 0) continue;
     if (fs > 0) return false;
+    if (b.vplanes.size() == b.vertices.size()) {
+      // Implicit vertices (polyhedron_convex.h): exact side tests on the defining planes'
+      // integers, never the lazy points' exact values (which CGAL's oriented_side forced,
+      // with a call_once system call per point: 16% of the oblique diagram stage).
+      for (std::size_t v = 0; v < b.vertices.size(); ++v)
+        if (test[v] && vertex_side(b.vertices[v], b.vplanes[v], h, t) > 0) return false;
+      continue;
+    }
     const K::Plane_3& H = t.oriented(h);
     for (std::size_t v = 0; v < b.vertices.size(); ++v)
       if (test[v] && H.oriented_side(b.vertices[v]) == CGAL::ON_POSITIVE_SIDE) return false;
