@@ -219,7 +219,10 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   auto face_key = [&](std::size_t ci, const PolyFace& f, bool flip) {
     return mix(mix(cell_key(ci), std::uint64_t(std::uint32_t(f.plane.id)) << 1 | flip), f.loop.size());
   };
-  TouchGrid grid(domain, 48);
+  // About one grid cell per cell, at most 48³ (its build is O(n³) per pass: small
+  // diagrams get a small grid).
+  const int n = std::clamp(int(std::cbrt(double(cells.size()))), 2, 48);
+  TouchGrid grid(domain, n);
   for (std::size_t ci : unchecked) {
     okey[ci] = owner_key(cells[ci]);
     live_cell.insert(cell_key(ci));

@@ -44,8 +44,10 @@ struct Diagram {
 /// pieces[0]). Inserting piece (Ω, f) into a cell c owned by g replaces c by
 /// c ∩ Ω ∩ {f < g} (owner f) and the parts clipped away on the way (owner g, a convex
 /// decomposition of the rest of c); cells where that region is not full-dimensional stay
-/// untouched. Cheap rejection first (bounding boxes, then one exact side test per plane
-/// over the cell's vertices).
+/// untouched. Cheap rejection first (bounding boxes, then an interval evaluation of Ω's
+/// bounds and of the difference planes over the cell's box, then one exact side test per
+/// plane over the cell's vertices). A changed cell's first part takes its slot in `cells`,
+/// the other parts are appended.
 /// Envelopes (docs/core.md, step 2): if every owner of c carries one label L on all of c
 /// and f carries L on all of c ∩ Ω (tested on its section image in `images`,
 /// conservatively), the winner region is not cut out: c ∩ Ω takes f as a co-owner (the
@@ -57,7 +59,8 @@ struct Diagram {
 /// owner whose union is convex are merged (merge_cells), which keeps the count and the
 /// peak memory down; the diagram (owner at every point) does not change.
 /// Per-cell work runs on `threads` std::threads; the result does not depend on it.
-/// Cost: O(P · C) bounding-box tests plus exact work on the cells each piece touches.
+/// Cost: O(P · C) bounding-box and interval tests (~10 ns per cell) plus exact work on the
+/// cells that pass them (docs/core-performance.md, "Diagram round").
 Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,
                       const Box3& box, int threads, const Progress& progress);
 
