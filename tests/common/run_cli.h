@@ -24,14 +24,16 @@ inline std::string slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// Runs `XSECT_CLI <args>` (args are passed to /bin/sh as written: quote paths yourself).
-inline CliResult run_cli(const std::string& args) {
+/// Runs `XSECT_CLI <args>` (args are passed to /bin/sh as written: quote paths yourself),
+/// in the working directory `cwd` if given (else the test's).
+inline CliResult run_cli(const std::string& args, const std::filesystem::path& cwd = {}) {
   namespace fs = std::filesystem;
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path() /
                        ("xsect_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   fs::create_directories(dir);
-  const std::string cmd = std::string("'") + XSECT_CLI + "' " + args + " >'" +
+  const std::string cd = cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ";
+  const std::string cmd = cd + "'" + XSECT_CLI + "' " + args + " >'" +
                           (dir / "out").string() + "' 2>'" + (dir / "err").string() + "' </dev/null";
   const int st = std::system(cmd.c_str());
   CliResult r;

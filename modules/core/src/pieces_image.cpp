@@ -228,32 +228,36 @@ KnownImage2 label_known_region(const sections::Section& sec, const Ring2E& domai
       while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
       return x;
     };
-    for (auto e : cdt.finite_edges()) {
-      FH f = e.first;
-      const int i = e.second;
-      FH g = f->neighbor(i);
-      if (!kept(f) || !kept(g)) continue;
-      if (by_label && f->info().label != g->info().label) continue;
-      const int A = find(f->info().poly), B = find(g->info().poly);
-      if (A == B) continue;
-      VH a = f->vertex(Cdt::ccw(i)), b = f->vertex(Cdt::cw(i));
-      auto& PA = polys[std::size_t(A)];
-      auto& PB = polys[std::size_t(B)];
-      const std::size_t na = PA.size(), nb = PB.size();
-      const std::size_t ia = find_edge(PA, a, b), ib = find_edge(PB, b, a);
-      const VH a_prev = PA[(ia + na - 1) % na], a_next = PB[(ib + 2) % nb];
-      const VH b_prev = PB[(ib + nb - 1) % nb], b_next = PA[(ia + 2) % na];
-      if (!is_convex_corner(a_prev->point(), a->point(), a_next->point()) ||
-          !is_convex_corner(b_prev->point(), b->point(), b_next->point()))
-        continue;
-      std::vector<VH> merged;
-      merged.reserve(na + nb - 2);
-      for (std::size_t k = 0; k < na; ++k) merged.push_back(PA[(ia + 1 + k) % na]);  // b .. a
-      for (std::size_t k = 2; k < nb; ++k) merged.push_back(PB[(ib + k) % nb]);      // after a .. before b
-      PA = std::move(merged);
-      PB.clear();
-      parent[std::size_t(B)] = A;
-    }
+    // Each edge between two kept faces once, in the faces' container order, from the face
+    // numbered first. Not cdt.finite_edges(): it reports an edge from the face of lower
+    // *address*, so the greedy merge order (hence the polygons and their order) depended on
+    // the heap layout of the process (measured: the same input by a relative or an absolute
+    // path gave different images and a different triangle order in the output).
+    for (FH f : cdt.finite_face_handles())
+      for (int i = 0; i < 3; ++i) {
+        FH g = f->neighbor(i);
+        if (!kept(f) || !kept(g) || g->info().poly < f->info().poly) continue;
+        if (by_label && f->info().label != g->info().label) continue;
+        const int A = find(f->info().poly), B = find(g->info().poly);
+        if (A == B) continue;
+        VH a = f->vertex(Cdt::ccw(i)), b = f->vertex(Cdt::cw(i));
+        auto& PA = polys[std::size_t(A)];
+        auto& PB = polys[std::size_t(B)];
+        const std::size_t na = PA.size(), nb = PB.size();
+        const std::size_t ia = find_edge(PA, a, b), ib = find_edge(PB, b, a);
+        const VH a_prev = PA[(ia + na - 1) % na], a_next = PB[(ib + 2) % nb];
+        const VH b_prev = PB[(ib + nb - 1) % nb], b_next = PA[(ia + 2) % na];
+        if (!is_convex_corner(a_prev->point(), a->point(), a_next->point()) ||
+            !is_convex_corner(b_prev->point(), b->point(), b_next->point()))
+          continue;
+        std::vector<VH> merged;
+        merged.reserve(na + nb - 2);
+        for (std::size_t k = 0; k < na; ++k) merged.push_back(PA[(ia + 1 + k) % na]);  // b .. a
+        for (std::size_t k = 2; k < nb; ++k) merged.push_back(PB[(ib + k) % nb]);      // after a .. before b
+        PA = std::move(merged);
+        PB.clear();
+        parent[std::size_t(B)] = A;
+      }
     std::vector<std::pair<Ring2E, sections::Label>> res;
     for (FH f : cdt.finite_face_handles()) {
       if (!kept(f)) continue;
