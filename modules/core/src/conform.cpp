@@ -54,9 +54,10 @@ struct Projection {
   }
 };
 
-/// An end point of an edge on a line: the coverage changes by `d` from parameter `t` on.
+/// An end point of an edge on a line: the coverage changes by `d` from parameter `*t` on
+/// (`t` points into the exact value of the vertex, cached in its lazy rep: no copy).
 struct LineEvent {
-  K::Exact_kernel::FT t;
+  const K::Exact_kernel::FT* t;
   int d;
   const K::Point_3* p;
 };
@@ -65,17 +66,23 @@ struct LineEvent {
 /// distinct parameter (the summed change of all events there); returns the final coverage.
 template <class F>
 int sweep_line(std::vector<LineEvent>& ev, F&& f) {
-  std::sort(ev.begin(), ev.end(), [](const LineEvent& x, const LineEvent& y) { return x.t < y.t; });
+  std::sort(ev.begin(), ev.end(), [](const LineEvent& x, const LineEvent& y) { return *x.t < *y.t; });
   int cov = 0;
   for (std::size_t i = 0; i < ev.size();) {
     std::size_t j = i;
     int delta = 0;
-    while (j < ev.size() && ev[j].t == ev[i].t) delta += ev[j++].d;
+    while (j < ev.size() && *ev[j].t == *ev[i].t) delta += ev[j++].d;
     f(cov, cov + delta, ev[i].p);
     cov += delta;
     i = j;
   }
   return cov;
+}
+
+/// Coordinate `axis` (0..2) of the exact value of `p` (a reference into its lazy rep).
+const K::Exact_kernel::FT& exact_coordinate(const K::Point_3& p, int axis) {
+  const auto& e = CGAL::exact(p).rep();
+  return axis == 0 ? e.x() : axis == 1 ? e.y() : e.z();
 }
 
 /// The boundary of the union of a group's convex regions (same oriented plane, same labels):
@@ -94,36 +101,55 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
   using Event = LineEvent;
   std::map<std::array<EFT, 3>, std::vector<Event>> lines;  // lexicographic on exact rationals
   std::map<std::array<EFT, 3>, std::vector<Event>> kept_lines;
+  // The line of an edge, and whether it is a kept contour edge, depend only on the plane
+  // its edge lies on (InterfaceRegion::edge; all regions of the group are on one plane):
+  // computed (rational line key, exact has_on tests) once per such plane, not per edge.
+  struct Line {
+    std::vector<Event>* ev;
+    std::vector<Event>* kept;  ///< null: not on a keep plane
+    int axis;                  ///< the 3D coordinate that parametrises the line
+  };
+  std::map<int, Line> by_plane;
+  // Projected coordinates (pr.exact: [0], [1]) are these 3D axes.
+  const int proj_axis[3][2] = {{1, 2}, {2, 0}, {0, 1}};
   for (const InterfaceRegion* r : group) {
     const std::size_t n = r->loop.size();
+    const bool with_planes = r->edge.size() == n;
     for (std::size_t k = 0; k < n; ++k) {
       const K::Point_3 &P3 = r->loop[k], &Q3 = r->loop[(k + 1) % n];
-      bool keep = false;
-      for (const K::Plane_3* q : keep_planes) keep = keep || (q->has_on(P3) && q->has_on(Q3));
-      const std::array<EFT, 2> P = pr.exact(P3), Q = pr.exact(Q3);
-      // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
-      EFT a = P[1] - Q[1], b = Q[0] - P[0];
-      const bool use_y = !CGAL::is_zero(a);  // not horizontal: parametrise by y
-      const EFT sc = use_y ? a : b;
-      a /= sc;
-      b /= sc;
-      EFT c = -(a * P[0] + b * P[1]);
-      const EFT &tp = use_y ? P[1] : P[0], &tq = use_y ? Q[1] : Q[0];
+      const auto known = with_planes ? by_plane.find(r->edge[k]) : by_plane.end();
+      Line fresh{nullptr, nullptr, 0};
+      const Line* line = known != by_plane.end() ? &known->second : nullptr;
+      if (!line) {
+        bool keep = false;
+        for (const K::Plane_3* q : keep_planes) keep = keep || (q->has_on(P3) && q->has_on(Q3));
+        const std::array<EFT, 2> P = pr.exact(P3), Q = pr.exact(Q3);
+        // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
+        EFT a = P[1] - Q[1], b = Q[0] - P[0];
+        const bool use_y = !CGAL::is_zero(a);  // not horizontal: parametrise by y
+        const EFT sc = use_y ? a : b;
+        a /= sc;
+        b /= sc;
+        EFT c = -(a * P[0] + b * P[1]);
+        fresh.axis = proj_axis[pr.drop][use_y ? 1 : 0];
+        if (keep) fresh.kept = &kept_lines[{a, b, c}];
+        fresh.ev = &lines[{std::move(a), std::move(b), std::move(c)}];
+        line = with_planes ? &by_plane.emplace(r->edge[k], fresh).first->second : &fresh;
+      }
+      const EFT &tp = exact_coordinate(P3, line->axis), &tq = exact_coordinate(Q3, line->axis);
       const int dir = tp < tq ? 1 : -1;
-      if (keep) {
+      if (line->kept) {
         // Kept contour edges: covered or not, whatever the direction (both sides of the
         // section plane contribute the same edge, in opposite directions).
-        auto& kv = kept_lines[{a, b, c}];
-        kv.push_back({dir > 0 ? tp : tq, +1, dir > 0 ? &P3 : &Q3});
-        kv.push_back({dir > 0 ? tq : tp, -1, dir > 0 ? &Q3 : &P3});
+        line->kept->push_back({dir > 0 ? &tp : &tq, +1, dir > 0 ? &P3 : &Q3});
+        line->kept->push_back({dir > 0 ? &tq : &tp, -1, dir > 0 ? &Q3 : &P3});
       }
-      auto& ev = lines[{std::move(a), std::move(b), std::move(c)}];
       if (dir > 0) {
-        ev.push_back({tp, +1, &P3});
-        ev.push_back({tq, -1, &Q3});
+        line->ev->push_back({&tp, +1, &P3});
+        line->ev->push_back({&tq, -1, &Q3});
       } else {
-        ev.push_back({tq, -1, &Q3});
-        ev.push_back({tp, +1, &P3});
+        line->ev->push_back({&tq, -1, &Q3});
+        line->ev->push_back({&tp, +1, &P3});
       }
     }
   }

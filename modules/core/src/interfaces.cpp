@@ -127,7 +127,7 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
       for (int side = 0; side < 2; ++side)
         for (const auto& f : by_plane[pl][side])
           if (f.label != 0)
-            out[pl].push_back({f.v, {static_cast<int>(pl), side == 1}, 0, f.label, section_of(f)});
+            out[pl].push_back({f.v, f.edge, {static_cast<int>(pl), side == 1}, 0, f.label, section_of(f)});
     } else {
       for (const auto& a : below)
         for (const auto& b : above) {
@@ -149,7 +149,7 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           // The section reported for the triangles: a's owner, or b's if a has co-owners
           // (informational only: conform keeps contour edges by plane, not by owner).
           if (ok)
-            out[pl].push_back({std::move(r.v), {static_cast<int>(pl), false}, b.label, a.label,
+            out[pl].push_back({std::move(r.v), std::move(r.edge), {static_cast<int>(pl), false}, b.label, a.label,
                                d.cells[std::size_t(a.cell)].co_owners.empty() ? section_of(a) : section_of(b)});
         }
     }

@@ -11,12 +11,16 @@
 namespace xsect::core::internal {
 namespace {
 
-using IA = CGAL::Interval_nt<true>;  // protected: sets the rounding mode itself
+// Unprotected: the callers switch the rounding mode once per cell (a protected interval
+// switches it twice per operation: that was most of uniform_image_label's time).
+using IA = CGAL::Interval_nt<false>;
 
+/// g . p + c on the interval approximations (CGAL::approx: no lazy coordinate nodes, which
+/// p.x() etc. would construct). \pre the rounding mode is set for intervals.
 IA eval(const K::Vector_3& g, const FT& c, const K::Point_3& p) {
-  return IA(CGAL::to_interval(g.x())) * IA(CGAL::to_interval(p.x())) +
-         IA(CGAL::to_interval(g.y())) * IA(CGAL::to_interval(p.y())) +
-         IA(CGAL::to_interval(g.z())) * IA(CGAL::to_interval(p.z())) + IA(CGAL::to_interval(c));
+  const auto& G = CGAL::approx(g);
+  const auto& P = CGAL::approx(p);
+  return G.x() * P.x() + G.y() * P.y() + G.z() * P.z() + CGAL::approx(c);
 }
 
 }  // namespace
@@ -24,15 +28,18 @@ IA eval(const K::Vector_3& g, const FT& c, const K::Point_3& p) {
 std::int32_t uniform_image_label(const ConvexPolyhedron& p, const ExtendedImage& im,
                                  std::vector<int>* candidates) {
   double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
-  std::vector<std::array<IA, 2>> foot;  // interval (s, t) of every vertex
-  foot.reserve(p.vertices.size());
-  for (const auto& v : p.vertices) {
-    const IA s = eval(im.s_grad, im.s_const, v), t = eval(im.t_grad, im.t_const, v);
-    foot.push_back({s, t});
-    lo[0] = std::min(lo[0], s.inf());
-    hi[0] = std::max(hi[0], s.sup());
-    lo[1] = std::min(lo[1], t.inf());
-    hi[1] = std::max(hi[1], t.sup());
+  thread_local std::vector<std::array<IA, 2>> foot;  // interval (s, t) of every vertex
+  foot.clear();
+  {
+    CGAL::Protect_FPU_rounding<true> guard;  // (released before the grid's double arithmetic)
+    for (const auto& v : p.vertices) {
+      const IA s = eval(im.s_grad, im.s_const, v), t = eval(im.t_grad, im.t_const, v);
+      foot.push_back({s, t});
+      lo[0] = std::min(lo[0], s.inf());
+      hi[0] = std::max(hi[0], s.sup());
+      lo[1] = std::min(lo[1], t.inf());
+      hi[1] = std::max(hi[1], t.sup());
+    }
   }
   std::vector<int> cand = im.candidates(lo, hi);
   std::int32_t label = cand.empty() ? -1 : im.polygons[std::size_t(cand[0])].label;
@@ -48,13 +55,15 @@ std::int32_t uniform_image_label(const ConvexPolyhedron& p, const ExtendedImage&
   // strictly on its outer side, in interval arithmetic; an uncertain sign keeps the
   // candidate), then decide again.
   label = -1;
+  CGAL::Protect_FPU_rounding<true> guard;
   for (int k : cand) {
     const ImagePolygon& ip = im.polygons[std::size_t(k)];
     bool outside = false;
     for (std::size_t e = 0, m = ip.ring.size(); e < m && !outside; ++e) {
       const K::Point_2 &a = ip.ring[e], &b = ip.ring[(e + 1) % m];
-      const IA ax(CGAL::to_interval(a.x())), ay(CGAL::to_interval(a.y()));
-      const IA dx = IA(CGAL::to_interval(b.x())) - ax, dy = IA(CGAL::to_interval(b.y())) - ay;
+      const auto &A = CGAL::approx(a), &B = CGAL::approx(b);
+      const IA ax = A.x(), ay = A.y();
+      const IA dx = B.x() - ax, dy = B.y() - ay;
       outside = true;
       for (const auto& f : foot)
         if (!CGAL::certainly(dx * (f[1] - ay) - dy * (f[0] - ax) < 0)) {  // not surely right of a->b

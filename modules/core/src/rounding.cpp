@@ -56,12 +56,14 @@ class Repairer {
 
   meshing::InterfaceMesh run() {
     to_doubles();
-    for (int pass = 0; pass < kMaxPasses; ++pass) {
-      const Defects d = global_defects();
-      if (d.bad.empty() && d.pairs.empty()) break;
+    // One full defect search per pass; the last one is reused by finish() (a pass that
+    // repairs nothing changes nothing).
+    Defects d = global_defects();
+    for (int pass = 0; pass < kMaxPasses && !(d.bad.empty() && d.pairs.empty()); ++pass) {
       if (!repair_pass(d)) break;
+      d = global_defects();
     }
-    return finish();
+    return finish(d);
   }
 
  private:
@@ -373,8 +375,8 @@ class Repairer {
     return any;
   }
 
-  meshing::InterfaceMesh finish() {
-    const Defects d = global_defects();
+  /// The output mesh; `d` = the defects of the current triangles (reported).
+  meshing::InterfaceMesh finish(const Defects& d) {
     auto where = [&](int k) {
       std::ostringstream s;
       s.precision(17);

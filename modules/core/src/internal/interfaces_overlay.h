@@ -12,6 +12,9 @@ namespace xsect::core::internal {
 /// `plane`, which points from the `back` label into the `front` label.
 struct InterfaceRegion {
   std::vector<K::Point_3> loop;
+  /// Plane id (of the table) of each loop edge's line: edge k (loop[k] -> loop[k+1]) lies on
+  /// plane edge[k], so edges of one group with the same id are on one line. Empty = unknown.
+  std::vector<int> edge;
   OrientedPlane plane;
   std::int32_t front = 0, back = 0;
   std::int32_t owner = 0;  ///< section of the back cell's piece, or of the front cell's if the back cell has co-owners (box faces -1..-6); informational
