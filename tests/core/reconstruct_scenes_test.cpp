@@ -353,10 +353,11 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
 }
 
 // Known failure (legacy generator): three sections through one point with normals 1e-17 to
-// 6e-17 apart (exactly different planes); after rounding, 1 flipped triangle between labels
-// 0 and 3 is left and the repair removed contour vertex (-0.565612, 0.307704, 0.187647) of
-// section r2 ("contour vertex ... is not a mesh vertex", region 0 edges 7 and 8). The
-// rounding repair does not know the input contours (rounding.cpp, docs/core.md).
+// 6e-17 apart (exactly different planes). Formerly the repair also removed contour vertex
+// (-0.565612, 0.307704, 0.187647) of section r2; it never collapses an input contour vertex
+// now, and the validator passes. Still failing: the rounding report keeps 1 flipped
+// triangle (its doubles oriented against its group's exact plane) between labels 0 and 3
+// at (-0.279497, 0.446165, 0.701851) that no candidate repair improves (docs/core.md).
 TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
 
 // Formerly "failing" (legacy generator), now refused as input: each scene has two sections

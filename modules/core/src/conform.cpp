@@ -302,8 +302,14 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   // strictly inside some segment become mesh points.
   const std::size_t npts = pts.size();
   std::vector<K::Point_3> extra;
-  for (const K::Point_3& p : contour_vertices)
-    if (index.emplace(p, static_cast<int>(npts + extra.size())).second) extra.push_back(p);
+  std::vector<char> is_contour(npts, 0);  // welded points that are input contour vertices
+  for (const K::Point_3& p : contour_vertices) {
+    const auto [it, fresh] = index.emplace(p, static_cast<int>(npts + extra.size()));
+    if (fresh)
+      extra.push_back(p);
+    else if (std::size_t(it->second) < npts)
+      is_contour[std::size_t(it->second)] = 1;
+  }
   index.clear();
   bnd.clear();
   if (pts.empty()) {
@@ -400,6 +406,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
       if (id[k] == 0) {
         id[k] = static_cast<int>(pts.size());
         pts.push_back(extra[k]);
+        is_contour.push_back(1);
       }
     for (auto& cs : chains)
       for (auto& ch : cs)
@@ -497,6 +504,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   // 6. The exact mesh; rounding to doubles is rounding.cpp.
   ExactMesh em;
   em.points = std::move(pts);
+  em.contour = std::move(is_contour);
   em.groups.resize(groups.size());
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const InterfaceRegion& r0 = *groups[gi][0];

@@ -83,6 +83,7 @@ class Repairer {
   std::vector<char> alive_;
   std::vector<CGAL::Bbox_3> box_;
   std::vector<std::vector<int>> inc_;  // vertex -> triangles (dead entries skipped)
+  std::vector<char> contour_;          // vertex is an input contour vertex: never collapsed
 
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
@@ -101,6 +102,9 @@ class Repairer {
       rep[i] = it->second;
     }
     rr_.merged_vertices = em_.points.size() - v_.size();
+    contour_.assign(v_.size(), 0);
+    for (std::size_t i = 0; i < em_.contour.size(); ++i)
+      if (em_.contour[i]) contour_[std::size_t(rep[i])] = 1;
     inc_.resize(v_.size());
     for (std::size_t g = 0; g < em_.groups.size(); ++g)
       for (Tri t : em_.groups[g].tris) {
@@ -277,7 +281,9 @@ class Repairer {
   /// Collapse of x onto y: triangles with both vanish, the others use y for x; two
   /// triangles that then cancel on every label surface (same corners, opposite sides) go.
   std::optional<Edit> collapse(int x, int y) const {
-    if (x == y) return std::nullopt;
+    // An input contour vertex must stay a mesh vertex (the output interpolates the
+    // contours as given): it may be collapsed onto only if it is y.
+    if (x == y || contour_[std::size_t(x)]) return std::nullopt;
     Edit ed;
     std::vector<std::pair<Tri, int>> moved;
     for (int j : alive_incident(x)) {

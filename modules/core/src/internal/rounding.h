@@ -25,6 +25,9 @@ struct ExactGroup {
 struct ExactMesh {
   std::vector<K::Point_3> points;
   std::vector<ExactGroup> groups;
+  /// Per point: 1 if it is an input contour vertex (the repair never collapses it away).
+  /// Empty = none known.
+  std::vector<char> contour;
 };
 
 /// What the rounding to double did (no tolerance anywhere).
