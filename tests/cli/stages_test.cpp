@@ -165,8 +165,7 @@ TEST(StagesCli, DumpsEveryStageWithItsArraysAndCellsThatTileTheBox) {
 
 TEST(StagesCli, WritesNoStagesUnlessAskedAndHonoursTheFrontTime) {
   const fs::path dir = test::fresh_dir("stages_off");
-  // --fair none in both runs: the comparison below is about the exact partition (fairing
-  // visits the triangles in their order, which is not fixed: docs/core.md).
+  // --fair none in both runs: the comparison below is about the exact partition.
   auto r = run_cli("-q reconstruct " + q(kExample) + " -o " + q(dir / "plain") + " --fair none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = run_cli("validate " + q(dir / "plain") + " --sections " + q(kExample));
@@ -189,8 +188,8 @@ TEST(StagesCli, WritesNoStagesUnlessAskedAndHonoursTheFrontTime) {
   // exact work tightens the interval approximations that the label-cell candidate filter
   // reads, but the split is decided exactly (docs/core.md, determinism). Before, a
   // redundant same-label split differed (label_cells 574 vs 575 here) and so did the
-  // triangles. Compared as sets of triangles (exact doubles, labels, orientation), not as
-  // bytes: the triangle order still depends on the process (docs/core.md "Known failures").
+  // triangles. Compared as sets of triangles (exact doubles, labels, orientation), and as
+  // bytes: the triangle order no longer depends on the process (docs/core.md, determinism).
   const auto plain = nlohmann::json::parse(test::slurp(dir / "plain" / "report.json"));
   for (const char* k : {"arrangement_cells", "label_cells", "output_triangles", "output_vertices", "overlays", "pieces"})
     EXPECT_EQ(rep["table1"][k], plain["table1"][k]) << k;
@@ -213,6 +212,7 @@ TEST(StagesCli, WritesNoStagesUnlessAskedAndHonoursTheFrontTime) {
   const auto tri_rec = triangle_set(dir / "rec" / "interfaces.vtp");
   EXPECT_EQ(tri_rec.size(), rep["table1"]["output_triangles"].get<std::size_t>());
   EXPECT_TRUE(tri_rec == triangle_set(dir / "plain" / "interfaces.vtp"));
+  EXPECT_TRUE(test::slurp(dir / "rec" / "interfaces.vtp") == test::slurp(dir / "plain" / "interfaces.vtp"));
   ASSERT_EQ(rep["labels"].size(), plain["labels"].size());
   for (std::size_t i = 0; i < rep["labels"].size(); ++i)
     for (const char* k : {"volume_mm3", "area_mm2"}) {

@@ -18,8 +18,9 @@
 // threshold. An operation is applied only when the exact defect count of everything it can
 // touch strictly drops, so the total count falls with every repair and the loop ends.
 // What remains is reported, never hidden.
-// Limitation: the repair does not know the input contours; a collapse or flip can remove a
-// contour vertex or edge (stress seeds 44 and 81 formerly, 122 still: docs/core.md "Known failures").
+// Input contour vertices (ExactMesh::contour) are never collapsed away. Limitation: a flip
+// can still remove a contour *edge* (not seen in the tests); stress seed 122 keeps one
+// flipped triangle that no candidate improves (docs/core.md "Known failures").
 // Cost: one full-mesh defect search per pass (box intersection + exact tests, like one
 // validator pass), and per candidate a linear bounding-box scan of the triangles plus
 // exact tests on the few that meet it.
