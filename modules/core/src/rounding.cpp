@@ -18,8 +18,9 @@
 // threshold. An operation is applied only when the exact defect count of everything it can
 // touch strictly drops, so the total count falls with every repair and the loop ends.
 // What remains is reported, never hidden.
-// Limitation: the repair does not know the input contours; a collapse or flip can remove a
-// contour vertex or edge (stress seeds 44 and 81 formerly, 122 still: docs/core.md "Known failures").
+// Input contour vertices (ExactMesh::contour) are never collapsed away. Limitation: a flip
+// can still remove a contour *edge* (not seen in the tests); stress seed 122 keeps one
+// flipped triangle that no candidate improves (docs/core.md "Known failures").
 // Cost: one full-mesh defect search per pass (box intersection + exact tests, like one
 // validator pass), and per candidate a linear bounding-box scan of the triangles plus
 // exact tests on the few that meet it.
@@ -56,12 +57,14 @@ class Repairer {
 
   meshing::InterfaceMesh run() {
     to_doubles();
-    for (int pass = 0; pass < kMaxPasses; ++pass) {
-      const Defects d = global_defects();
-      if (d.bad.empty() && d.pairs.empty()) break;
+    // One full defect search per pass; the last one is reused by finish() (a pass that
+    // repairs nothing changes nothing).
+    Defects d = global_defects();
+    for (int pass = 0; pass < kMaxPasses && !(d.bad.empty() && d.pairs.empty()); ++pass) {
       if (!repair_pass(d)) break;
+      d = global_defects();
     }
-    return finish();
+    return finish(d);
   }
 
  private:
@@ -81,6 +84,7 @@ class Repairer {
   std::vector<char> alive_;
   std::vector<CGAL::Bbox_3> box_;
   std::vector<std::vector<int>> inc_;  // vertex -> triangles (dead entries skipped)
+  std::vector<char> contour_;          // vertex is an input contour vertex: never collapsed
 
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
@@ -99,6 +103,9 @@ class Repairer {
       rep[i] = it->second;
     }
     rr_.merged_vertices = em_.points.size() - v_.size();
+    contour_.assign(v_.size(), 0);
+    for (std::size_t i = 0; i < em_.contour.size(); ++i)
+      if (em_.contour[i]) contour_[std::size_t(rep[i])] = 1;
     inc_.resize(v_.size());
     for (std::size_t g = 0; g < em_.groups.size(); ++g)
       for (Tri t : em_.groups[g].tris) {
@@ -275,7 +282,9 @@ class Repairer {
   /// Collapse of x onto y: triangles with both vanish, the others use y for x; two
   /// triangles that then cancel on every label surface (same corners, opposite sides) go.
   std::optional<Edit> collapse(int x, int y) const {
-    if (x == y) return std::nullopt;
+    // An input contour vertex must stay a mesh vertex (the output interpolates the
+    // contours as given): it may be collapsed onto only if it is y.
+    if (x == y || contour_[std::size_t(x)]) return std::nullopt;
     Edit ed;
     std::vector<std::pair<Tri, int>> moved;
     for (int j : alive_incident(x)) {
@@ -373,8 +382,8 @@ class Repairer {
     return any;
   }
 
-  meshing::InterfaceMesh finish() {
-    const Defects d = global_defects();
+  /// The output mesh; `d` = the defects of the current triangles (reported).
+  meshing::InterfaceMesh finish(const Defects& d) {
     auto where = [&](int k) {
       std::ostringstream s;
       s.precision(17);
