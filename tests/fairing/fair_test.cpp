@@ -158,16 +158,21 @@ TEST(FairInterfaceMesh, JunctionCurveStaysSharedAndPlanarWhileItsCornersRound) {
   EXPECT_NEAR(volume(r.mesh, 2) / volume(m, 2), 1.0, 0.08);
 }
 
-/// Stacked boxes with a section z = 2 through label 1 (known on [-1, 5]^2) and a section
-/// z = 4 known only beside the blocks (x in [4.5, 5.5]: all label 0 there).
-sections::SectionSet sections_through_boxes() {
-  sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
+/// The section z = 2 through label 1 of a 4 x 4 block on [0, 4]^2 (known on [-1, 5]^2).
+sections::Section section_z2_through_block() {
   sections::Section q;
   q.id = "z2";
   q.origin = {0, 0, 2};
   q.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
   q.regions.push_back({1, {{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}});
-  s.sections.push_back(q);
+  return q;
+}
+
+/// Stacked boxes with a section z = 2 through label 1 (known on [-1, 5]^2) and a section
+/// z = 4 known only beside the blocks (x in [4.5, 5.5]: all label 0 there).
+sections::SectionSet sections_through_boxes() {
+  sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
+  s.sections.push_back(section_z2_through_block());
   sections::Section b;
   b.id = "z4_beside";
   b.origin = {0, 0, 4};
@@ -341,12 +346,7 @@ TEST(FairInterfaceMesh, ClosedCapRoundsOnlyWhereASectionBeyondShowsTheLabelEnds)
   const InterfaceMesh m = voxel_mesh(4, 4, 4, [](int, int, int) { return Label(1); });
   auto stack = [](bool with_empty_section) {
     sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 8}});
-    sections::Section q;
-    q.id = "z2";
-    q.origin = {0, 0, 2};
-    q.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
-    q.regions.push_back({1, {{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}});
-    s.sections.push_back(q);
+    s.sections.push_back(section_z2_through_block());
     if (with_empty_section) {
       sections::Section e;
       e.id = "z6_empty";
