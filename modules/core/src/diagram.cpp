@@ -1,8 +1,10 @@
 // The exact minimization diagram of the front pieces (internal/diagram_build.h).
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
+#include <unordered_map>
 
 #include "internal/cell_merge.h"
 #include "internal/diagram_build.h"
@@ -177,10 +179,22 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   const std::size_t np = pieces.size();
   std::vector<Difference> diff_of(np);
   std::vector<int> diff_piece(np, -1);
+  // The pieces of one owner (below) are inserted interleaved with those of the section's
+  // other owners, so diff_of is refilled per piece: the differences of the section's
+  // owners are kept here, keyed f * np + g, until the next section (interning is an exact
+  // evaluation and an ordered search; fan phantom: 17% of the run before this cache).
+  std::unordered_map<std::uint64_t, Difference> section_diffs;
+  int diffs_section = std::numeric_limits<int>::min();
   auto difference = [&](int f, int g) -> const Difference& {
     Difference& r = diff_of[std::size_t(g)];
     if (diff_piece[std::size_t(g)] == f) return r;
     diff_piece[std::size_t(g)] = f;
+    if (pieces[std::size_t(f)].section != diffs_section) {
+      section_diffs.clear();
+      diffs_section = pieces[std::size_t(f)].section;
+    }
+    const std::uint64_t key = std::uint64_t(f) * np + std::uint64_t(g);
+    if (auto it = section_diffs.find(key); it != section_diffs.end()) return r = it->second;
     const K::Vector_3 grad = pieces[f].tau_grad - pieces[g].tau_grad;
     const FT c = pieces[f].tau_const - pieces[g].tau_const;
     r = Difference{};
@@ -190,6 +204,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       r.kind = Difference::plane;
       r.h = d.planes.intern(K::Plane_3(grad.x(), grad.y(), grad.z(), c));
     }
+    section_diffs.emplace(key, r);
     return r;
   };
 
