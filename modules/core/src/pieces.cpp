@@ -239,20 +239,21 @@ struct Assembler {
       emit(index, 0, prism, std::array<Affine3, 1>{neg(H)}, H, prism_bbox(f, ring, IA(0), hhi));
       emit(index, 0, prism, std::array<Affine3, 1>{H}, neg(H), prism_bbox(f, ring, hlo, IA(0)));
     };
-    // a/w on a face of the exterior (affine there), and its rigorous upper bound.
-    auto offset_over_w = [&](const LabelledConvex2& part, IA* sup) {
+    // a/w on a face of the exterior (affine there), and a rigorous upper bound of it.
+    struct FaceTime {
+      Affine3 A;
+      IA sup;
+    };
+    auto face_time = [&](const LabelledConvex2& part) {
       const Affine2& a = *part.offset;
       double amax = 0;
       for (const auto& p : part.ring) amax = std::max(amax, IA(CGAL::to_interval(a(p))).sup());
-      *sup = IA(amax) / IA(opt.extension_speed);
-      return lift(f, Affine2{a.a / w, a.b / w, a.c / w});
+      return FaceTime{lift(f, Affine2{a.a / w, a.b / w, a.c / w}), IA(amax) / IA(opt.extension_speed)};
     };
     // The wedge piece of one exterior face: { |h| <= a/w }, tau = a/w.
-    auto emit_wedge = [&](const LabelledConvex2& part) {
-      IA aw;
-      const Affine3 A = offset_over_w(part, &aw);
-      emit(index, 0, prism_of(part.ring), std::array<Affine3, 2>{sub(H, A), sub(neg(H), A)}, A,
-           prism_bbox(f, part.ring, IA(-aw.sup()), IA(aw.sup())));
+    auto emit_wedge = [&](const LabelledConvex2& part, const FaceTime& t) {
+      emit(index, 0, prism_of(part.ring), std::array<Affine3, 2>{sub(H, t.A), sub(neg(H), t.A)}, t.A,
+           prism_bbox(f, part.ring, IA(-t.sup.sup()), IA(t.sup.sup())));
     };
     if (convex_max) {
       // Convex K: tau = max(h, -h, a_e/w over the exterior faces e) on the prism over D, a
@@ -262,17 +263,17 @@ struct Assembler {
       // remain per face. The per-face pieces (3 per face, 2 over K) had the same tau = h
       // on each of their upper parts, but as different owners they cut the diagram along
       // every face boundary for nothing (fan phantom: 1,348 pieces, 30k cells).
+      std::vector<FaceTime> times;
       std::vector<Affine3> up{neg(H)}, down{H};
       for (const auto& part : faces) {
-        IA aw;
-        const Affine3 A = offset_over_w(part, &aw);
-        up.push_back(sub(A, H));    // a_e/w - h <= 0
-        down.push_back(add(A, H));  // a_e/w + h <= 0
+        times.push_back(face_time(part));
+        up.push_back(sub(times.back().A, H));    // a_e/w - h <= 0
+        down.push_back(add(times.back().A, H));  // a_e/w + h <= 0
       }
       const auto prism = prism_of(D);
       emit(index, 0, prism, up, H, prism_bbox(f, D, IA(0), hhi));
       emit(index, 0, prism, down, neg(H), prism_bbox(f, D, hlo, IA(0)));
-      for (const auto& part : faces) emit_wedge(part);
+      for (std::size_t i = 0; i < faces.size(); ++i) emit_wedge(faces[i], times[i]);
       return;
     }
     if (!sec.known) {
@@ -282,12 +283,11 @@ struct Assembler {
     // Two pieces per convex part of K ∩ D (K's own parts: label_known_region).
     for (const auto& ring : img.known_parts) emit_known(ring);
     for (const auto& part : faces) {
-      IA aw;
-      const Affine3 A = offset_over_w(part, &aw);
+      const FaceTime t = face_time(part);
       const auto prism = prism_of(part.ring);
-      emit(index, 0, prism, std::array<Affine3, 1>{sub(A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
-      emit(index, 0, prism, std::array<Affine3, 1>{add(A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
-      emit_wedge(part);
+      emit(index, 0, prism, std::array<Affine3, 1>{sub(t.A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
+      emit(index, 0, prism, std::array<Affine3, 1>{add(t.A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
+      emit_wedge(part, t);
     }
   }
 };
