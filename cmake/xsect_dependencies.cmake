@@ -23,3 +23,27 @@ endif()
 # include directories (with its bundled Eigen) to every target of the directory it runs in.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD
   ITKIOMeta ITKIOPNG)
+
+# Memory allocator of the executables (xsect, xsect_bench, the test binaries). The exact
+# core allocates and frees millions of small blocks (lazy-kernel nodes, GMP limbs, cell
+# vectors): glibc's malloc took ~20% of a reconstruction in profiles, and linking jemalloc
+# (Debian's libjemalloc-dev) cut the CPU time of the fan phantom by ~25% and of the oblique
+# one by ~20% (docs/core-performance.md, "Allocator"). We use it rather than pooling
+# allocators of our own. -DXSECT_ALLOCATOR=system keeps glibc's malloc (also forced for
+# sanitizer builds, which replace malloc themselves).
+set(XSECT_ALLOCATOR "jemalloc" CACHE STRING "Allocator linked into the executables: jemalloc or system")
+set_property(CACHE XSECT_ALLOCATOR PROPERTY STRINGS jemalloc system)
+add_library(xsect_allocator INTERFACE)
+add_library(xsect::allocator ALIAS xsect_allocator)
+if(XSECT_ALLOCATOR STREQUAL "jemalloc" AND NOT XSECT_SANITIZE)
+  find_library(XSECT_JEMALLOC_LIBRARY NAMES jemalloc)
+  if(XSECT_JEMALLOC_LIBRARY)
+    target_link_libraries(xsect_allocator INTERFACE ${XSECT_JEMALLOC_LIBRARY})
+    message(STATUS "xsect: allocator jemalloc (${XSECT_JEMALLOC_LIBRARY})")
+  else()
+    message(WARNING "xsect: libjemalloc not found (apt-get install libjemalloc-dev); "
+                    "using the system allocator (slower, same results)")
+  endif()
+else()
+  message(STATUS "xsect: allocator system")
+endif()

@@ -6,7 +6,7 @@ function(xsect_add_module_tests module)
     return()
   endif()
   add_executable(test_xsect_${module} ${T_SOURCES})
-  target_link_libraries(test_xsect_${module} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_link_libraries(test_xsect_${module} PRIVATE ${T_LIBS} GTest::gtest_main xsect::allocator)
   target_compile_definitions(test_xsect_${module} PRIVATE
     XSECT_TESTDATA="${XSECT_TESTDATA}" XSECT_SHARED_DATA="${XSECT_SHARED_DATA}"
     XSECT_CLI="$<TARGET_FILE:xsect>")

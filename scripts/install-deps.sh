@@ -3,7 +3,7 @@
 # when all is there). Run as root (or with sudo available).
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config
-      libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libtbb-dev
+      libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libtbb-dev libjemalloc-dev
       nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
       libvtk9-dev libinsighttoolkit5-dev
       libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev

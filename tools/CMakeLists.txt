@@ -4,7 +4,7 @@ file(GLOB XSECT_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/xsect/
 add_executable(xsect xsect/main.cpp ${XSECT_CMD_SOURCES})
 target_include_directories(xsect PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(xsect PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
-  xsect::sections xsect::meshing xsect::io xsect::eval xsect::render
+  xsect::sections xsect::meshing xsect::io xsect::eval xsect::render xsect::allocator
   $<$<TARGET_EXISTS:xsect_core>:xsect_core>
   $<$<TARGET_EXISTS:xsect_ingest>:xsect_ingest>
   $<$<TARGET_EXISTS:xsect_fairing>:xsect_fairing>)
@@ -12,5 +12,5 @@ target_compile_definitions(xsect PRIVATE XSECT_VERSION="${PROJECT_VERSION}")
 # Timing tool of the core (docs/core-performance.md); -DXSECT_BUILD_BENCHMARKS=OFF skips it.
 if(XSECT_BUILD_BENCHMARKS AND TARGET xsect_core)
   add_executable(xsect_bench xsect_bench/main.cpp)
-  target_link_libraries(xsect_bench PRIVATE xsect_core xsect::sections xsect::eval)
+  target_link_libraries(xsect_bench PRIVATE xsect_core xsect::sections xsect::eval xsect::allocator)
 endif()

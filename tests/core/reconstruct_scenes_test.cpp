@@ -322,8 +322,13 @@ void stress(unsigned from, unsigned to, bool skip_known = true, bool legacy = fa
       continue;  // a random scene the section validation rejects (e.g. two sections on one plane)
     }
     const Reconstruction r = reconstruct(s);
-    if (!expect_valid(r, s, "seed " + std::to_string(seed), /*may_be_empty=*/true))  // label-0 scenes
+    if (!expect_valid(r, s, "seed " + std::to_string(seed), /*may_be_empty=*/true)) {  // label-0 scenes
       failed.push_back(seed);
+      // XSECT_STRESS_DUMP=DIR writes each failing scene as DIR/seed_N.json, to reproduce it
+      // with the CLI (`xsect reconstruct DIR/seed_N.json -o OUT --dump-stages`).
+      if (const char* dir = std::getenv("XSECT_STRESS_DUMP"))
+        sections::write_sections_json(s, std::string(dir) + "/seed_" + std::to_string(seed) + ".json");
+    }
   }
   for (unsigned f : failed) std::cout << "[stress] failing seed " << f << "\n";
 }
@@ -352,12 +357,15 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
   for (unsigned s : {108u, 115u}) stress(s, s + 1, false, true);
 }
 
-// Known failure (legacy generator): three sections through one point with normals 1e-17 to
-// 6e-17 apart (exactly different planes). Formerly the repair also removed contour vertex
-// (-0.565612, 0.307704, 0.187647) of section r2; it never collapses an input contour vertex
-// now, and the validator passes. Still failing: the rounding report keeps 1 flipped
-// triangle (its doubles oriented against its group's exact plane) between labels 0 and 3
-// at (-0.279497, 0.446165, 0.701851) that no candidate repair improves (docs/core.md).
+// Known failure (legacy generator): three sections through one point whose axes differ by
+// one ulp (normals 1e-17 to 6e-17 apart: exactly different planes, crossing in one line;
+// r0 is empty, r1 and r2 partial with different images). Their exact partition has
+// features ~1e-15 thick between the planes, which the nearest doubles cannot hold: after
+// rounding, one flipped triangle remains between labels 0 and 3 at (-0.279497, 0.446165,
+// 0.701851) that no candidate repair improves, and section r2's contour vertex
+// (-0.565612, 0.307704, 0.187647) is not a mesh vertex (re-measured 2026-12-13 night; the
+// session before had it kept). `xsect reconstruct` warns with the rounding defect.
+// Reproduce: XSECT_STRESS_DUMP=DIR and --gtest_also_run_disabled_tests write DIR/seed_122.json.
 TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
 
 // Formerly "failing" (legacy generator), now refused as input: each scene has two sections
