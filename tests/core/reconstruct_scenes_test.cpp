@@ -360,12 +360,22 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
 // Known failure (legacy generator): three sections through one point whose axes differ by
 // one ulp (normals 1e-17 to 6e-17 apart: exactly different planes, crossing in one line;
 // r0 is empty, r1 and r2 partial with different images). Their exact partition has
-// features ~1e-15 thick between the planes, which the nearest doubles cannot hold: after
-// rounding, one flipped triangle remains between labels 0 and 3 at (-0.279497, 0.446165,
-// 0.701851) that no candidate repair improves, and section r2's contour vertex
-// (-0.565612, 0.307704, 0.187647) is not a mesh vertex (re-measured 2026-12-13 night; the
-// session before had it kept). `xsect reconstruct` warns with the rounding defect.
-// Reproduce: XSECT_STRESS_DUMP=DIR and --gtest_also_run_disabled_tests write DIR/seed_122.json.
+// features ~1e-15 thick between the planes, which the nearest doubles cannot hold. The
+// repair used to drop section r2's contour vertex (-0.565612, 0.307704, 0.187647) (a
+// collapse onto it whose triangles all cancelled); no edit may leave a contour vertex
+// without triangles now, and the validator passes (test below). Still failing: the
+// rounding report keeps 1 flipped triangle between labels 0 and 3 at (-0.279497, 0.446165,
+// 0.701851): a sliver ~1e-8 mm wide oriented against its group's exact plane, which no
+// candidate repair improves (the surface stays closed, oriented and free of intersections;
+// `xsect reconstruct` warns with the defect). Reproduce: XSECT_STRESS_DUMP=DIR with
+// --gtest_also_run_disabled_tests writes DIR/seed_122.json.
+TEST(ReconstructStress, Seed122OutputValidatesAndKeepsEveryContourVertex) {
+  const SectionSet s = random_scene(122, /*legacy=*/true);
+  const Reconstruction r = reconstruct(s);
+  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  EXPECT_GT(r.interfaces.triangles.size(), 0u);
+}
 TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
 
 // Formerly "failing" (legacy generator), now refused as input: each scene has two sections

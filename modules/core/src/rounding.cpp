@@ -18,7 +18,8 @@
 // threshold. An operation is applied only when the exact defect count of everything it can
 // touch strictly drops, so the total count falls with every repair and the loop ends.
 // What remains is reported, never hidden.
-// Input contour vertices (ExactMesh::contour) are never collapsed away. Limitation: a flip
+// Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
+// leave one without a triangle (a collapse onto it whose triangles cancel). Limitation: a flip
 // can still remove a contour *edge* (not seen in the tests); stress seed 122 keeps one
 // flipped triangle that no candidate improves (docs/core.md "Known failures").
 // Cost: one full-mesh defect search per pass (box intersection + exact tests, like one
@@ -197,11 +198,28 @@ class Repairer {
           std::find(e.killed.begin(), e.killed.end(), int(i)) == e.killed.end())
         others.push_back(int(i));
     if (local_count(e.added, others) >= local_count(before, others)) return false;
+    if (drops_contour_vertex(e)) return false;
     for (int k : e.killed) alive_[std::size_t(k)] = 0;
     for (const auto& [t, g] : e.added) add(t, g);
     ++rr_.repairs;
     if (e.kind == 3) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
     return true;
+  }
+
+  /// Whether `e` leaves an input contour vertex without any triangle (a collapse onto it
+  /// whose triangles all cancel, or a split that drops the triangles at it): the output
+  /// must keep every contour vertex, so such an edit is never applied.
+  bool drops_contour_vertex(const Edit& e) const {
+    for (int k : e.killed)
+      for (int x : t_[std::size_t(k)]) {
+        if (!contour_[std::size_t(x)]) continue;
+        bool kept = false;
+        for (const auto& [t, g] : e.added) kept = kept || has(t, x);
+        for (int j : alive_incident(x))
+          kept = kept || std::find(e.killed.begin(), e.killed.end(), j) == e.killed.end();
+        if (!kept) return true;
+      }
+    return false;
   }
 
   std::vector<int> alive_incident(int x) const {
