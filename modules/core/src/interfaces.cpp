@@ -1,4 +1,5 @@
 // Interfaces between labels: per-plane overlay of cell faces (internal/interfaces_overlay.h).
+#include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
 
 #include <algorithm>
@@ -129,9 +130,30 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           if (f.label != 0)
             out[pl].push_back({f.v, f.edge, {static_cast<int>(pl), side == 1}, 0, f.label, section_of(f)});
     } else {
-      for (const auto& a : below)
-        for (const auto& b : above) {
-          if (a.label == b.label || !overlaps(a.bbox, b.bbox)) continue;
+      // Candidate pairs (closed boxes overlapping, labels different) by CGAL's box
+      // intersection: a section plane holds thousands of faces on each side, and the test
+      // of all pairs was ~20% of a 100-section reconstruction. Processed in (below, above)
+      // index order, so the output is that of the nested loop over all pairs.
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
+      if (below.size() * above.size() <= 256) {
+        for (std::size_t i = 0; i < below.size(); ++i)
+          for (std::size_t j = 0; j < above.size(); ++j)
+            if (below[i].label != above[j].label && overlaps(below[i].bbox, above[j].bbox)) pairs.emplace_back(i, j);
+      } else {
+        using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
+        std::vector<Box> bb, ab;
+        bb.reserve(below.size());
+        ab.reserve(above.size());
+        for (std::size_t i = 0; i < below.size(); ++i) bb.emplace_back(below[i].bbox, i);
+        for (std::size_t j = 0; j < above.size(); ++j) ab.emplace_back(above[j].bbox, j);
+        CGAL::box_intersection_d(bb.begin(), bb.end(), ab.begin(), ab.end(), [&](const Box& x, const Box& y) {
+          if (below[x.info()].label != above[y.info()].label) pairs.emplace_back(x.info(), y.info());
+        });
+        std::sort(pairs.begin(), pairs.end());
+      }
+      for (const auto& [ia, ib] : pairs) {
+          const FacePolygon& a = below[ia];
+          const FacePolygon& b = above[ib];
           overlaid[pl] = 1;
           FacePolygon r = a;
           bool ok = true;

@@ -24,7 +24,8 @@ struct InterfaceRegion {
 /// convex polygon intersection; every new vertex is computed from three planes) and emits
 /// the parts whose labels differ; faces on the box boundary face label 0 outside.
 /// `overlays` receives the number of planes on which an overlay was computed.
-/// Cost: O(Σ_planes below·above) bounding-box tests, exact clipping on overlapping pairs of
+/// Cost: per plane, a box intersection of the faces below with those above (CGAL
+/// box_intersection_d, O((n + k) log n) for n faces and k overlapping pairs), exact clipping on overlapping pairs of
 /// different labels. Planes are processed in parallel; output order is deterministic.
 std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vector<Piece>& pieces,
                                                 int threads, std::size_t* overlays,
