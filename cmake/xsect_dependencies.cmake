@@ -39,6 +39,8 @@ if(XSECT_ALLOCATOR STREQUAL "jemalloc" AND NOT XSECT_SANITIZE)
   find_library(XSECT_JEMALLOC_LIBRARY NAMES jemalloc)
   if(XSECT_JEMALLOC_LIBRARY)
     target_link_libraries(xsect_allocator INTERFACE ${XSECT_JEMALLOC_LIBRARY})
+    # Its options (decay of freed pages), compiled into each executable.
+    target_sources(xsect_allocator INTERFACE ${CMAKE_SOURCE_DIR}/tools/allocator/malloc_conf.c)
     message(STATUS "xsect: allocator jemalloc (${XSECT_JEMALLOC_LIBRARY})")
   else()
     message(WARNING "xsect: libjemalloc not found (apt-get install libjemalloc-dev); "
