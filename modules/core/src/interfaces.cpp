@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <optional>
 
 #include "internal/diagram_parallel.h"
 #include "internal/interfaces_overlay.h"
@@ -72,44 +73,64 @@ bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
          b.ymin() <= a.ymax() && a.zmin() <= b.zmax() && b.zmin() <= a.zmax();
 }
 
+/// A cell face as found on its plane: enough for the pair search; its polygon is built
+/// only if it meets a face of another label on the other side (most faces do not).
+struct FaceRef {
+  CGAL::Bbox_3 bbox;
+  int cell = 0, face = 0;
+  std::int32_t label = 0;
+};
+
+/// The polygon of face `fi` of cell `ci`, with the plane of the neighbouring face across
+/// every edge.
+FacePolygon face_polygon(const Diagram& d, int ci, int fi) {
+  const DiagramCell& cell = d.cells[std::size_t(ci)];
+  const ConvexPolyhedron& c = cell.poly;
+  const auto& l = c.faces[std::size_t(fi)].loop;
+  const std::size_t n = l.size();
+  FacePolygon p;
+  p.cell = ci;
+  p.label = cell.label;
+  p.v.reserve(n);
+  p.vp.reserve(n);
+  p.edge.reserve(n);
+  p.bound.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int a = l[k], b = l[(k + 1) % n];
+    // The twin face holds the directed edge (b, a) (faces are few: a scan, no map).
+    int twin = -1;
+    for (std::size_t g = 0; g < c.faces.size() && twin < 0; ++g) {
+      const auto& m = c.faces[g].loop;
+      for (std::size_t j = 0; j < m.size(); ++j)
+        if (m[j] == b && m[(j + 1) % m.size()] == a) {
+          twin = int(g);
+          break;
+        }
+    }
+    XSECT_CHECK(twin >= 0, "cell edge without a twin");
+    p.v.push_back(c.vertices[std::size_t(a)]);
+    if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
+    p.edge.push_back(c.faces[std::size_t(twin)].plane.id);
+    p.bound.push_back(c.faces[std::size_t(twin)].plane);
+    p.bbox = k == 0 ? approx_bbox(c.vertices[std::size_t(a)]) : p.bbox + approx_bbox(c.vertices[std::size_t(a)]);
+  }
+  return p;
+}
+
 }  // namespace
 
 std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vector<Piece>& pieces,
                                                 int threads, std::size_t* overlays,
                                                 const Progress& progress) {
   // Faces by plane: [0] = cells on the negative side of the canonical plane, [1] = positive.
-  std::vector<std::array<std::vector<FacePolygon>, 2>> by_plane(d.planes.size());
-  std::vector<int> edge_face;  // directed edge (a, b) -> face, dense nv x nv, reused
+  std::vector<std::array<std::vector<FaceRef>, 2>> by_plane(d.planes.size());
   for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
     const ConvexPolyhedron& c = d.cells[ci].poly;
-    const std::size_t nv = c.vertices.size();
-    edge_face.assign(nv * nv, -1);
     for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
-      const auto& l = c.faces[fi].loop;
-      for (std::size_t k = 0; k < l.size(); ++k)
-        edge_face[std::size_t(l[k]) * nv + std::size_t(l[(k + 1) % l.size()])] = static_cast<int>(fi);
-    }
-    const std::int32_t label = d.cells[ci].label;
-    for (const auto& f : c.faces) {
-      FacePolygon p;
-      p.cell = static_cast<int>(ci);
-      p.label = label;
-      const std::size_t n = f.loop.size();
-      p.v.reserve(n);
-      p.vp.reserve(n);
-      p.edge.reserve(n);
-      p.bound.reserve(n);
-      for (std::size_t k = 0; k < n; ++k) {
-        const int a = f.loop[k], b = f.loop[(k + 1) % n];
-        const int twin = edge_face[std::size_t(b) * nv + std::size_t(a)];
-        XSECT_CHECK(twin >= 0, "cell edge without a twin");
-        p.v.push_back(c.vertices[a]);
-        if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
-        p.edge.push_back(c.faces[std::size_t(twin)].plane.id);
-        p.bound.push_back(c.faces[std::size_t(twin)].plane);
-        p.bbox = k == 0 ? c.vertices[a].bbox() : p.bbox + c.vertices[a].bbox();
-      }
-      by_plane[f.plane.id][f.plane.flip ? 1 : 0].push_back(std::move(p));
+      const auto& f = c.faces[fi];
+      CGAL::Bbox_3 bb = approx_bbox(c.vertices[std::size_t(f.loop[0])]);
+      for (int v : f.loop) bb += approx_bbox(c.vertices[std::size_t(v)]);
+      by_plane[f.plane.id][f.plane.flip ? 1 : 0].push_back({bb, int(ci), int(fi), d.cells[ci].label});
     }
   }
   std::vector<char> is_box(d.planes.size(), 0);
@@ -122,13 +143,16 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
   parallel_for(np, threads, [&](std::size_t pl) {
     const auto& below = by_plane[pl][0];
     const auto& above = by_plane[pl][1];
-    auto section_of = [&](const FacePolygon& f) { return pieces[d.cells[f.cell].owner].section; };
+    auto section_of = [&](int cell) { return pieces[d.cells[std::size_t(cell)].owner].section; };
     if (is_box[pl]) {
       // One side is outside the box: label 0. Emit each face outward (cell = back).
       for (int side = 0; side < 2; ++side)
         for (const auto& f : by_plane[pl][side])
-          if (f.label != 0)
-            out[pl].push_back({f.v, f.edge, {static_cast<int>(pl), side == 1}, 0, f.label, section_of(f)});
+          if (f.label != 0) {
+            FacePolygon q = face_polygon(d, f.cell, f.face);
+            out[pl].push_back({std::move(q.v), std::move(q.edge), {static_cast<int>(pl), side == 1}, 0, f.label,
+                               section_of(f.cell)});
+          }
     } else {
       // Candidate pairs (closed boxes overlapping, labels different) by CGAL's box
       // intersection: a section plane holds thousands of faces on each side, and the test
@@ -151,9 +175,19 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
         });
         std::sort(pairs.begin(), pairs.end());
       }
+      // Polygons only of the faces in a pair: `a` for one run of equal ia at a time (pairs
+      // are sorted by it), the faces above once each.
+      std::vector<std::optional<FacePolygon>> above_poly(pairs.empty() ? 0 : above.size());
+      std::optional<FacePolygon> a_poly;
+      std::size_t a_index = below.size();
       for (const auto& [ia, ib] : pairs) {
-          const FacePolygon& a = below[ia];
-          const FacePolygon& b = above[ib];
+          if (ia != a_index) {
+            a_poly = face_polygon(d, below[ia].cell, below[ia].face);
+            a_index = ia;
+          }
+          if (!above_poly[ib]) above_poly[ib] = face_polygon(d, above[ib].cell, above[ib].face);
+          const FacePolygon& a = *a_poly;
+          const FacePolygon& b = *above_poly[ib];
           overlaid[pl] = 1;
           FacePolygon r = a;
           bool ok = true;
@@ -172,7 +206,7 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           // (informational only: conform keeps contour edges by plane, not by owner).
           if (ok)
             out[pl].push_back({std::move(r.v), std::move(r.edge), {static_cast<int>(pl), false}, b.label, a.label,
-                               d.cells[std::size_t(a.cell)].co_owners.empty() ? section_of(a) : section_of(b)});
+                               d.cells[std::size_t(a.cell)].co_owners.empty() ? section_of(a.cell) : section_of(b.cell)});
         }
     }
     const std::size_t k = ++done;
