@@ -1,6 +1,6 @@
 // rasterize_labels: scanline ray casting of the per-label closed surfaces with exact
-// predicates (CGAL Epick, filtered) under a symbolic perturbation (evaluate.h). The only
-// CGAL translation unit of the evaluation.
+// predicates (CGAL Epick, filtered) under a symbolic perturbation (voxel_grid.h). Moved here
+// from xsect::eval so that fairing can rasterise the exact partition too.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -8,9 +8,9 @@
 #include <cmath>
 
 #include "xsect/common/errors.h"
-#include "xsect/eval/evaluate.h"
+#include "xsect/meshing/voxel_grid.h"
 
-namespace xsect::eval {
+namespace xsect::meshing {
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -55,7 +55,7 @@ struct Crossing {
 
 }  // namespace
 
-std::vector<std::int32_t> rasterize_labels(const meshing::InterfaceMesh& m, const VoxelGrid& g,
+std::vector<std::int32_t> rasterize_labels(const InterfaceMesh& m, const VoxelGrid& g,
                                            RasterizeStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   check_voxel_grid(g, "grid");
@@ -64,7 +64,7 @@ std::vector<std::int32_t> rasterize_labels(const meshing::InterfaceMesh& m, cons
 
   // The mesh in continuous index space: one rounding per coordinate, identical for every
   // use of a vertex, so shared vertices stay shared and the surfaces stay closed.
-  meshing::InterfaceMesh mi = m;
+  InterfaceMesh mi = m;
   for (Point3& p : mi.vertices) {
     const Point3 d = p - g.origin;
     p = {inv[0][0] * d.x + inv[0][1] * d.y + inv[0][2] * d.z,
@@ -72,16 +72,16 @@ std::vector<std::int32_t> rasterize_labels(const meshing::InterfaceMesh& m, cons
          inv[2][0] * d.x + inv[2][1] * d.y + inv[2][2] * d.z};
   }
 
-  const std::vector<meshing::Label> labels = meshing::labels_in(mi);
+  const std::vector<Label> labels = labels_in(mi);
   RasterizeStats st;
   std::vector<Crossing> crossings;
   const auto orient2 = K().orientation_2_object();
   const auto orient3 = K().orientation_3_object();
 
   for (std::size_t li = 0; li < labels.size(); ++li) {
-    const meshing::LabelSurface s = meshing::extract_label_surface(mi, labels[li]);
+    const LabelSurface s = extract_label_surface(mi, labels[li]);
     ++st.surfaces;
-    for (const meshing::Tri& t : s.triangles) {
+    for (const Tri& t : s.triangles) {
       const Point3& a = s.vertices[t[0]];
       const Point3& b = s.vertices[t[1]];
       const Point3& c = s.vertices[t[2]];
@@ -168,4 +168,4 @@ std::vector<std::int32_t> rasterize_labels(const meshing::InterfaceMesh& m, cons
   return out;
 }
 
-}  // namespace xsect::eval
+}  // namespace xsect::meshing
