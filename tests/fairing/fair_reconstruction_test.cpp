@@ -29,7 +29,8 @@ namespace {
 /// The opt-in variant of light for sparse data (docs/fairing.md): volume keeping with the
 /// toward-interpolant ball. (Closed caps change nothing here: these stacks have no empty
 /// section beyond the sphere, every cap is open.)
-enum class Variant { plain, toward_volume };
+/// target: light with the target surface (FairOptions::target_sigma 2 mm, docs/fairing.md).
+enum class Variant { plain, toward_volume, target };
 
 struct SphereCase {
   eval::PlaneFamily planes;
@@ -39,7 +40,7 @@ struct SphereCase {
 };
 
 std::string to_string(Variant v) {
-  return v == Variant::plain ? "" : "_toward_volume";
+  return v == Variant::plain ? "" : v == Variant::target ? "_target" : "_toward_volume";
 }
 
 class FairSphere : public ::testing::TestWithParam<SphereCase> {};
@@ -77,6 +78,10 @@ TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
     FairOptions o;
     o.level = lv;
     o.keep_volume = o.toward_interpolant = pc.variant == Variant::toward_volume;
+    if (pc.variant == Variant::target) {
+      o.keep_volume = true;
+      o.target_sigma = 2;
+    }
     const FairingResult r = fair_interface_mesh(m, s, o);
     const eval::ValidationResult v = eval::validate_interface_mesh(r.mesh, &s);
     for (const auto& i : v.issues) ADD_FAILURE() << to_string(lv) << ": " << i.check << ": " << i.message;
@@ -99,6 +104,9 @@ TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
     EXPECT_LE(hd1, hd0) << to_string(lv) << to_string(pc.variant);
     if (pc.variant == Variant::toward_volume) {
       EXPECT_LT(r.stats.max_volume_change, 0.01);
+    }
+    if (pc.variant == Variant::target) {
+      EXPECT_GT(r.stats.target_moves, 0u);
     }
     std::printf("[ measured ] %s %d sections, %s%s: Dice %.4f -> %.4f, mean surface distance %.3f -> %.3f mm, "
                 "95%% %.3f -> %.3f mm, roughness %.3f -> %.3f rad², volume change max %.4f\n",
@@ -127,7 +135,9 @@ INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
 INSTANTIATE_TEST_SUITE_P(
     Variants, FairSphere,
     ::testing::Values(SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::light, Variant::toward_volume},
-                      SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::toward_volume}),
+                      SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::toward_volume},
+                      SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::light, Variant::target},
+                      SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::target}),
     case_name);
 
 INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,

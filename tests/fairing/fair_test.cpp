@@ -385,6 +385,84 @@ TEST(FairInterfaceMesh, ClosedCapRoundsOnlyWhereASectionBeyondShowsTheLabelEnds)
               top_move(shut_closed));
 }
 
+// Target surface (FairOptions::target_sigma, docs/fairing.md "Target surface"): the
+// staircase's label indicators smoothed by a Gaussian have their zero near the ramp
+// z = (x + 1) / 2 through the treads' middles and the risers' halves. The target steps must
+// bring the top surface nearer that ramp than the exact staircase and than light alone,
+// keep every box-face coordinate bit-identical, and stay valid.
+TEST(FairInterfaceMesh, TargetSurfacePullsAStaircaseOntoItsSmoothedRampKeepingTheBox) {
+  const InterfaceMesh m = staircase();
+  const sections::SectionSet s = no_sections({{0, 0, 0}, {12, 4, 9}});
+  // sigma small against the steps (treads 2, risers 1): the smoothed zero of a part as thin
+  // as sigma shrinks toward its inside (measured: sigma 0.5 / 1.5 / 2 / 3 -> RMS 0.10 / 0.49
+  // / 0.49 / 0.93; light 0.12, exact 0.39), the scale limit docs/fairing.md states.
+  FairOptions t;
+  t.target_sigma = 0.5;
+  const FairingResult light = fair_interface_mesh(m, s);
+  const FairingResult target = fair_interface_mesh(m, s, t);
+  // RMS distance (along z) of the top surface's inner vertices (not on the box's y faces,
+  // away from the ramp's two ends) to the ramp.
+  auto rms = [&](const InterfaceMesh& r) {
+    double sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      const Point3& a = m.vertices[i];
+      if (a.y <= 0 || a.y >= 4 || a.x < 1 || a.x > 9 || a.z < 1) continue;
+      const double dz = r.vertices[i].z - (r.vertices[i].x + 1) / 2;
+      sum += dz * dz;
+      ++n;
+    }
+    return std::sqrt(sum / n);
+  };
+  const double e0 = rms(m), e_light = rms(light.mesh), e_target = rms(target.mesh);
+  EXPECT_LT(e_target, e_light);
+  EXPECT_LT(e_target, 0.5 * e0);
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Point3 &a = m.vertices[i], &b = target.mesh.vertices[i];
+    if (a.x == 0) {
+      EXPECT_EQ(b.x, 0.0) << i;
+    }
+    if (a.y == 0 || a.y == 4) {
+      EXPECT_EQ(a.y, b.y) << i;
+    }
+    if (a.z == 0) {
+      EXPECT_EQ(b.z, 0.0) << i;
+    }
+  }
+  std::printf("[ measured ] staircase, RMS distance to the ramp: exact %.3f, light %.3f, target %.3f\n", e0,
+              e_light, e_target);
+}
+
+// FairOptions::target_thin: a one-voxel slab of label 2 inside label 1 is thinner than
+// 1.5 sigma (sigma 2): its smoothed indicator one sigma inside stays below 0.3, so its
+// vertices are held in every step, while light alone rounds its rim.
+TEST(FairInterfaceMesh, TargetThinHoldsTheVerticesOfAThinSlab) {
+  const InterfaceMesh m = voxel_mesh(8, 8, 7, [](int i, int j, int k) {
+    return Label(k == 3 && i >= 2 && i < 6 && j >= 2 && j < 6 ? 2 : 1);
+  });
+  expect_valid(m, nullptr);
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {10, 10, 9}});
+  FairOptions o;
+  o.target_sigma = 2;
+  const FairingResult moved = fair_interface_mesh(m, s, o);
+  o.target_thin = 0.3;
+  const FairingResult held = fair_interface_mesh(m, s, o);
+  expect_valid(moved.mesh, nullptr);
+  expect_valid(held.mesh, nullptr);
+  EXPECT_GT(held.stats.thin_vertices, 0u);
+  EXPECT_EQ(moved.stats.thin_vertices, 0u);
+  bool slab_moved = false;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    if (m.label_front[t] != 2 && m.label_back[t] != 2) continue;
+    for (std::int32_t v : m.triangles[t]) {
+      slab_moved = slab_moved || moved.mesh.vertices[v] != m.vertices[v];
+      // held: only the slab's rim corners (junction corners, fixed anyway) or held vertices
+      EXPECT_EQ(held.mesh.vertices[v], m.vertices[v]) << v;
+    }
+  }
+  EXPECT_TRUE(slab_moved);
+}
+
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
   EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
   EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
@@ -423,6 +501,20 @@ TEST(FairCli, FairsAFolderAndTheResultValidatesWithItsSections) {
   const auto v = test::run_cli("validate '" + (d / "out").string() + "' --sections '" +
                                (d / "out" / "sections.json").string() + "'");
   EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(rep["options"]["target_sigma_mm"].get<double>(), 0.0);  // the target surface is opt-in
+  // The target surface: its parameters are recorded and the result validates.
+  const auto rt = test::run_cli("fair '" + (d / "in").string() + "' -o '" + (d / "out_t").string() +
+                                "' --fair-cap 0.1 --fair-target 0.5 -q");  // sigma below the blocks' 2 mm half-width
+  ASSERT_EQ(rt.exit_code, 0) << rt.err;
+  const auto rept = nlohmann::json::parse(test::slurp(d / "out_t" / "fairing.json"));
+  EXPECT_EQ(rept["options"]["target_sigma_mm"].get<double>(), 0.5);
+  EXPECT_EQ(rept["options"]["target_spacing_mm"].get<double>(), 0.25);
+  EXPECT_GT(rept["options"]["target_grid_voxels"].get<long>(), 0);
+  EXPECT_EQ(rept["options"]["target_steps"].get<int>(), 4);
+  EXPECT_GT(rept["moves"]["target_moves"].get<long>(), 0);
+  const auto vt = test::run_cli("validate '" + (d / "out_t").string() + "' --sections '" +
+                                (d / "out_t" / "sections.json").string() + "'");
+  EXPECT_EQ(vt.exit_code, 0) << vt.out << vt.err;
   const auto bad = test::run_cli("fair '" + (d / "in").string() + "' --fair medium");
   EXPECT_EQ(bad.exit_code, 2);
   fs::remove_all(d);

@@ -53,6 +53,23 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
                 "keep every label's volume at the exact partition's (smoothing alone shrinks "
                 "convex and thin parts): true|false")
       ->capture_default_str();
+  c->add_option("--fair-target", opt.target_sigma,
+                "target surface: after smoothing, move free interface vertices onto the zero of the "
+                "exact partition's label indicators smoothed by a Gaussian of this sigma in mm (0: off)")
+      ->check(CLI::Range(0.0, 1e3))
+      ->capture_default_str();
+  c->add_option("--fair-target-spacing", opt.target_spacing,
+                "grid spacing in mm of the target surface's smoothed indicators (0: sigma/2)")
+      ->check(CLI::Range(0.0, 1e3))
+      ->capture_default_str();
+  c->add_option("--fair-target-thin", opt.target_thin,
+                "with --fair-target: hold vertices where a side's smoothed indicator one sigma "
+                "inside is below this (thin parts; 0: off)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  c->add_option("--fair-target-steps", opt.target_steps, "steps toward the target surface")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
 }
 
 namespace {
@@ -80,7 +97,12 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"cap_reach", opt.cap_reach},
                     {"toward_interpolant", opt.toward_interpolant},
                     {"keep_volume", st.keep_volume},
-                    {"volume_steps", st.keep_volume ? opt.volume_steps : 0}};
+                    {"volume_steps", st.keep_volume ? opt.volume_steps : 0},
+                    {"target_sigma_mm", st.target_sigma},
+                    {"target_spacing_mm", st.target_spacing},
+                    {"target_grid_voxels", st.target_grid_voxels},
+                    {"target_thin", st.target_sigma > 0 ? opt.target_thin : 0},
+                    {"target_steps", st.target_sigma > 0 ? opt.target_steps : 0}};
   rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
                  {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
                  {"edges_split", st.edges_split}};
@@ -89,12 +111,13 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                      {"free", st.free_vertices}};
   rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
                   {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone},
-                  {"steps_bounded", st.steps_bounded}};
+                  {"steps_bounded", st.steps_bounded}, {"target_moves", st.target_moves},
+                  {"target_missing", st.target_missing}, {"thin_held", st.thin_vertices}};
   rep["volume"] = {{"max_relative_change", st.max_volume_change}};
   rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
   rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
   rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
-                     {"smooth", st.seconds_smooth}};
+                     {"smooth", st.seconds_smooth}, {"target_field", st.seconds_target}};
   nlohmann::json labels = nlohmann::json::array();
   for (const sections::Label l : meshing::labels_in(r.mesh)) {
     const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 
 #include "internal.h"
 #include "xsect/meshing/contour_tolerance.h"
@@ -576,19 +577,65 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     const Box3 vbox = box_for(m, s);
     const detail::VolumeKeeper keeper(m, 0.5 * (vbox.min + vbox.max));
     std::vector<std::array<double, 3>> allowed(V);
-    // Taubin pairs, then (keep_volume) correction-only steps that take up what the bound and
-    // the guard held back.
+    // Target surface (FairOptions::target_sigma): the smoothed indicators of the exact
+    // partition as it is before any step.
+    std::optional<detail::SmoothedIndicators> field;
+    std::vector<std::pair<meshing::Label, meshing::Label>> vpair(V, {-1, -1});  // single pair, else (-1, -1)
+    std::vector<char> thin(V, 0);
+    if (opt.target_sigma > 0) {
+      const auto tt = std::chrono::steady_clock::now();
+      st.target_sigma = opt.target_sigma;
+      st.target_spacing = opt.target_spacing > 0 ? opt.target_spacing : 0.5 * opt.target_sigma;
+      field.emplace(m, vbox, st.target_sigma, st.target_spacing);
+      st.target_grid_voxels = field->grid().voxel_count();
+      for (std::size_t i = 0; i < V; ++i) {
+        bool single = tstart[i + 1] > tstart[i];
+        std::pair<meshing::Label, meshing::Label> pr{-1, -1};
+        for (int k = tstart[i]; k < tstart[i + 1] && single; ++k) {
+          const std::int32_t t = tv[k];
+          const auto q = std::minmax(m.label_front[t], m.label_back[t]);
+          if (k == tstart[i]) pr = {q.first, q.second};
+          else single = pr == std::make_pair(q.first, q.second);
+        }
+        if (single) vpair[i] = pr;
+      }
+      // Thin parts (FairOptions::target_thin), judged once on the exact partition.
+      if (opt.target_thin > 0)
+        for (std::size_t i = 0; i < V; ++i) {
+          if (cl.c[i].fixed() || vpair[i].first < 0) continue;
+          Point3 n{0, 0, 0};
+          for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
+            const Tri& q = m.triangles[tv[k]];
+            const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
+            n = m.label_back[tv[k]] == vpair[i].first ? n + tn : n - tn;
+          }
+          const double nl = norm(n);
+          if (nl == 0) continue;
+          const Point3 u = (field->sigma() / nl) * n;
+          if (field->value(vpair[i].first, m.vertices[i] - u) < opt.target_thin ||
+              field->value(vpair[i].second, m.vertices[i] + u) < opt.target_thin) {
+            thin[i] = 1;
+            ++st.thin_vertices;
+          }
+        }
+      st.seconds_target = seconds_since(tt);
+    }
+    // Taubin pairs, the target steps, then (keep_volume) correction-only steps that take up
+    // what the bound and the guard held back.
     const int smooth_steps = 2 * st.iterations;
-    const int steps = smooth_steps + (opt.keep_volume ? opt.volume_steps : 0);
+    const int target_steps = field ? opt.target_steps : 0;
+    const int steps = smooth_steps + target_steps + (opt.keep_volume ? opt.volume_steps : 0);
     for (int step = 0; step < steps; ++step) {
       progress("fair-smooth", static_cast<double>(step) / steps);
+      const bool to_target = step >= smooth_steps && step < smooth_steps + target_steps;
       const double f = step >= smooth_steps ? 0.0 : step % 2 == 0 ? opt.lambda : opt.mu;
       std::vector<std::int32_t> moving;
+      std::vector<double> vals;
       for (std::size_t i = 0; i < V; ++i) {
         d[i] = {0, 0, 0};
         allowed[i] = {0, 0, 0};
         const VertexConstraint& c = cl.c[i];
-        if (c.fixed()) continue;
+        if (c.fixed() || thin[i]) continue;
         Point3 target{0, 0, 0};
         if (c.on_curve) {
           target = 0.5 * (m.vertices[cl.curve_nb[i][0]] + m.vertices[cl.curve_nb[i][1]]);
@@ -599,6 +646,30 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           target = (1.0 / n) * target;
         }
         Point3 di = f * (target - m.vertices[i]);
+        if (to_target) {
+          // Along the vertex normal (area-weighted, from the pair's smaller label into the
+          // larger) onto the zero of the smoothed indicators' difference.
+          di = {0, 0, 0};
+          if (!c.on_curve && vpair[i].first >= 0) {
+            Point3 n{0, 0, 0};
+            for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
+              const Tri& q = m.triangles[tv[k]];
+              const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
+              n = m.label_back[tv[k]] == vpair[i].first ? n + tn : n - tn;
+            }
+            const double nl = norm(n);
+            std::optional<Point3> z;
+            if (nl > 0)
+              z = field->zero_along(m.vertices[i], (1.0 / nl) * n, vpair[i].first, vpair[i].second,
+                                     3 * field->sigma());
+            if (z) {
+              di = *z - m.vertices[i];
+              ++st.target_moves;
+            } else {
+              ++st.target_missing;
+            }
+          }
+        }
         std::array<double, 3> a = {1, 1, 1};
         if (c.box_faces & 3) di.x = 0, a[0] = 0;
         if (c.box_faces & 12) di.y = 0, a[1] = 0;

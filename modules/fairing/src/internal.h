@@ -7,10 +7,12 @@
 // is meshing::find_soup_defects_of, the validator's predicate.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "xsect/meshing/interface_mesh.h"
+#include "xsect/meshing/voxel_grid.h"
 #include "xsect/sections/section_set.h"
 
 namespace xsect::fairing::detail {
@@ -44,6 +46,38 @@ class VolumeKeeper {
   Point3 centre_;
   std::vector<meshing::Label> labels_;
   std::vector<double> target_;
+};
+
+/// The target surface (target.cpp, docs/fairing.md "Target surface"): the exact partition
+/// rasterised on box_grid(box, spacing) (meshing::rasterize_labels, exact), each label's
+/// indicator smoothed with a Gaussian of σ = `sigma_mm` on its own voxel box + 3σ, sampled
+/// trilinearly (label 0: 1 − the sum of the others). Cost: one rasterisation + per label
+/// O(box voxels · 6σ/spacing); memory 4 bytes per voxel of every label's box.
+class SmoothedIndicators {
+ public:
+  SmoothedIndicators(const meshing::InterfaceMesh& m, const Box3& box, double sigma_mm, double spacing_mm);
+  /// out[0] = label 0, out[1 + k] = the k-th label of labels_in(m).
+  void values(const Point3& p, std::vector<double>& out) const;
+  /// The zero of F_a − F_b nearest to p on the line p + t n (n unit, pointing from a into b),
+  /// |t| <= reach, where a and b are the two largest smoothed indicators; none if no such zero.
+  std::optional<Point3> zero_along(const Point3& p, const Point3& n, meshing::Label a, meshing::Label b,
+                                   double reach) const;
+  /// The smoothed indicator of label l at p (0 for a label not in the mesh).
+  double value(meshing::Label l, const Point3& p) const;
+  double sigma() const { return sigma_; }
+  const meshing::VoxelGrid& grid() const { return grid_; }
+
+ private:
+  struct Field {
+    std::array<int, 3> lo{0, 0, 0}, n{0, 0, 0};  ///< block of the grid: first voxel, size
+    std::vector<float> v;                        ///< smoothed indicator on the block
+  };
+  int index(meshing::Label l) const;
+  double sample(const Field& f, const Point3& p) const;
+  double sigma_;
+  meshing::VoxelGrid grid_;
+  std::vector<meshing::Label> labels_;
+  std::vector<Field> fields_;
 };
 
 }  // namespace xsect::fairing::detail

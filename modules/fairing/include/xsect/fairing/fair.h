@@ -88,6 +88,22 @@ struct FairOptions {
   /// partition on every measured case but the 20-frame frog, docs/fairing.md).
   bool keep_volume = true;
   int volume_steps = 2;
+  /// Target surface (docs/fairing.md "Target surface"; the measurement made a mesh
+  /// step): the exact partition's label indicators smoothed with a Gaussian of σ =
+  /// target_sigma mm (on a grid of target_spacing mm; 0: σ/2); after the Taubin pairs,
+  /// `target_steps` steps move every free vertex of a single interface (a, b) along its
+  /// normal onto the nearest zero of G*χ_a − G*χ_b where a and b are the two largest smoothed
+  /// indicators (no zero within 3σ, or another label on top there: the vertex keeps its
+  /// place — thin labels). The bound, the volume correction and the guard apply as to every
+  /// step. 0: off.
+  double target_sigma = 0;
+  double target_spacing = 0;
+  int target_steps = 4;
+  /// With a target surface: a vertex of interface (a, b) where G*χ_a at σ behind it or G*χ_b
+  /// at σ in front of it is below target_thin (a part thinner than ~1.5σ, as the exact
+  /// partition has it) stays where it is in every step (thin labels: smoothing them only
+  /// lost accuracy on the frog, docs/fairing.md). 0: no such gate.
+  double target_thin = 0;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
@@ -141,11 +157,16 @@ struct FairingStats {
   double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
   std::size_t steps_bounded = 0;  ///< vertex steps shortened by the displacement bound
   bool keep_volume = false;       ///< volume correction used
+  double target_sigma = 0, target_spacing = 0;  ///< target surface used (0: none)
+  std::size_t target_grid_voxels = 0;  ///< voxels of the target surface's grid
+  std::size_t target_moves = 0;   ///< vertex steps toward the target surface
+  std::size_t target_missing = 0; ///< vertex steps with no target (no zero / other label on top)
+  std::size_t thin_vertices = 0;  ///< vertices held by FairOptions::target_thin
   double max_volume_change = 0;   ///< max over labels of |volume after / before - 1|
   double max_move_mm = 0, mean_move_mm = 0;  ///< final displacement of input vertices
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
   MinAngleStats angles_before, angles_after;          ///< mesh quality
-  double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0;
+  double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0, seconds_target = 0;
 };
 
 struct FairingResult {
