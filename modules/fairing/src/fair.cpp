@@ -582,6 +582,17 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::optional<detail::SmoothedIndicators> field;
     std::vector<std::pair<meshing::Label, meshing::Label>> vpair(V, {-1, -1});  // single pair, else (-1, -1)
     std::vector<char> thin(V, 0);
+    // Area-weighted normal of a single-interface vertex, from its pair's smaller label into
+    // the larger (triangle normals point from label_back into label_front).
+    auto pair_normal = [&](std::size_t i) {
+      Point3 n{0, 0, 0};
+      for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
+        const Tri& q = m.triangles[tv[k]];
+        const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
+        n = m.label_back[tv[k]] == vpair[i].first ? n + tn : n - tn;
+      }
+      return n;
+    };
     if (opt.target_sigma > 0) {
       const auto tt = std::chrono::steady_clock::now();
       st.target_sigma = opt.target_sigma;
@@ -603,12 +614,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       if (opt.target_thin > 0)
         for (std::size_t i = 0; i < V; ++i) {
           if (cl.c[i].fixed() || vpair[i].first < 0) continue;
-          Point3 n{0, 0, 0};
-          for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
-            const Tri& q = m.triangles[tv[k]];
-            const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
-            n = m.label_back[tv[k]] == vpair[i].first ? n + tn : n - tn;
-          }
+          const Point3 n = pair_normal(i);
           const double nl = norm(n);
           if (nl == 0) continue;
           const Point3 u = (field->sigma() / nl) * n;
@@ -651,12 +657,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           // larger) onto the zero of the smoothed indicators' difference.
           di = {0, 0, 0};
           if (!c.on_curve && vpair[i].first >= 0) {
-            Point3 n{0, 0, 0};
-            for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
-              const Tri& q = m.triangles[tv[k]];
-              const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
-              n = m.label_back[tv[k]] == vpair[i].first ? n + tn : n - tn;
-            }
+            const Point3 n = pair_normal(i);
             const double nl = norm(n);
             std::optional<Point3> z;
             if (nl > 0)
