@@ -92,21 +92,24 @@ TEST_P(VolumePipeline, SliceReconstructValidateEvaluateMeetsTheDiceFloor) {
   std::cout << "[ measured ] " << c.name << ": mean Dice " << mean << "\n" << report;
 
   // Fairing is accuracy-safe (issue 5, docs/fairing.md "Displacement bound"): the default
-  // light fairing of the same partition stays valid and is not less accurate than it.
-  r = test::run_cli("-q fair " + q(dir / "rec") + " -o " + q(dir / "faired"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  nlohmann::json f;
-  ASSERT_NO_FATAL_FAILURE(validate_and_evaluate(dir / "faired", dir / "sections.json", truth,
-                                                dir / "evaluation_faired.json", f, &report));
+  // light fairing of the same partition stays valid and is not less accurate than it; so
+  // is the opt-in target surface (docs/fairing.md "Target surface").
   auto mean_msd = [](const nlohmann::json& j) {
     double sum = 0;
     for (const auto& l : j.at("labels")) sum += l.at("mean_surface_distance_mm").get<double>();
     return sum / static_cast<double>(j.at("labels").size());
   };
-  EXPECT_GE(f.at("mean_dice").get<double>(), mean) << report;
-  EXPECT_LE(mean_msd(f), mean_msd(e)) << report;
-  std::cout << "[ measured ] " << c.name << " light: mean Dice " << f.at("mean_dice").get<double>()
-            << ", mean surface distance " << mean_msd(e) << " -> " << mean_msd(f) << " mm\n";
+  for (const std::string variant : {"", " --fair-target 2"}) {
+    r = test::run_cli("-q fair " + q(dir / "rec") + " -o " + q(dir / "faired") + variant);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    nlohmann::json f;
+    ASSERT_NO_FATAL_FAILURE(validate_and_evaluate(dir / "faired", dir / "sections.json", truth,
+                                                  dir / "evaluation_faired.json", f, &report));
+    EXPECT_GE(f.at("mean_dice").get<double>(), mean) << variant << report;
+    EXPECT_LE(mean_msd(f), mean_msd(e)) << variant << report;
+    std::cout << "[ measured ] " << c.name << " light" << variant << ": mean Dice " << f.at("mean_dice").get<double>()
+              << ", mean surface distance " << mean_msd(e) << " -> " << mean_msd(f) << " mm\n";
+  }
   fs::remove_all(dir);
 }
 
