@@ -431,6 +431,14 @@ TEST(FairInterfaceMesh, TargetSurfacePullsAStaircaseOntoItsSmoothedRampKeepingTh
   }
   std::printf("[ measured ] staircase, RMS distance to the ramp: exact %.3f, light %.3f, target %.3f\n", e0,
               e_light, e_target);
+  // A grid too fine for 32-bit voxel indices is bad input naming the option, not a crash.
+  t.target_spacing = 1e-4;
+  try {
+    fair_interface_mesh(m, s, t);
+    ADD_FAILURE() << "no error for a 1e-4 mm target grid";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--fair-target-spacing"), std::string::npos) << e.what();
+  }
 }
 
 // FairOptions::target_thin: a one-voxel slab of label 2 inside label 1 is thinner than

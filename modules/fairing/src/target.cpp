@@ -9,6 +9,9 @@
 // frog's 19 labels on the whole grid would be 19 full volumes).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
 
 #include "internal.h"
 #include "xsect/common/errors.h"
@@ -71,6 +74,18 @@ SmoothedIndicators::SmoothedIndicators(const meshing::InterfaceMesh& m, const Bo
     const double pad = 3 * sigma_mm + spacing_mm;
     ext = {{std::max(box.min.x, ext.min.x - pad), std::max(box.min.y, ext.min.y - pad), std::max(box.min.z, ext.min.z - pad)},
            {std::min(box.max.x, ext.max.x + pad), std::min(box.max.y, ext.max.y + pad), std::min(box.max.z, ext.max.z + pad)}};
+  }
+  {
+    double voxels = 1;
+    for (const double e : {ext.max.x - ext.min.x, ext.max.y - ext.min.y, ext.max.z - ext.min.z})
+      voxels *= std::max(1.0, std::ceil(e / spacing_mm));
+    if (!(voxels <= double(std::numeric_limits<std::int32_t>::max()))) {
+      char count[32];
+      std::snprintf(count, sizeof count, "%.3g", voxels);
+      throw InputError("", std::nullopt, "--fair-target-spacing",
+                       std::string("target surface grid too large (") + count + " voxels, limit 2^31 - 1)",
+                       "use a larger --fair-target-spacing or --fair-target");
+    }
   }
   grid_ = meshing::box_grid(ext, spacing_mm);
   const std::vector<std::int32_t> raster = meshing::rasterize_labels(m, grid_);
