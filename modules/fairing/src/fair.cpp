@@ -636,7 +636,6 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       const bool to_target = step >= smooth_steps && step < smooth_steps + target_steps;
       const double f = step >= smooth_steps ? 0.0 : step % 2 == 0 ? opt.lambda : opt.mu;
       std::vector<std::int32_t> moving;
-      std::vector<double> vals;
       for (std::size_t i = 0; i < V; ++i) {
         d[i] = {0, 0, 0};
         allowed[i] = {0, 0, 0};
