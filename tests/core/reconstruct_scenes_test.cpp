@@ -365,9 +365,10 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
 // collapse onto it whose triangles all cancelled); no edit may leave a contour vertex
 // without triangles now, and the validator passes (test below). Still failing: the
 // rounding report keeps 1 flipped triangle between labels 0 and 3 at (-0.279497, 0.446165,
-// 0.701851): a sliver ~1e-8 mm wide oriented against its group's exact plane, which no
-// candidate repair improves (the surface stays closed, oriented and free of intersections;
-// `xsect reconstruct` warns with the defect). Reproduce: XSECT_STRESS_DUMP=DIR with
+// 0.701851): 0.018 mm², lying in the three near-coincident planes and oriented against its
+// group's exact plane (a face of the label-3 layer ~1e-15 thick between two of the planes,
+// which the doubles flatten); each of the ~10 candidate repairs raises the local defect
+// count (1 -> 4..41). The validator passes; `xsect reconstruct` warns with the defect. Reproduce: XSECT_STRESS_DUMP=DIR with
 // --gtest_also_run_disabled_tests writes DIR/seed_122.json.
 TEST(ReconstructStress, Seed122OutputValidatesAndKeepsEveryContourVertex) {
   const SectionSet s = random_scene(122, /*legacy=*/true);
