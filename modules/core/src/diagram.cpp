@@ -195,14 +195,16 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     }
     const std::uint64_t key = std::uint64_t(f) * np + std::uint64_t(g);
     if (auto it = section_diffs.find(key); it != section_diffs.end()) return r = it->second;
-    const K::Vector_3 grad = pieces[f].tau_grad - pieces[g].tau_grad;
-    const FT c = pieces[f].tau_const - pieces[g].tau_const;
+    // On the exact values (build_pieces makes the times lazy leaves): a lazy difference
+    // would be evaluated node by node by intern(), each node under CGAL's call_once.
+    const auto grad = CGAL::exact(pieces[f].tau_grad) - CGAL::exact(pieces[g].tau_grad);
+    const auto c = CGAL::exact(pieces[f].tau_const) - CGAL::exact(pieces[g].tau_const);
     r = Difference{};
     if (grad == CGAL::NULL_VECTOR)
       r.kind = CGAL::is_negative(c) ? Difference::everywhere : Difference::nowhere;
     else {
       r.kind = Difference::plane;
-      r.h = d.planes.intern(K::Plane_3(grad.x(), grad.y(), grad.z(), c));
+      r.h = d.planes.intern(K::Exact_kernel::Plane_3(grad.x(), grad.y(), grad.z(), c));
     }
     section_diffs.emplace(key, r);
     return r;
@@ -224,8 +226,9 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       if (p.section < 0) continue;  // box faces: one piece each
       auto& r = reps[p.section];
       for (int q : r)
-        if (pieces[std::size_t(q)].label == p.label && pieces[std::size_t(q)].tau_const == p.tau_const &&
-            pieces[std::size_t(q)].tau_grad == p.tau_grad) {
+        if (pieces[std::size_t(q)].label == p.label &&
+            CGAL::exact(pieces[std::size_t(q)].tau_const) == CGAL::exact(p.tau_const) &&
+            CGAL::exact(pieces[std::size_t(q)].tau_grad) == CGAL::exact(p.tau_grad)) {
           owner_of[pi] = q;
           break;
         }

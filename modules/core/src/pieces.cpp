@@ -56,37 +56,41 @@ Frame make_frame(const sections::Section& sec) {
   return f;
 }
 
-/// L(y) = g·y + k for the in-plane affine form a s + b t + c.
+/// L(y) = g·y + k for the in-plane affine form a s + b t + c. Computed on exact values and
+/// kept exact: the pieces' bounds and times are lazy *leaves* (like prism_plane below). As
+/// lazy expressions, the diagram's first exact use of each (interning a bound, a time
+/// difference) walked the whole expression node by node, each node under CGAL's call_once
+/// (a futex system call): fan phantom, 838 pieces, ~15% of the diagram stage.
+using EK = K::Exact_kernel;
 struct Affine3 {
-  V3 g;
-  FT k;
+  EK::Vector_3 g;
+  EK::FT k;
 };
 Affine3 lift(const Frame& f, const Affine2& a) {
-  const V3 g = a.a * f.u + a.b * f.v;
-  return {g, a.c - g * (f.o - CGAL::ORIGIN)};
+  const EK::Vector_3 g = CGAL::exact(a.a) * CGAL::exact(f.u) + CGAL::exact(a.b) * CGAL::exact(f.v);
+  return {g, CGAL::exact(a.c) - g * (CGAL::exact(f.o) - CGAL::ORIGIN)};
 }
-K::Plane_3 plane_le0(const Affine3& L) { return K::Plane_3(L.g.x(), L.g.y(), L.g.z(), L.k); }
+K::Plane_3 plane_le0(const Affine3& L) {
+  return K::Plane_3::Rep(EK::Plane_3(L.g.x(), L.g.y(), L.g.z(), L.k));
+}
 Affine3 neg(const Affine3& L) { return {-L.g, -L.k}; }
 Affine3 sub(const Affine3& A, const Affine3& B) { return {A.g - B.g, A.k - B.k}; }
 Affine3 add(const Affine3& A, const Affine3& B) { return {A.g + B.g, A.k + B.k}; }
 
-/// Halfplane { p : p strictly right of a -> b is excluded } as { f <= 0 }.
-Affine2 left_of(const Point2E& p, const Point2E& q) {
-  const FT dx = q.x() - p.x(), dy = q.y() - p.y();
-  return {dy, -dx, dx * p.y() - dy * p.x()};
-}
-
-/// plane_le0(lift(f, left_of(p, q))) evaluated on exact values: the same plane, as a lazy
-/// leaf. The label stage interns (evaluates exactly) one per image polygon edge; as a lazy
-/// expression each would be walked node by node.
-K::Plane_3 prism_plane(const Frame& f, const Point2E& p, const Point2E& q) {
-  using EK = K::Exact_kernel;
+/// The prism over the halfplane left of p -> q (the right side { f > 0 } excluded), as
+/// { L <= 0 }: lift(f, {dy, -dx, dx p_t - dy p_s}) evaluated on exact values.
+Affine3 prism_side(const Frame& f, const Point2E& p, const Point2E& q) {
   const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
   const EK::FT dx = Q.x() - P.x(), dy = Q.y() - P.y();
   const EK::FT c = dx * P.y() - dy * P.x();
   const EK::Vector_3 g = dy * CGAL::exact(f.u) - dx * CGAL::exact(f.v);
-  const EK::FT k = c - g * (CGAL::exact(f.o) - CGAL::ORIGIN);
-  return K::Plane_3::Rep(EK::Plane_3(g.x(), g.y(), g.z(), k));
+  return {g, c - g * (CGAL::exact(f.o) - CGAL::ORIGIN)};
+}
+
+/// plane_le0(prism_side(f, p, q)): a lazy leaf. The label stage interns (evaluates exactly)
+/// one per image polygon edge; as a lazy expression each would be walked node by node.
+K::Plane_3 prism_plane(const Frame& f, const Point2E& p, const Point2E& q) {
+  return plane_le0(prism_side(f, p, q));
 }
 
 /// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
@@ -150,8 +154,8 @@ struct Assembler {
     p.bounds.reserve(prism.size() + extra.size());
     for (const auto& L : prism) p.bounds.push_back(plane_le0(L));
     for (const auto& L : extra) p.bounds.push_back(plane_le0(L));
-    p.tau_grad = tau.g;
-    p.tau_const = tau.k;
+    p.tau_grad = V3(V3::Rep(tau.g));  // lazy leaves holding the exact values
+    p.tau_const = FT(tau.k);
     p.bbox = bb;
     out.push_back(std::move(p));
   }
@@ -225,13 +229,14 @@ struct Assembler {
         first = false;
       }
     }
-    const Affine3 H{f.n, -(f.n * (f.o - CGAL::ORIGIN))};  // h(y)
+    const EK::Vector_3& en = CGAL::exact(f.n);
+    const Affine3 H{en, -(en * (CGAL::exact(f.o) - CGAL::ORIGIN))};  // h(y)
     const FT w(opt.extension_speed);
     auto prism_of = [&](const Ring2E& ring) {
       std::vector<Affine3> prism;
       const std::size_t m = ring.size();
       prism.reserve(m);
-      for (std::size_t i = 0; i < m; ++i) prism.push_back(lift(f, left_of(ring[i], ring[(i + 1) % m])));
+      for (std::size_t i = 0; i < m; ++i) prism.push_back(prism_side(f, ring[i], ring[(i + 1) % m]));
       return prism;
     };
     auto emit_known = [&](const Ring2E& ring) {
@@ -248,7 +253,11 @@ struct Assembler {
       const Affine2& a = *part.offset;
       double amax = 0;
       for (const auto& p : part.ring) amax = std::max(amax, IA(CGAL::to_interval(a(p))).sup());
-      return FaceTime{lift(f, Affine2{a.a / w, a.b / w, a.c / w}), IA(amax) / IA(opt.extension_speed)};
+      Affine3 A = lift(f, a);
+      const EK::FT& ew = CGAL::exact(w);
+      A.g = A.g / ew;
+      A.k = A.k / ew;
+      return FaceTime{A, IA(amax) / IA(opt.extension_speed)};
     };
     // The wedge piece of one exterior face: { |h| <= a/w }, tau = a/w.
     auto emit_wedge = [&](const LabelledConvex2& part, const FaceTime& t) {

@@ -14,10 +14,9 @@
 
 namespace xsect::core::internal {
 
-OrientedPlane PlaneTable::intern(const K::Plane_3& p) {
+OrientedPlane PlaneTable::intern(const K::Exact_kernel::Plane_3& e) {
   using EK = K::Exact_kernel;
   static_assert(std::is_same_v<EFT, mpq_class>, "the exact kernel's FT is expected to be mpq_class");
-  const EK::Plane_3& e = CGAL::exact(p);
   const EFT c[4] = {e.a(), e.b(), e.c(), e.d()};
   int lead = -1;
   for (int i = 0; i < 3 && lead < 0; ++i)

@@ -37,7 +37,9 @@ struct OrientedPlane {
 class PlaneTable {
  public:
   /// Id and orientation of `p`. \pre p is a proper plane (a, b, c not all zero).
-  OrientedPlane intern(const K::Plane_3& p);
+  OrientedPlane intern(const K::Plane_3& p) { return intern(CGAL::exact(p)); }
+  /// The same for an exact plane (no lazy expression to evaluate).
+  OrientedPlane intern(const K::Exact_kernel::Plane_3& e);
   const K::Plane_3& canonical(int id) const { return planes_[id]; }
   /// The canonical coefficients (a, b, c, d) as the primitive integers they are.
   const std::array<mpz_class, 4>& integer(int id) const { return integers_[std::size_t(id)]; }
