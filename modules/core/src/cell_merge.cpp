@@ -14,22 +14,46 @@
 namespace xsect::core::internal {
 namespace {
 
-/// The faces of `p` adjacent to face `f` along its edges, as sorted (plane id, flip).
-std::vector<std::pair<int, bool>> edge_neighbours(const ConvexPolyhedron& p, int f) {
+/// For each vertex position i of face f's loop: the plane ids of the faces across its
+/// incoming edge (in[i]) and its outgoing edge (out[i]); -1 where f has no twin edge (not a
+/// closed polyhedron). One pass over the loops, no map: the cells have ~10 faces.
+struct Corners {
+  std::vector<int> in, out;
+  std::vector<std::pair<int, bool>> in_plane;  ///< (plane id, flip) across the incoming edge
+};
+void corners(const ConvexPolyhedron& p, int f, Corners& c) {
   const auto& lf = p.faces[std::size_t(f)].loop;
-  std::vector<std::pair<int, bool>> out;
+  const std::size_t n = lf.size();
+  thread_local std::vector<int> pos;
+  pos.assign(p.vertices.size(), -1);
+  for (std::size_t i = 0; i < n; ++i) pos[std::size_t(lf[i])] = int(i);
+  c.in.assign(n, -1);
+  c.out.assign(n, -1);
+  c.in_plane.assign(n, {-1, false});
   for (std::size_t g = 0; g < p.faces.size(); ++g) {
     if (int(g) == f) continue;
     const auto& lg = p.faces[g].loop;
-    bool adjacent = false;
-    for (std::size_t k = 0; k < lg.size() && !adjacent; ++k) {
+    for (std::size_t k = 0; k < lg.size(); ++k) {
       const int x = lg[k], y = lg[(k + 1) % lg.size()];
-      for (std::size_t m = 0; m < lf.size() && !adjacent; ++m)
-        adjacent = lf[m] == y && lf[(m + 1) % lf.size()] == x;
+      // g's edge x -> y is the twin of f's edge y -> x.
+      const int py = pos[std::size_t(y)], px = pos[std::size_t(x)];
+      if (py < 0 || px < 0 || lf[(std::size_t(py) + 1) % n] != x) continue;
+      c.out[std::size_t(py)] = p.faces[g].plane.id;
+      c.in[std::size_t(px)] = p.faces[g].plane.id;
+      c.in_plane[std::size_t(px)] = {p.faces[g].plane.id, p.faces[g].plane.flip};
     }
-    if (adjacent) out.emplace_back(p.faces[g].plane.id, p.faces[g].plane.flip);
   }
+}
+
+/// The faces of `p` adjacent to face `f` along its edges, as sorted (plane id, flip).
+std::vector<std::pair<int, bool>> edge_neighbours(const ConvexPolyhedron& p, int f) {
+  thread_local Corners c;
+  corners(p, f, c);
+  std::vector<std::pair<int, bool>> out;
+  for (const auto& q : c.in_plane)
+    if (q.first >= 0) out.push_back(q);
   std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
@@ -70,8 +94,26 @@ struct FaceEntry {
   std::int32_t label;
   bool flip;
   int cell, face, nverts;
-  CGAL::Bbox_3 bbox;
+  CGAL::Bbox_3 bbox;  ///< of the vertices' intervals: (min of inf, max of sup) per axis
+  /// Per axis, the largest lower end and the smallest upper end of the vertices'
+  /// intervals: the exact minimum coordinate of the face lies in [bbox.min, min_sup], the
+  /// exact maximum in [max_inf, bbox.max].
+  double min_sup[3], max_inf[3];
 };
+
+/// Can the two faces be the same polygon? Then their exact vertex sets, hence their exact
+/// minimum and maximum coordinates, are equal, so the intervals holding them must meet.
+/// An exact filter on the stored intervals (no tolerance): a pair it rejects has faces that
+/// differ, which union_is_convex rejects (it holds only for one common polygon). Most
+/// candidates with overlapping face boxes are faces that merely overlap (fan phantom: ~90%
+/// of the pairs tested failed).
+bool may_be_same_polygon(const FaceEntry& x, const FaceEntry& y) {
+  for (int d = 0; d < 3; ++d)
+    if (x.bbox.min(d) > y.min_sup[d] || y.bbox.min(d) > x.min_sup[d] || x.max_inf[d] > y.bbox.max(d) ||
+        y.max_inf[d] > x.bbox.max(d))
+      return false;
+  return true;
+}
 
 struct Pair {
   int a, fa, b, fb;  // a < b (cell indices)
@@ -104,7 +146,9 @@ bool same_owners(const DiagramCell& a, const DiagramCell& b) {
 /// comparison, where a false positive merely adds an index entry that pairs with nothing new.
 class KeyFilter {
  public:
-  explicit KeyFilter(std::size_t expected) {
+  /// Empties the filter for `expected` keys (the storage is kept across calls: a fresh
+  /// allocation of this size is an mmap whose pages fault in on every merge pass).
+  void reset(std::size_t expected) {
     std::size_t bits = 64;
     while (bits < 64 * expected) bits *= 2;
     words_.assign(bits / 64, 0);
@@ -127,7 +171,9 @@ class KeyFilter {
 /// tolerance. Cost O(n³) per build.
 class TouchGrid {
  public:
-  TouchGrid(const CGAL::Bbox_3& domain, int n) : n_(n), sum_(std::size_t(n + 1) * (n + 1) * (n + 1), 0) {
+  void reset(const CGAL::Bbox_3& domain, int n) {
+    n_ = n;
+    sum_.assign(std::size_t(n + 1) * (n + 1) * (n + 1), 0);
     for (int d = 0; d < 3; ++d) {
       lo_[d] = domain.min(d);
       const double w = domain.max(d) - domain.min(d);
@@ -165,8 +211,8 @@ class TouchGrid {
   }
 
  private:
-  int n_;
-  double lo_[3], inv_[3];
+  int n_ = 0;
+  double lo_[3] = {0, 0, 0}, inv_[3] = {0, 0, 0};
   std::vector<int> sum_;
   int& at(int i, int j, int k) { return sum_[(std::size_t(i) * (n_ + 1) + std::size_t(j)) * (n_ + 1) + std::size_t(k)]; }
   int cat(int i, int j, int k) const { return sum_[(std::size_t(i) * (n_ + 1) + std::size_t(j)) * (n_ + 1) + std::size_t(k)]; }
@@ -205,16 +251,25 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   // its own faces' keys with the opposite orientation. A face of a checked cell enters the
   // index only if it is wanted; an unchecked cell's face enters if it is wanted or can pair
   // with a checked cell's face that entered.
+  // Scratch reused across passes and calls (one merge runs at a time per thread).
+  thread_local std::vector<std::size_t> unchecked;
+  thread_local std::vector<std::uint64_t> okey;
+  thread_local KeyFilter live_cell, wanted, found;
+  thread_local TouchGrid grid;
+  thread_local std::vector<FaceEntry> e;
+  thread_local std::vector<std::size_t> active[2];
   std::size_t nfaces = 0;
-  std::vector<std::size_t> unchecked;
+  unchecked.clear();
   for (std::size_t ci = 0; ci < cells.size(); ++ci)
     if (!cells[ci].merge_checked) {
       unchecked.push_back(ci);
       nfaces += cells[ci].poly.faces.size();
     }
   if (unchecked.empty()) return {};
-  std::vector<std::uint64_t> okey(cells.size());
-  KeyFilter live_cell(unchecked.size()), wanted(nfaces), found(nfaces);
+  okey.assign(cells.size(), 0);
+  live_cell.reset(unchecked.size());
+  wanted.reset(nfaces);
+  found.reset(nfaces);
   auto cell_key = [&](std::size_t ci) { return mix(okey[ci], std::uint64_t(std::uint32_t(cells[ci].label))); };
   auto face_key = [&](std::size_t ci, const PolyFace& f, bool flip) {
     return mix(mix(cell_key(ci), std::uint64_t(std::uint32_t(f.plane.id)) << 1 | flip), f.loop.size());
@@ -222,7 +277,7 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   // About one grid cell per cell, at most 48³ (its build is O(n³) per pass: small
   // diagrams get a small grid).
   const int n = std::clamp(int(std::cbrt(double(cells.size()))), 2, 48);
-  TouchGrid grid(domain, n);
+  grid.reset(domain, n);
   for (std::size_t ci : unchecked) {
     okey[ci] = owner_key(cells[ci]);
     live_cell.insert(cell_key(ci));
@@ -230,14 +285,22 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
     grid.mark(cells[ci].poly.bbox);
   }
   grid.finish();
-  std::vector<FaceEntry> e;
+  e.clear();
   auto add = [&](std::size_t ci, std::size_t fi) {
     const ConvexPolyhedron& p = cells[ci].poly;
     const PolyFace& f = p.faces[fi];
-    CGAL::Bbox_3 bb = approx_bbox(p.vertices[std::size_t(f.loop[0])]);
-    for (int v : f.loop) bb += approx_bbox(p.vertices[std::size_t(v)]);
-    e.push_back({f.plane.id, okey[ci], cells[ci].label, f.plane.flip, int(ci), int(fi),
-                 int(f.loop.size()), bb});
+    FaceEntry x{f.plane.id, okey[ci], cells[ci].label, f.plane.flip, int(ci), int(fi),
+                int(f.loop.size()), approx_bbox(p.vertices[std::size_t(f.loop[0])]), {}, {}};
+    for (int d = 0; d < 3; ++d) x.min_sup[d] = x.bbox.max(d), x.max_inf[d] = x.bbox.min(d);
+    for (int v : f.loop) {
+      const CGAL::Bbox_3 b = approx_bbox(p.vertices[std::size_t(v)]);
+      x.bbox += b;
+      for (int d = 0; d < 3; ++d) {
+        x.min_sup[d] = std::min(x.min_sup[d], b.max(d));
+        x.max_inf[d] = std::max(x.max_inf[d], b.min(d));
+      }
+    }
+    e.push_back(x);
   };
   // Checked cells' wanted faces (their keys in `found`), then the unchecked cells' faces
   // that can pair with one of them or with another unchecked cell's face.
@@ -267,7 +330,6 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
     return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
   });
   std::vector<Pair> out;
-  std::vector<std::size_t> active[2];
   for (std::size_t i = 0; i < e.size();) {
     std::size_t j = i;
     while (j < e.size() && group(e[j]) == group(e[i])) ++j;
@@ -297,7 +359,7 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
       for (std::size_t o : other) {
         if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
         other[w++] = o;
-        if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell &&
+        if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell && may_be_same_polygon(e[o], x) &&
             !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked) &&
             same_owners(cells[std::size_t(e[o].cell)], cells[std::size_t(x.cell)])) {
           const FaceEntry& y = e[o];
@@ -346,131 +408,143 @@ bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& 
 
 namespace {
 
-std::uint64_t dkey(int x, int y) {
-  return (std::uint64_t(std::uint32_t(x)) << 32) | std::uint32_t(y);
-}
-
-/// For each vertex position i of face f's loop: the plane ids of the faces across its
-/// incoming and outgoing edges. Empty if an edge has no neighbour (not a closed polyhedron).
-std::vector<std::pair<int, int>> corner_planes(const ConvexPolyhedron& p, int f) {
-  const auto& lf = p.faces[std::size_t(f)].loop;
-  std::unordered_map<std::uint64_t, int> across;  // directed edge of f -> neighbour plane id
-  for (std::size_t g = 0; g < p.faces.size(); ++g) {
-    if (int(g) == f) continue;
-    const auto& lg = p.faces[g].loop;
-    for (std::size_t k = 0; k < lg.size(); ++k)
-      across.emplace(dkey(lg[(k + 1) % lg.size()], lg[k]), p.faces[g].plane.id);
-  }
-  const std::size_t n = lf.size();
-  std::vector<std::pair<int, int>> out(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    auto in = across.find(dkey(lf[(i + n - 1) % n], lf[i]));
-    auto outg = across.find(dkey(lf[i], lf[(i + 1) % n]));
-    if (in == across.end() || outg == across.end()) return {};
-    out[i] = {in->second, outg->second};
-  }
-  return out;
-}
-
 /// A ∪ B built from the two cells' own vertices (no new construction), for the case where
-/// the common faces have the same neighbour planes: B's vertex on the face is the A vertex
-/// between the same two neighbour planes. Coplanar faces of A and B are joined (their common
+/// the common faces are one polygon (union_is_convex): B's vertex on the face is the A vertex
+/// between the same two neighbour planes, or where they differ (a crease along the common
+/// face) the A vertex it equals exactly. Coplanar faces of A and B are joined (their common
 /// edges cancel); points of the old common face left on fewer than three faces (now inside
 /// an edge) are dropped. Returns nothing where the correspondence is ambiguous (collinear
-/// vertices); the caller then clips.
+/// vertices); the caller then clips. Flat vectors and linear searches throughout (the
+/// faces have a handful of edges; the maps this used were most of a merge's cost).
 std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b,
-                                            int fb) {
-  const auto ca = corner_planes(a, fa), cb = corner_planes(b, fb);
+                                            int fb, const PlaneTable& t) {
+  thread_local Corners ca, cb;
+  corners(a, fa, ca);
+  corners(b, fb, cb);
   const auto& la = a.faces[std::size_t(fa)].loop;
   const auto& lb = b.faces[std::size_t(fb)].loop;
-  if (ca.empty() || cb.empty() || ca.size() != cb.size()) return std::nullopt;
+  auto closed = [](const Corners& c) {
+    for (std::size_t i = 0; i < c.in.size(); ++i)
+      if (c.in[i] < 0 || c.out[i] < 0) return false;
+    return true;
+  };
+  if (!closed(ca) || !closed(cb) || ca.in.size() != cb.in.size()) return std::nullopt;
+  const std::size_t n = la.size();
   // B's loop runs the other way round: A's corner (in g1, out g2) is B's (in g2, out g1).
-  std::map<std::pair<int, int>, int> corner_a;
-  for (std::size_t i = 0; i < ca.size(); ++i)
-    if (!corner_a.emplace(std::make_pair(ca[i].second, ca[i].first), la[i]).second) return std::nullopt;
+  bool by_corners = true;  // A's corners are distinct (no collinear vertices)
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (ca.in[i] == ca.in[k] && ca.out[i] == ca.out[k]) by_corners = false;
   std::vector<int> map_b(b.vertices.size(), -1);
   // Defining planes (polyhedron_convex.h) travel with the vertices when both cells have
   // them: a vertex is the same point of the same three planes in the union.
   const bool implicit = a.vplanes.size() == a.vertices.size() && b.vplanes.size() == b.vertices.size();
-  ConvexPolyhedron out;
-  out.vertices = a.vertices;
-  if (implicit) out.vplanes = a.vplanes;
-  for (std::size_t i = 0; i < cb.size(); ++i) {
-    auto it = corner_a.find(cb[i]);
-    if (it == corner_a.end() || map_b[std::size_t(lb[i])] >= 0) return std::nullopt;
-    map_b[std::size_t(lb[i])] = it->second;
+  if (!by_corners && !implicit) return std::nullopt;
+  // Is B's vertex v A's vertex u? Exactly: v lies on u's three defining planes (which meet
+  // in the one point u), by vertex_side (0 for a defining plane of v without arithmetic).
+  auto same_point = [&](int v, int u) {
+    const VertexPlanes &pv = b.vplanes[std::size_t(v)], &pu = a.vplanes[std::size_t(u)];
+    for (int m = 0; m < 3; ++m)
+      if (vertex_side(b.vertices[std::size_t(v)], pv, OrientedPlane{pu[std::size_t(m)], false}, t) != 0) return false;
+    return true;
+  };
+  std::vector<K::Point_3> all = a.vertices;
+  std::vector<VertexPlanes> all_planes;
+  if (implicit) all_planes = a.vplanes;
+  thread_local std::vector<char> used_a;
+  used_a.assign(a.vertices.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    int found = -1;
+    if (by_corners)
+      for (std::size_t k = 0; k < n && found < 0; ++k)
+        if (ca.out[k] == cb.in[i] && ca.in[k] == cb.out[i]) found = la[k];
+    // A crease along the common face (its edges on different neighbour planes in A and B):
+    // the same polygon (union_is_convex), so every vertex of B's face is one of A's.
+    if (found < 0 && implicit)
+      for (std::size_t k = 0; k < n && found < 0; ++k)
+        if (!used_a[std::size_t(la[k])] && same_point(lb[i], la[k])) found = la[k];
+    if (found < 0 || map_b[std::size_t(lb[i])] >= 0 || used_a[std::size_t(found)]) return std::nullopt;
+    map_b[std::size_t(lb[i])] = found;
+    used_a[std::size_t(found)] = 1;
   }
   for (std::size_t v = 0; v < b.vertices.size(); ++v)
     if (map_b[v] < 0) {
-      map_b[v] = int(out.vertices.size());
-      out.vertices.push_back(b.vertices[v]);
-      if (implicit) out.vplanes.push_back(b.vplanes[v]);
+      map_b[v] = int(all.size());
+      all.push_back(b.vertices[v]);
+      if (implicit) all_planes.push_back(b.vplanes[v]);
     }
-  // Faces; coplanar pairs joined by cancelling opposite directed edges.
-  std::map<std::pair<int, bool>, std::vector<int>> edges_of;  // plane -> directed edges (pairs)
-  std::vector<std::pair<int, bool>> order;
+  // Faces; coplanar pairs joined by cancelling opposite directed edges. Groups by oriented
+  // plane in order of first appearance (A's faces, then B's).
+  struct Group {
+    OrientedPlane plane;
+    std::vector<std::pair<int, int>> edges;
+  };
+  std::vector<Group> groups;
   auto add = [&](const PolyFace& f, const std::vector<int>* remap) {
-    const std::pair<int, bool> key(f.plane.id, f.plane.flip);
-    auto [it, fresh] = edges_of.try_emplace(key);
-    if (fresh) order.push_back(key);
-    const std::size_t n = f.loop.size();
-    for (std::size_t k = 0; k < n; ++k) {
-      int x = f.loop[k], y = f.loop[(k + 1) % n];
+    Group* g = nullptr;
+    for (auto& x : groups)
+      if (x.plane.id == f.plane.id && x.plane.flip == f.plane.flip) g = &x;
+    if (!g) {
+      groups.push_back({f.plane, {}});
+      g = &groups.back();
+    }
+    const std::size_t m = f.loop.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      int x = f.loop[k], y = f.loop[(k + 1) % m];
       if (remap) x = (*remap)[std::size_t(x)], y = (*remap)[std::size_t(y)];
-      it->second.push_back(x);
-      it->second.push_back(y);
+      g->edges.emplace_back(x, y);
     }
   };
   for (std::size_t g = 0; g < a.faces.size(); ++g)
     if (int(g) != fa) add(a.faces[g], nullptr);
   for (std::size_t g = 0; g < b.faces.size(); ++g)
     if (int(g) != fb) add(b.faces[g], &map_b);
-  std::vector<int> faces_at(out.vertices.size(), 0);
-  for (const auto& key : order) {
-    const std::vector<int>& e = edges_of[key];
-    std::unordered_map<std::uint64_t, int> count;
-    for (std::size_t k = 0; k < e.size(); k += 2) ++count[dkey(e[k], e[k + 1])];
-    std::unordered_map<int, int> next;
-    for (std::size_t k = 0; k < e.size(); k += 2) {
-      if (count.count(dkey(e[k + 1], e[k]))) continue;  // shared by the two joined faces
-      if (!next.emplace(e[k], e[k + 1]).second) return std::nullopt;
+  ConvexPolyhedron out;
+  std::vector<int> faces_at(all.size(), 0);
+  thread_local std::vector<int> next;
+  next.assign(all.size(), -1);
+  for (const Group& g : groups) {
+    std::size_t kept = 0;
+    int start = -1;
+    for (const auto& [x, y] : g.edges) {
+      bool shared = false;  // by the two joined faces
+      for (const auto& [u, w] : g.edges) shared |= u == y && w == x;
+      if (shared) continue;
+      if (next[std::size_t(x)] >= 0) return std::nullopt;
+      next[std::size_t(x)] = y;
+      ++kept;
+      if (start < 0 || x < start) start = x;  // smallest vertex: a deterministic loop
     }
-    if (next.size() < 3) return std::nullopt;
-    PolyFace f{{key.first, key.second}, {}};
-    int v = next.begin()->first;
-    // Start at the smallest vertex index for a deterministic loop.
-    for (const auto& [x, y] : next) v = std::min(v, x);
-    const int start = v;
+    if (kept < 3) return std::nullopt;
+    PolyFace f{g.plane, {}};
+    int v = start;
     do {
       f.loop.push_back(v);
-      auto it = next.find(v);
-      if (it == next.end() || f.loop.size() > next.size()) return std::nullopt;
-      v = it->second;
+      const int w = next[std::size_t(v)];
+      if (w < 0 || f.loop.size() > kept) return std::nullopt;
+      v = w;
     } while (v != start);
-    if (f.loop.size() != next.size()) return std::nullopt;
+    if (f.loop.size() != kept) return std::nullopt;
+    for (const auto& [x, y] : g.edges) next[std::size_t(x)] = -1;
     for (int x : f.loop) ++faces_at[std::size_t(x)];
     out.faces.push_back(std::move(f));
   }
   // Points on fewer than three faces are inside an edge now: drop them, then compact.
-  std::vector<int> remap(out.vertices.size(), -1);
-  std::vector<K::Point_3> verts;
-  std::vector<VertexPlanes> vplanes;
+  std::vector<int> remap(all.size(), -1);
   for (auto& f : out.faces) {
-    std::vector<int> loop;
+    std::size_t w = 0;
     for (int x : f.loop)
       if (faces_at[std::size_t(x)] >= 3) {
         if (remap[std::size_t(x)] < 0) {
-          remap[std::size_t(x)] = int(verts.size());
-          verts.push_back(out.vertices[std::size_t(x)]);
-          if (implicit) vplanes.push_back(out.vplanes[std::size_t(x)]);
+          remap[std::size_t(x)] = int(out.vertices.size());
+          out.vertices.push_back(all[std::size_t(x)]);
+          if (implicit) out.vplanes.push_back(all_planes[std::size_t(x)]);
         }
-        loop.push_back(remap[std::size_t(x)]);
+        f.loop[w++] = remap[std::size_t(x)];
       }
-    if (loop.size() < 3) return std::nullopt;
-    f.loop = std::move(loop);
+    if (w < 3) return std::nullopt;
+    f.loop.resize(w);
   }
-  out.vertices = std::move(verts);
-  out.vplanes = std::move(vplanes);
   out.update_bbox();
   return out;
 }
@@ -479,8 +553,7 @@ std::optional<ConvexPolyhedron> join_direct(const ConvexPolyhedron& a, int fa, c
 
 ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                              const ConvexPolyhedron& box, const PlaneTable& t) {
-  if (edge_neighbours(a, fa) == edge_neighbours(b, fb))
-    if (auto j = join_direct(a, fa, b, fb)) return std::move(*j);
+  if (auto j = join_direct(a, fa, b, fb, t)) return std::move(*j);
   std::vector<OrientedPlane> planes;
   for (const auto& [p, skip] : {std::make_pair(&a, fa), std::make_pair(&b, fb)})
     for (std::size_t g = 0; g < p->faces.size(); ++g)

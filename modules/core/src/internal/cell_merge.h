@@ -21,14 +21,16 @@ namespace xsect::core::internal {
 bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                      const PlaneTable& t);
 
-/// A ∪ B for a pair accepted by union_is_convex. If the common faces have the same
-/// neighbour planes (the usual case: two parts of one clipped cell), it is built from A's and
-/// B's own vertices (the handles are shared with the neighbours, nothing is constructed):
-/// coplanar faces joined, the points left inside an edge dropped. Otherwise (a crease
-/// along the common face, or collinear vertices) `box` (a polyhedron containing both, e.g.
-/// the diagram's box) is clipped by the face planes of A and B other than the common one.
+/// A ∪ B for a pair accepted by union_is_convex, built from A's and B's own vertices (the
+/// handles are shared with the neighbours, nothing is constructed): B's vertices on the
+/// common face are matched to A's by their neighbour planes, or where those differ (a crease
+/// along the common face) by exact equality (vertex side tests on the defining planes);
+/// coplanar faces joined, the points left inside an edge dropped. Only if that fails
+/// (collinear vertices, no defining planes) `box` (a polyhedron containing both, e.g. the
+/// diagram's box) is clipped by the face planes of A and B other than the common one.
 /// Either way every ConvexPolyhedron invariant holds (vertices from three table planes).
-/// Cost: O(V + E log E) for the direct join; else one clip per distinct plane.
+/// Cost: O(V + E·k) for the direct join (k: the common face's vertex count); else one clip
+/// per distinct plane.
 ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                              const ConvexPolyhedron& box, const PlaneTable& t);
 

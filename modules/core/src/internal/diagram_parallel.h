@@ -1,17 +1,25 @@
 #pragma once
-// PRIVATE to xsect::core. A minimal deterministic parallel loop over std::threads.
+// PRIVATE to xsect::core. A minimal deterministic parallel loop on a persistent pool of
+// std::threads (src/parallel.cpp).
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <exception>
 #include <mutex>
-#include <thread>
-#include <vector>
 
 namespace xsect::core::internal {
 
+/// Runs fn(ctx) on the calling thread and on up to `helpers` threads of a process-wide
+/// pool (started on first use and kept: starting threads per loop cost more than the
+/// smallest inputs' loops saved), and returns when every copy that started has returned.
+/// fn must tolerate being run by fewer copies than asked (a copy that starts after the work
+/// is done returns at once; parallel_for's loop does). A call from inside a pool job, or
+/// while another thread holds the pool, runs fn on the caller alone.
+void run_on_pool(std::size_t helpers, void (*fn)(void*), void* ctx);
+
 /// Calls body(i) for i in [0, n) on up to `threads` threads (the caller's included).
-/// Results must be written per index; the first exception is rethrown after joining.
+/// Results must be written per index (then they do not depend on `threads`); the first
+/// exception is rethrown after every thread has left the loop.
 template <class F>
 void parallel_for(std::size_t n, int threads, F&& body) {
   const std::size_t nt = std::min<std::size_t>(std::max(threads, 1), n);
@@ -31,12 +39,8 @@ void parallel_for(std::size_t n, int threads, F&& body) {
       next = n;
     }
   };
-  std::vector<std::thread> pool;
-  for (std::size_t k = 1; k < nt; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
+  run_on_pool(nt - 1, [](void* w) { (*static_cast<decltype(worker)*>(w))(); }, &worker);
   if (error) std::rethrow_exception(error);
 }
-
 
 }  // namespace xsect::core::internal
