@@ -19,7 +19,6 @@ namespace {
 /// closed polyhedron). One pass over the loops, no map: the cells have ~10 faces.
 struct Corners {
   std::vector<int> in, out;
-  std::vector<std::pair<int, bool>> in_plane;  ///< (plane id, flip) across the incoming edge
 };
 void corners(const ConvexPolyhedron& p, int f, Corners& c) {
   const auto& lf = p.faces[std::size_t(f)].loop;
@@ -29,7 +28,6 @@ void corners(const ConvexPolyhedron& p, int f, Corners& c) {
   for (std::size_t i = 0; i < n; ++i) pos[std::size_t(lf[i])] = int(i);
   c.in.assign(n, -1);
   c.out.assign(n, -1);
-  c.in_plane.assign(n, {-1, false});
   for (std::size_t g = 0; g < p.faces.size(); ++g) {
     if (int(g) == f) continue;
     const auto& lg = p.faces[g].loop;
@@ -40,52 +38,25 @@ void corners(const ConvexPolyhedron& p, int f, Corners& c) {
       if (py < 0 || px < 0 || lf[(std::size_t(py) + 1) % n] != x) continue;
       c.out[std::size_t(py)] = p.faces[g].plane.id;
       c.in[std::size_t(px)] = p.faces[g].plane.id;
-      c.in_plane[std::size_t(px)] = {p.faces[g].plane.id, p.faces[g].plane.flip};
     }
   }
 }
 
-/// The faces of `p` adjacent to face `f` along its edges, as sorted (plane id, flip).
-std::vector<std::pair<int, bool>> edge_neighbours(const ConvexPolyhedron& p, int f) {
-  thread_local Corners c;
-  corners(p, f, c);
-  std::vector<std::pair<int, bool>> out;
-  for (const auto& q : c.in_plane)
-    if (q.first >= 0) out.push_back(q);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
-/// Every vertex of `b` selected by `test` is on the closed inner side of every face plane of
-/// `a` except face `fa`.
-bool inside_other_planes(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b,
-                         const std::vector<char>& test, const PlaneTable& t) {
+/// Every vertex of `b` is on the closed inner side of every face plane of `a` except face
+/// `fa`. A face of b on the plane decides by ids; else one vertex_sides call per plane (one
+/// rounding-mode switch; a vertex on one of its defining planes costs nothing, so the
+/// vertices b shares with a's faces are free unless the union creases there).
+bool inside_other_planes(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, const PlaneTable& t) {
+  thread_local std::vector<signed char> sides;
   for (std::size_t g = 0; g < a.faces.size(); ++g) {
     if (int(g) == fa) continue;
     const OrientedPlane h = a.faces[g].plane;
     const int fs = face_side(b, h);  // b has a face on this plane: decided by ids
     if (fs < 0) continue;
     if (fs > 0) return false;
-    if (b.vplanes.size() == b.vertices.size()) {
-      // Implicit vertices (polyhedron_convex.h): exact side tests on the defining planes'
-      // integers, never the lazy points' exact values (which CGAL's oriented_side forced,
-      // with a call_once system call per point: 16% of the oblique diagram stage).
-      for (std::size_t v = 0; v < b.vertices.size(); ++v)
-        if (test[v] && vertex_side(b.vertices[v], b.vplanes[v], h, t) > 0) return false;
-      continue;
-    }
-    const K::Plane_3& H = t.oriented(h);
-    for (std::size_t v = 0; v < b.vertices.size(); ++v)
-      if (test[v] && H.oriented_side(b.vertices[v]) == CGAL::ON_POSITIVE_SIDE) return false;
+    if (vertex_sides(b.vertices, b.vplanes, h, t, sides).second) return false;
   }
   return true;
-}
-
-std::vector<char> loop_mask(const ConvexPolyhedron& p, int f) {
-  std::vector<char> m(p.vertices.size(), 0);
-  for (int v : p.faces[std::size_t(f)].loop) m[std::size_t(v)] = 1;
-  return m;
 }
 
 struct FaceEntry {
@@ -392,18 +363,12 @@ bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& 
   XSECT_CHECK(A.plane.id == B.plane.id && A.plane.flip != B.plane.flip,
               "merge test of faces not on one plane with opposite orientations");
   // A ⊆ p⁻ and B ⊆ p⁺, so A ∪ B = H_A ∩ H_B (the other halfspaces of both) iff B ⊆ H_A
-  // and A ⊆ H_B: vertex side tests. Off-plane vertices first (cheap rejections). The
-  // vertices on p: the common face must be one polygon. If the faces' edges lie on the same
-  // oriented neighbour planes they are (a convex polygon is the intersection of its edges'
-  // half-planes), decided by plane ids; otherwise (the union creases along an edge on p)
-  // their vertices are tested too, which evaluates those on a plane exactly.
-  const std::vector<char> on_a = loop_mask(a, fa), on_b = loop_mask(b, fb);
-  std::vector<char> off_a(on_a.size()), off_b(on_b.size());
-  for (std::size_t i = 0; i < on_a.size(); ++i) off_a[i] = !on_a[i];
-  for (std::size_t i = 0; i < on_b.size(); ++i) off_b[i] = !on_b[i];
-  if (!inside_other_planes(a, fa, b, off_b, t) || !inside_other_planes(b, fb, a, off_a, t)) return false;
-  if (edge_neighbours(a, fa) == edge_neighbours(b, fb)) return true;
-  return inside_other_planes(a, fa, b, on_b, t) && inside_other_planes(b, fb, a, on_a, t);
+  // and A ⊆ H_B: vertex side tests (implicit vertices: integer determinants, never the
+  // lazy points' exact values). This also makes the faces on p one polygon (A ∩ p = H_A ∩
+  // H_B ∩ p = B ∩ p). The vertices on p are tested too: those on a face plane of the other
+  // cell through them are free when it is one of their defining planes (the same neighbour
+  // planes on both sides), exact otherwise (a crease along the common face).
+  return inside_other_planes(a, fa, b, t) && inside_other_planes(b, fb, a, t);
 }
 
 namespace {

@@ -16,8 +16,8 @@ namespace xsect::core::internal {
 /// every other face plane of A, and vice versa; then A ∪ B is the intersection of all those
 /// halfspaces. Faces whose loops differ only by collinear vertices are rejected
 /// (conservative: never a wrong merge).
-/// Cost: O(k²) vertex matching on the common face (k its vertex count), then
-/// O(F_A·V_B + F_B·V_A) filtered side tests.
+/// Cost: O(F_A·V_B + F_B·V_A) filtered side tests (a face on the same plane decides by
+/// plane ids); no vertex matching (the side tests imply one polygon).
 bool union_is_convex(const ConvexPolyhedron& a, int fa, const ConvexPolyhedron& b, int fb,
                      const PlaneTable& t);
 
