@@ -58,7 +58,7 @@ struct Diagram {
 /// After every section's pieces (and whenever the count grew by half) adjacent cells of one
 /// owner whose union is convex are merged (merge_cells), which keeps the count and the
 /// peak memory down; the diagram (owner at every point) does not change.
-/// Per-cell work runs on `threads` std::threads; the result does not depend on it.
+/// Per-cell work runs on `threads` threads of the pool (parallel_for); the result does not depend on it.
 /// Cost: O(P · C) bounding-box and interval tests (~10 ns per cell) plus exact work on the
 /// cells that pass them (docs/core-performance.md, "Diagram round").
 Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,
