@@ -1,5 +1,6 @@
 // Conforming, welded, triangulated interface mesh (internal/conform_mesh.h).
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Triangulation_structural_filtering_traits.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <gmpxx.h>
@@ -12,6 +13,7 @@
 #include <optional>
 #include <set>
 #include <tuple>
+#include <unordered_map>
 
 #include "internal/conform_mesh.h"
 #include "internal/diagram_parallel.h"
@@ -20,150 +22,426 @@
 namespace xsect::core::internal {
 namespace {
 
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
-using Fbi = CGAL::Triangulation_face_base_with_info_2<int, K>;
-using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbi>;
+using IA = CGAL::Interval_nt<false>;
+using EFT = K::Exact_kernel::FT;
+
+/// A point in homogeneous integer coordinates (x, y, z) / w, w > 0, with the interval box
+/// of its lazy approximation. Comparisons, collinearity and orientations are decided by
+/// integer cross-multiplication after an interval filter: no rationals (no gcd) anywhere
+/// between the overlay and the rounding. The coordinates are not normalised (a point may
+/// be held with any positive scale), so equality is x_p w_q == x_q w_p, never x_p == x_q.
+struct Homogeneous {
+  mpz_class c[3], w;
+  IA a[3];
+  Homogeneous() = default;
+  /// From the exact rational value (one lcm of the denominators; used for points that are
+  /// not intersections of three known planes, e.g. input contour vertices).
+  explicit Homogeneous(const K::Point_3& p) {
+    const K::Exact_kernel::Point_3& e = CGAL::exact(p);
+    const EFT* q[3] = {&e.rep().x(), &e.rep().y(), &e.rep().z()};
+    w = 1;
+    for (const auto* x : q) mpz_lcm(w.get_mpz_t(), w.get_mpz_t(), x->get_den_mpz_t());
+    for (int i = 0; i < 3; ++i) c[i] = q[i]->get_num() * (w / q[i]->get_den());
+    set_box(p);
+  }
+  /// From the cofactors of three planes (homogeneous_point); false if they are dependent.
+  bool assign(std::array<mpz_class, 4>&& h, const K::Point_3& p) {
+    const int s = sgn(h[3]);
+    if (s == 0) return false;
+    for (int i = 0; i < 3; ++i) c[i].swap(h[std::size_t(i)]);
+    w.swap(h[3]);
+    if (s < 0) {
+      for (auto& x : c) mpz_neg(x.get_mpz_t(), x.get_mpz_t());
+      mpz_neg(w.get_mpz_t(), w.get_mpz_t());
+    }
+    set_box(p);
+    return true;
+  }
+  /// The box: from the integers, x/w to a few ulps (mpz_get_d_2exp truncates the
+  /// mantissas to 53 bits, the division rounds once: relative error < 2^-51; the box is
+  /// widened by 2^-50 relative). The lazy approximation of a three-plane vertex (interval
+  /// Cramer) can be far wider for nearly dependent planes, and the boxes decide the
+  /// T-junction candidates; a coordinate out of the double range keeps the lazy interval.
+  void set_box(const K::Point_3& p) {
+    const auto& ap = CGAL::approx(p);
+    const IA lazy[3] = {ap.x(), ap.y(), ap.z()};
+    long ew = 0;
+    const double mw = mpz_get_d_2exp(&ew, w.get_mpz_t());  // w > 0: mw in [0.5, 1)
+    for (int i = 0; i < 3; ++i) {
+      a[i] = lazy[i];
+      if (sgn(c[i]) == 0) {
+        a[i] = IA(0);
+        continue;
+      }
+      long e = 0;
+      const double m = mpz_get_d_2exp(&e, c[i].get_mpz_t());
+      const long ex = e - ew;
+      if (ex < -1000 || ex > 1000) continue;
+      const double q = std::ldexp(m / mw, int(ex)), r = std::abs(q) * 0x1p-50;
+      if (std::isfinite(q) && std::abs(q) > 1e-290) a[i] = IA(q - r, q + r);
+    }
+  }
+  double approx(int i) const { return CGAL::to_double(a[i]); }
+  /// The coordinates as CGAL::to_double of the exact rationals gives them: mpq_get_d,
+  /// truncation towards zero of the value (which needs no canonical fraction: no gcd).
+  std::array<double, 3> truncated() const {
+    std::array<double, 3> out;
+    for (int i = 0; i < 3; ++i) {
+      mpq_t q;  // a read-only view of c[i] / w (numerator and denominator not owned)
+      *mpq_numref(q) = *c[i].get_mpz_t();
+      *mpq_denref(q) = *w.get_mpz_t();
+      out[std::size_t(i)] = mpq_get_d(q);
+    }
+    return out;
+  }
+};
+
+/// sign(p_i - q_i) for the coordinates i of two homogeneous points (interval filter, then
+/// cross-multiplication).
+int compare_coordinate(const Homogeneous& p, const Homogeneous& q, int i) {
+  if (p.a[i].sup() < q.a[i].inf()) return -1;
+  if (p.a[i].inf() > q.a[i].sup()) return 1;
+  thread_local mpz_class l, r;
+  mpz_mul(l.get_mpz_t(), p.c[i].get_mpz_t(), q.w.get_mpz_t());
+  mpz_mul(r.get_mpz_t(), q.c[i].get_mpz_t(), p.w.get_mpz_t());
+  const int c = mpz_cmp(l.get_mpz_t(), r.get_mpz_t());
+  return c < 0 ? -1 : c > 0 ? 1 : 0;
+}
+
+/// Lexicographic (x, y, z) order of exact values (the order of K::Less_xyz_3).
+struct LessXyz {
+  const std::vector<Homogeneous>* h;
+  bool operator()(int p, int q) const {
+    if (p == q) return false;
+    for (int i = 0; i < 3; ++i)
+      if (const int c = compare_coordinate((*h)[std::size_t(p)], (*h)[std::size_t(q)], i)) return c < 0;
+    return false;
+  }
+};
+
+/// Exact integer coefficients (a, b, c, d) of a plane (its rationals times the lcm of their
+/// denominators: same plane, same orientation).
+std::array<mpz_class, 4> integer_plane(const K::Plane_3& pl) {
+  const auto& e = CGAL::exact(pl);
+  const EFT q[4] = {e.a(), e.b(), e.c(), e.d()};
+  mpz_class l = 1;
+  for (const EFT& x : q) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
+  std::array<mpz_class, 4> out;
+  for (int i = 0; i < 4; ++i) out[std::size_t(i)] = q[i].get_num() * (l / q[i].get_den());
+  return out;
+}
+
+/// Exact: the point h lies on the integer plane q.
+bool on_plane(const std::array<mpz_class, 4>& q, const Homogeneous& h) {
+  thread_local mpz_class acc, t;
+  mpz_mul(acc.get_mpz_t(), q[3].get_mpz_t(), h.w.get_mpz_t());
+  for (int i = 0; i < 3; ++i) {
+    mpz_mul(t.get_mpz_t(), q[std::size_t(i)].get_mpz_t(), h.c[i].get_mpz_t());
+    mpz_add(acc.get_mpz_t(), acc.get_mpz_t(), t.get_mpz_t());
+  }
+  return sgn(acc) == 0;
+}
+
+/// Exact: the two integer planes are the same plane (either orientation).
+bool same_plane(const std::array<mpz_class, 4>& p, const std::array<mpz_class, 4>& q) {
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j)
+      if (p[std::size_t(i)] * q[std::size_t(j)] != p[std::size_t(j)] * q[std::size_t(i)]) return false;
+  return true;
+}
+
+/// The CDT's point: the interval box of the projected coordinates (also the doubles of
+/// CGAL's inexact walk, Triangulation_2::inexact_locate) and the welded point's id.
+struct CdtPoint {
+  IA px, py;
+  int id = -1;
+  double x() const { return CGAL::to_double(px); }
+  double y() const { return CGAL::to_double(py); }
+};
+
+/// Geometric traits of the constrained Delaunay triangulation of one group, in the
+/// projection of its plane (CDT traits concept: points, segments, triangles, x/y order,
+/// orientation, in-circle). Every predicate is an interval filter, then exact on the
+/// points' homogeneous integer coordinates: the exact fallbacks (collinear points on the
+/// region boundaries always fail the filter) cost a few mpz products, not CGAL::Epeck's
+/// mpq arithmetic with a gcd per operation. No constructions: constraints must not cross
+/// (No_constraint_intersection_requiring_constructions_tag; a crossing throws).
+/// Deliberately not CGAL::Simple_homogeneous<Gmpz>: it has no filter, every test would be exact.
+class CdtTraits {
+ public:
+  struct Data {
+    const std::vector<const Homogeneous*>* h;  ///< welded point id -> coordinates
+    int ax[2];                                 ///< the projected 3D axes
+  };
+  using Point_2 = CdtPoint;
+  struct Segment_2 {
+    CdtPoint s, t;
+  };
+  struct Triangle_2 {
+    CdtPoint a, b, c;
+  };
+  struct Construct_point_2 {
+    const Point_2& operator()(const Point_2& p) const { return p; }
+  };
+  struct Construct_segment_2 {
+    Segment_2 operator()(const Point_2& a, const Point_2& b) const { return {a, b}; }
+  };
+  struct Construct_triangle_2 {
+    Triangle_2 operator()(const Point_2& a, const Point_2& b, const Point_2& c) const { return {a, b, c}; }
+  };
+  template <int Axis>
+  struct Compare_2 {
+    const Data* d;
+    CGAL::Comparison_result operator()(const Point_2& p, const Point_2& q) const {
+      const IA &a = Axis == 0 ? p.px : p.py, &b = Axis == 0 ? q.px : q.py;
+      if (a.sup() < b.inf()) return CGAL::SMALLER;
+      if (a.inf() > b.sup()) return CGAL::LARGER;
+      if (p.id == q.id) return CGAL::EQUAL;
+      const Homogeneous &P = *(*d->h)[std::size_t(p.id)], &Q = *(*d->h)[std::size_t(q.id)];
+      return CGAL::Comparison_result(compare_coordinate(P, Q, d->ax[Axis]));
+    }
+  };
+  using Compare_x_2 = Compare_2<0>;
+  using Compare_y_2 = Compare_2<1>;
+  struct Orientation_2 {
+    const Data* d;
+    CGAL::Orientation operator()(const Point_2& p, const Point_2& q, const Point_2& r) const {
+      {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const CGAL::Uncertain<CGAL::Sign> s = CGAL::orientationC2(p.px, p.py, q.px, q.py, r.px, r.py);
+        if (CGAL::is_certain(s)) return CGAL::get_certain(s);
+      }
+      // det [[X, Y, W]] of the three points = W_p W_q W_r * the Cartesian orientation.
+      const Homogeneous &P = *(*d->h)[std::size_t(p.id)], &Q = *(*d->h)[std::size_t(q.id)],
+                        &R = *(*d->h)[std::size_t(r.id)];
+      const int i = d->ax[0], j = d->ax[1];
+      thread_local mpz_class m, t, acc;
+      auto minor = [&](const mpz_class& a, const mpz_class& b, const mpz_class& c, const mpz_class& e) {
+        mpz_mul(m.get_mpz_t(), a.get_mpz_t(), b.get_mpz_t());  // m = a b - c e
+        mpz_mul(t.get_mpz_t(), c.get_mpz_t(), e.get_mpz_t());
+        mpz_sub(m.get_mpz_t(), m.get_mpz_t(), t.get_mpz_t());
+      };
+      minor(Q.c[j], R.w, Q.w, R.c[j]);
+      mpz_mul(acc.get_mpz_t(), P.c[i].get_mpz_t(), m.get_mpz_t());
+      minor(Q.c[i], R.w, Q.w, R.c[i]);
+      mpz_submul(acc.get_mpz_t(), P.c[j].get_mpz_t(), m.get_mpz_t());
+      minor(Q.c[i], R.c[j], Q.c[j], R.c[i]);
+      mpz_addmul(acc.get_mpz_t(), P.w.get_mpz_t(), m.get_mpz_t());
+      return CGAL::Orientation(sgn(acc));
+    }
+  };
+  struct Side_of_oriented_circle_2 {
+    const Data* d;
+    CGAL::Oriented_side operator()(const Point_2& p, const Point_2& q, const Point_2& r, const Point_2& s) const {
+      {
+        CGAL::Protect_FPU_rounding<true> guard;
+        const CGAL::Uncertain<CGAL::Oriented_side> o =
+            CGAL::side_of_oriented_circleC2(p.px, p.py, q.px, q.py, r.px, r.py, s.px, s.py);
+        if (CGAL::is_certain(o)) return CGAL::get_certain(o);
+      }
+      // Exact: all four points scaled by the product of the denominators (a uniform
+      // positive scaling keeps the sign) are integer points; CGAL's own formula on mpz.
+      const Homogeneous* H[4] = {(*d->h)[std::size_t(p.id)], (*d->h)[std::size_t(q.id)],
+                                 (*d->h)[std::size_t(r.id)], (*d->h)[std::size_t(s.id)]};
+      mpz_class x[4], y[4];
+      for (int k = 0; k < 4; ++k) {
+        mpz_class f = 1;
+        for (int l = 0; l < 4; ++l)
+          if (l != k) f *= H[l]->w;
+        x[k] = H[k]->c[d->ax[0]] * f;
+        y[k] = H[k]->c[d->ax[1]] * f;
+      }
+      return CGAL::side_of_oriented_circleC2(x[0], y[0], x[1], y[1], x[2], y[2], x[3], y[3]);
+    }
+  };
+
+  explicit CdtTraits(const Data* d = nullptr) : d_(d) {}
+  Construct_point_2 construct_point_2_object() const { return {}; }
+  Construct_segment_2 construct_segment_2_object() const { return {}; }
+  Construct_triangle_2 construct_triangle_2_object() const { return {}; }
+  Compare_x_2 compare_x_2_object() const { return {d_}; }
+  Compare_y_2 compare_y_2_object() const { return {d_}; }
+  Orientation_2 orientation_2_object() const { return {d_}; }
+  Side_of_oriented_circle_2 side_of_oriented_circle_2_object() const { return {d_}; }
+
+ private:
+  const Data* d_;
+};
+
+}  // namespace
+}  // namespace xsect::core::internal
+
+namespace CGAL {
+/// The inexact walk before the exact locate, as for CGAL's own filtered kernels.
+template <>
+struct Triangulation_structural_filtering_traits<xsect::core::internal::CdtTraits> {
+  typedef Tag_true Use_structural_filtering_tag;
+};
+}  // namespace CGAL
+
+namespace xsect::core::internal {
+namespace {
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, CdtTraits>;
+using Fbi = CGAL::Triangulation_face_base_with_info_2<int, CdtTraits>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<CdtTraits, Fbi>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<CdtTraits, Tds,
+                                                       CGAL::No_constraint_intersection_requiring_constructions_tag>;
 
 /// Projection of a plane onto the coordinate plane of its dominant normal axis: a bijection
 /// of the plane, exact. `ccw`: projected counter-clockwise = counter-clockwise around the
-/// plane's normal.
+/// plane's normal. `axis`: the 3D axes of the projected coordinates.
 struct Projection {
   int drop = 2;
   bool ccw = true;
+  int axis[2] = {0, 1};
   explicit Projection(const K::Plane_3& pl) {
     const FT n[3] = {pl.a(), pl.b(), pl.c()};
     drop = 0;
     for (int ax = 1; ax < 3; ++ax)
       if (CGAL::compare(CGAL::abs(n[ax]), CGAL::abs(n[drop])) == CGAL::LARGER) drop = ax;
     ccw = CGAL::is_positive(n[drop]);
-  }
-  /// Exact projected coordinates of `p` (evaluates `p` exactly; cached in its lazy rep).
-  std::array<K::Exact_kernel::FT, 2> exact(const K::Point_3& p) const {
-    const K::Exact_kernel::Point_3& e = CGAL::exact(p);
-    if (drop == 0) return {e.y(), e.z()};
-    if (drop == 1) return {e.z(), e.x()};
-    return {e.x(), e.y()};
-  }
-  /// The projected point as a lazy leaf holding its exact value: exact fallbacks of later
-  /// predicates (the CDT's) then have no expression DAG to walk.
-  K::Point_2 leaf(const K::Point_3& p) const {
-    const auto c = exact(p);
-    return K::Point_2::Rep(K::Exact_kernel::Point_2(c[0], c[1]));
+    static constexpr int proj_axis[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+    axis[0] = proj_axis[drop][0];
+    axis[1] = proj_axis[drop][1];
   }
 };
 
-/// An end point of an edge on a line: the coverage changes by `d` from parameter `*t` on
-/// (`t` points into the exact value of the vertex, cached in its lazy rep: no copy).
+/// An end point of an edge on a line: the coverage changes by `d` from the parameter of
+/// point `v` (an id of the conform stage's vertex table) on.
 struct LineEvent {
-  const K::Exact_kernel::FT* t;
+  int v;
   int d;
-  const K::Point_3* p;
 };
 
-/// Sorts `ev` by parameter and calls `f(coverage before, coverage after, point)` once per
-/// distinct parameter (the summed change of all events there); returns the final coverage.
+/// Sorts `ev` by parameter (coordinate `axis` of the points) and calls
+/// `f(coverage before, coverage after, point)` once per distinct parameter (the summed
+/// change of all events there); returns the final coverage.
 template <class F>
-int sweep_line(std::vector<LineEvent>& ev, F&& f) {
-  std::sort(ev.begin(), ev.end(), [](const LineEvent& x, const LineEvent& y) { return *x.t < *y.t; });
+int sweep_line(std::vector<LineEvent>& ev, const std::vector<Homogeneous>& h, int axis, F&& f) {
+  auto cmp = [&](const LineEvent& x, const LineEvent& y) {
+    return x.v == y.v ? 0 : compare_coordinate(h[std::size_t(x.v)], h[std::size_t(y.v)], axis);
+  };
+  std::sort(ev.begin(), ev.end(), [&](const LineEvent& x, const LineEvent& y) { return cmp(x, y) < 0; });
   int cov = 0;
   for (std::size_t i = 0; i < ev.size();) {
     std::size_t j = i;
     int delta = 0;
-    while (j < ev.size() && *ev[j].t == *ev[i].t) delta += ev[j++].d;
-    f(cov, cov + delta, ev[i].p);
+    while (j < ev.size() && cmp(ev[j], ev[i]) == 0) delta += ev[j++].d;
+    f(cov, cov + delta, ev[i].v);
     cov += delta;
     i = j;
   }
   return cov;
 }
 
-/// Coordinate `axis` (0..2) of the exact value of `p` (a reference into its lazy rep).
-const K::Exact_kernel::FT& exact_coordinate(const K::Point_3& p, int axis) {
-  const auto& e = CGAL::exact(p).rep();
-  return axis == 0 ? e.x() : axis == 1 ? e.y() : e.z();
-}
+/// A line a x + b y + c = 0 of a projection, integers, scaled so that the first nonzero of
+/// a, b is positive (not normalised further).
+struct LineKey {
+  mpz_class a, b, c;
+};
+
+/// The lexicographic order of the rational keys (a, b, c) / (first nonzero of a, b): lines
+/// with a = 0 first (their key starts with 0, the others with 1). Cross-multiplication.
+struct LineLess {
+  bool operator()(const LineKey& p, const LineKey& q) const {
+    const bool pa = sgn(p.a) != 0, qa = sgn(q.a) != 0;
+    if (pa != qa) return !pa;
+    const mpz_class &sp = pa ? p.a : p.b, &sq = qa ? q.a : q.b;  // positive
+    if (pa) {
+      const int cb = cmp(p.b * sq, q.b * sp);
+      if (cb != 0) return cb < 0;
+    }
+    return cmp(p.c * sq, q.c * sp) < 0;
+  }
+};
 
 /// The boundary of the union of a group's convex regions (same oriented plane, same labels):
 /// every region edge adds its direction (+1/-1 along its line) to the elementary intervals
 /// it covers; edges shared by two regions of the group cancel (also across T-junctions).
 /// Maximal runs of equal nonzero coverage are returned as segments (their interior
 /// vertices dropped: the T-junction pass re-inserts those other surfaces need).
-std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
-    const std::vector<const InterfaceRegion*>& group, const Projection& pr,
-    const std::vector<const K::Plane_3*>& keep_planes,
-    std::vector<std::pair<K::Point_3, K::Point_3>>* kept) {
-  // All keys and parameters are computed on the exact values of the vertices (mpq), not as
-  // lazy expressions: equal lines and equal parameters are the rule here, and comparing
-  // equal lazy values forces exact evaluation of every node of their expression DAGs.
-  using EFT = K::Exact_kernel::FT;
-  using Event = LineEvent;
-  std::map<std::array<EFT, 3>, std::vector<Event>> lines;  // lexicographic on exact rationals
-  std::map<std::array<EFT, 3>, std::vector<Event>> kept_lines;
+/// `rv[i]` = the vertex-table ids of group[i]'s loop; `h` = the table.
+std::vector<std::pair<int, int>> union_boundary(const std::vector<const InterfaceRegion*>& group,
+                                                const std::vector<const std::vector<int>*>& rv,
+                                                const std::vector<Homogeneous>& h, const Projection& pr,
+                                                const std::vector<const std::array<mpz_class, 4>*>& keep_planes,
+                                                std::vector<std::pair<int, int>>* kept) {
+  // All keys and parameters are exact integer tests on the vertices' homogeneous
+  // coordinates: equal lines and equal parameters are the rule here.
+  struct Events {
+    std::vector<LineEvent> ev;
+    int axis = 0;  ///< the 3D coordinate that parametrises the line
+  };
+  std::map<LineKey, Events, LineLess> lines, kept_lines;
   // The line of an edge, and whether it is a kept contour edge, depend only on the plane
   // its edge lies on (InterfaceRegion::edge; all regions of the group are on one plane):
-  // computed (rational line key, exact has_on tests) once per such plane, not per edge.
+  // computed once per such plane, not per edge.
   struct Line {
-    std::vector<Event>* ev;
-    std::vector<Event>* kept;  ///< null: not on a keep plane
-    int axis;                  ///< the 3D coordinate that parametrises the line
+    Events* ev;
+    Events* kept;  ///< null: not on a keep plane
   };
   std::map<int, Line> by_plane;
-  // Projected coordinates (pr.exact: [0], [1]) are these 3D axes.
-  const int proj_axis[3][2] = {{1, 2}, {2, 0}, {0, 1}};
-  for (const InterfaceRegion* r : group) {
-    const std::size_t n = r->loop.size();
+  const int i0 = pr.axis[0], i1 = pr.axis[1];
+  for (std::size_t ri = 0; ri < group.size(); ++ri) {
+    const InterfaceRegion* r = group[ri];
+    const std::vector<int>& ids = *rv[ri];
+    const std::size_t n = ids.size();
     const bool with_planes = r->edge.size() == n;
     for (std::size_t k = 0; k < n; ++k) {
-      const K::Point_3 &P3 = r->loop[k], &Q3 = r->loop[(k + 1) % n];
+      const int p = ids[k], q = ids[(k + 1) % n];
+      const Homogeneous &P = h[std::size_t(p)], &Q = h[std::size_t(q)];
       const auto known = with_planes ? by_plane.find(r->edge[k]) : by_plane.end();
-      Line fresh{nullptr, nullptr, 0};
+      Line fresh{nullptr, nullptr};
       const Line* line = known != by_plane.end() ? &known->second : nullptr;
       if (!line) {
         bool keep = false;
-        for (const K::Plane_3* q : keep_planes) keep = keep || (q->has_on(P3) && q->has_on(Q3));
-        const std::array<EFT, 2> P = pr.exact(P3), Q = pr.exact(Q3);
-        // Line a x + b y + c = 0 through P, Q, canonical (first nonzero of a, b equal to 1).
-        EFT a = P[1] - Q[1], b = Q[0] - P[0];
-        const bool use_y = !CGAL::is_zero(a);  // not horizontal: parametrise by y
-        const EFT sc = use_y ? a : b;
-        a /= sc;
-        b /= sc;
-        EFT c = -(a * P[0] + b * P[1]);
-        fresh.axis = proj_axis[pr.drop][use_y ? 1 : 0];
-        if (keep) fresh.kept = &kept_lines[{a, b, c}];
-        fresh.ev = &lines[{std::move(a), std::move(b), std::move(c)}];
+        for (const auto* pl : keep_planes) keep = keep || (on_plane(*pl, P) && on_plane(*pl, Q));
+        // The line through P, Q in homogeneous projected coordinates: (X, Y, W)_P x (X, Y, W)_Q.
+        LineKey key{P.c[i1] * Q.w - P.w * Q.c[i1], P.w * Q.c[i0] - P.c[i0] * Q.w,
+                    P.c[i0] * Q.c[i1] - P.c[i1] * Q.c[i0]};
+        const bool use_y = sgn(key.a) != 0;  // not horizontal: parametrise by y
+        if (sgn(use_y ? key.a : key.b) < 0) {
+          key.a = -key.a;
+          key.b = -key.b;
+          key.c = -key.c;
+        }
+        const int axis = pr.axis[use_y ? 1 : 0];
+        if (keep) {
+          fresh.kept = &kept_lines[key];
+          fresh.kept->axis = axis;
+        }
+        fresh.ev = &lines[std::move(key)];
+        fresh.ev->axis = axis;
         line = with_planes ? &by_plane.emplace(r->edge[k], fresh).first->second : &fresh;
       }
-      const EFT &tp = exact_coordinate(P3, line->axis), &tq = exact_coordinate(Q3, line->axis);
-      const int dir = tp < tq ? 1 : -1;
+      const int dir = compare_coordinate(P, Q, line->ev->axis) < 0 ? 1 : -1;
       if (line->kept) {
         // Kept contour edges: covered or not, whatever the direction (both sides of the
         // section plane contribute the same edge, in opposite directions).
-        line->kept->push_back({dir > 0 ? &tp : &tq, +1, dir > 0 ? &P3 : &Q3});
-        line->kept->push_back({dir > 0 ? &tq : &tp, -1, dir > 0 ? &Q3 : &P3});
+        line->kept->ev.push_back({dir > 0 ? p : q, +1});
+        line->kept->ev.push_back({dir > 0 ? q : p, -1});
       }
       if (dir > 0) {
-        line->ev->push_back({&tp, +1, &P3});
-        line->ev->push_back({&tq, -1, &Q3});
+        line->ev->ev.push_back({p, +1});
+        line->ev->ev.push_back({q, -1});
       } else {
-        line->ev->push_back({&tq, -1, &Q3});
-        line->ev->push_back({&tp, +1, &P3});
+        line->ev->ev.push_back({q, -1});
+        line->ev->ev.push_back({p, +1});
       }
     }
   }
-  std::vector<std::pair<K::Point_3, K::Point_3>> out;
-  for (auto& [key, ev] : lines) {
+  std::vector<std::pair<int, int>> out;
+  for (auto& [key, e] : lines) {
     // Coverage at an elementary interval: sum over edges covering it of their direction.
     // Events of an edge: it covers [min, max]; direction +1 contributes at min (+1) and max
     // (-1); direction -1 contributes -1 at min and +1 at max (so the summed change at a
     // parameter is the coverage change there).
-    int run = 0;
-    const K::Point_3* run_start = nullptr;
-    const int cov = sweep_line(ev, [&](int, int next, const K::Point_3* p) {
+    int run = 0, run_start = -1;
+    const int cov = sweep_line(e.ev, h, e.axis, [&](int, int next, int p) {
       if (next == run) return;
-      if (run != 0) out.emplace_back(run > 0 ? *run_start : *p, run > 0 ? *p : *run_start);
+      if (run != 0) out.emplace_back(run > 0 ? run_start : p, run > 0 ? p : run_start);
       run = next;
       run_start = p;
     });
@@ -174,42 +452,23 @@ std::vector<std::pair<K::Point_3, K::Point_3>> union_boundary(
   // planes between cells of one label passing within 1e-16 of a contour vertex) are not
   // mesh vertices; the contour's own vertices and every vertex another surface needs are
   // put back by the T-junction pass.
-  for (auto& [key, ev] : kept_lines) {
-    const K::Point_3* start = nullptr;
-    sweep_line(ev, [&](int before, int after, const K::Point_3* p) {
+  for (auto& [key, e] : kept_lines) {
+    int start = -1;
+    sweep_line(e.ev, h, e.axis, [&](int before, int after, int p) {
       if (before == 0 && after > 0) start = p;
-      if (before > 0 && after == 0) kept->emplace_back(*start, *p);
+      if (before > 0 && after == 0) kept->emplace_back(start, p);
     });
   }
   return out;
 }
 
-/// A point in homogeneous integer coordinates (x, y, z) / w, w > 0 (common denominator of
-/// its exact rational coordinates). Collinearity and order along a line are then decided
-/// by integer cross-multiplication: no rational arithmetic (and no gcd) per test, which the
-/// exact fallbacks of CGAL's collinear / distance predicates on mpq points would cost --
-/// and the T-junction candidates that do lie on a segment always need the exact test.
-struct Homogeneous {
-  mpz_class c[3], w;
-  explicit Homogeneous(const K::Exact_kernel::Point_3& e) {
-    const K::Exact_kernel::FT* q[3] = {&e.rep().x(), &e.rep().y(), &e.rep().z()};
-    w = 1;
-    for (const auto* x : q) mpz_lcm(w.get_mpz_t(), w.get_mpz_t(), x->get_den_mpz_t());
-    for (int i = 0; i < 3; ++i) c[i] = q[i]->get_num() * (w / q[i]->get_den());
-  }
-};
-
-/// Exact: p strictly inside the segment (a, b), a != b. `ia` are the interval
-/// approximations of the three points (a quick exact rejection when the cross product
-/// (b - a) x (p - a) is certainly nonzero).
-bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const Homogeneous& p,
-                             const std::array<const K::Point_3*, 3>& pts) {
+/// Exact: p strictly inside the segment (a, b), a != b (interval rejection first, when the
+/// cross product (b - a) x (p - a) is certainly nonzero).
+bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const Homogeneous& p) {
   {
     CGAL::Protect_FPU_rounding<true> guard;
-    using IA = CGAL::Interval_nt<false>;
-    const auto &A = CGAL::approx(*pts[0]), &B = CGAL::approx(*pts[1]), &P = CGAL::approx(*pts[2]);
-    const IA u[3] = {B.x() - A.x(), B.y() - A.y(), B.z() - A.z()};
-    const IA v[3] = {P.x() - A.x(), P.y() - A.y(), P.z() - A.z()};
+    const IA u[3] = {b.a[0] - a.a[0], b.a[1] - a.a[1], b.a[2] - a.a[2]};
+    const IA v[3] = {p.a[0] - a.a[0], p.a[1] - a.a[1], p.a[2] - a.a[2]};
     for (int i = 0; i < 3; ++i) {
       const IA c = u[(i + 1) % 3] * v[(i + 2) % 3] - u[(i + 2) % 3] * v[(i + 1) % 3];
       if (c.inf() > 0 || c.sup() < 0) return false;
@@ -253,32 +512,95 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
                         int threads, const Progress& progress,
                         const std::vector<std::vector<const K::Plane_3*>>& keep_planes,
                         const std::vector<K::Point_3>& contour_vertices) {
+  // 0. The vertex table: every distinct point of the regions (one entry per lazy rep; the
+  //    same geometric point may still appear under several reps, welded in step 3) in
+  //    homogeneous integer coordinates from three planes through it: the region's plane
+  //    and its two edges' planes (InterfaceRegion::edge), no rational arithmetic. A point
+  //    whose planes are unknown or dependent (two collinear edges) takes its exact value.
+  std::vector<std::vector<int>> rv(regions.size());
+  std::vector<K::Point_3> vpoint;
+  struct Source {
+    int region, k;
+  };
+  std::vector<Source> vsource;
+  {
+    std::unordered_map<const void*, int> by_rep;
+    by_rep.reserve(regions.size() * 4);
+    for (std::size_t ri = 0; ri < regions.size(); ++ri) {
+      const auto& loop = regions[ri].loop;
+      rv[ri].reserve(loop.size());
+      for (std::size_t k = 0; k < loop.size(); ++k) {
+        const void* rep = static_cast<const CGAL::Handle&>(loop[k]).for_compact_container();
+        const auto [it, fresh] = by_rep.emplace(rep, int(vpoint.size()));
+        if (fresh) {
+          vpoint.push_back(loop[k]);
+          vsource.push_back({int(ri), int(k)});
+        }
+        rv[ri].push_back(it->second);
+      }
+    }
+  }
+  const std::size_t nregion_vertices = vpoint.size();
+  for (const K::Point_3& p : contour_vertices) vpoint.push_back(p);  // ids nregion_vertices + k
+  std::vector<Homogeneous> hv(vpoint.size());
+  parallel_for(vpoint.size(), threads, [&](std::size_t i) {
+    if (i < nregion_vertices) {
+      const InterfaceRegion& r = regions[std::size_t(vsource[i].region)];
+      const std::size_t n = r.loop.size(), k = std::size_t(vsource[i].k);
+      if (r.edge.size() == n &&
+          hv[i].assign(homogeneous_point({r.plane.id, r.edge[(k + n - 1) % n], r.edge[k]}, planes), vpoint[i]))
+        return;
+    }
+    hv[i] = Homogeneous(vpoint[i]);
+  });
+  vsource.clear();
+
+  // Keep planes as exact integer planes (a few dozen distinct section planes).
+  std::map<const K::Plane_3*, std::array<mpz_class, 4>> keep_integer;
+  for (const auto& ks : keep_planes)
+    for (const K::Plane_3* q : ks)
+      if (!keep_integer.count(q)) keep_integer.emplace(q, integer_plane(*q));
+
   // 1. Groups: same oriented plane, same (front, back) labels.
-  std::map<std::tuple<int, bool, std::int32_t, std::int32_t>, std::vector<const InterfaceRegion*>> by_key;
-  for (const auto& r : regions) by_key[{r.plane.id, r.plane.flip, r.front, r.back}].push_back(&r);
+  std::map<std::tuple<int, bool, std::int32_t, std::int32_t>, std::vector<std::size_t>> by_key;
+  for (std::size_t ri = 0; ri < regions.size(); ++ri) {
+    const auto& r = regions[ri];
+    by_key[{r.plane.id, r.plane.flip, r.front, r.back}].push_back(ri);
+  }
   std::vector<std::vector<const InterfaceRegion*>> groups;
+  std::vector<std::vector<const std::vector<int>*>> group_rv;
   groups.reserve(by_key.size());
-  for (auto& [k, g] : by_key) groups.push_back(std::move(g));
+  group_rv.reserve(by_key.size());
+  for (auto& [k, g] : by_key) {
+    groups.emplace_back();
+    group_rv.emplace_back();
+    for (std::size_t ri : g) {
+      groups.back().push_back(&regions[ri]);
+      group_rv.back().push_back(&rv[ri]);
+    }
+  }
   by_key.clear();
 
   // 2. Boundary of each group's union (internal fragment edges cancel).
-  std::vector<std::vector<std::pair<K::Point_3, K::Point_3>>> bnd(groups.size()), kept(groups.size());
+  std::vector<std::vector<std::pair<int, int>>> bnd(groups.size()), kept(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
     const Projection pr(planes.oriented(groups[gi][0]->plane));
     const std::size_t id = std::size_t(groups[gi][0]->plane.id);
-    std::vector<const K::Plane_3*> keep;
+    std::vector<const std::array<mpz_class, 4>*> keep;
     if (id < keep_planes.size())
-      for (const K::Plane_3* q : keep_planes[id])
+      for (const K::Plane_3* q : keep_planes[id]) {
+        const auto& qi = keep_integer.at(q);
         // A group on the section plane itself keeps nothing extra (its edges are all on it).
-        if (!(CGAL::parallel(*q, planes.canonical(int(id))) && q->has_on(groups[gi][0]->loop[0])))
-          keep.push_back(q);
-    bnd[gi] = union_boundary(groups[gi], pr, keep, &kept[gi]);
+        if (!same_plane(qi, planes.integer(int(id)))) keep.push_back(&qi);
+      }
+    bnd[gi] = union_boundary(groups[gi], group_rv[gi], hv, pr, keep, &kept[gi]);
   });
   progress("conform", 0.2);
 
-  // 3. Weld the segment end points on exact coordinates.
-  std::map<K::Point_3, int, K::Less_xyz_3> index;
-  std::vector<K::Point_3> pts;
+  // 3. Weld the segment end points on exact coordinates (ids in order of first use).
+  std::map<int, int, LessXyz> index(LessXyz{&hv});
+  std::vector<int> weld(vpoint.size(), -1);  // vertex-table id -> welded id (memo)
+  std::vector<int> pv;                       // welded id -> vertex-table id
   std::vector<std::vector<std::pair<int, int>>> segs(groups.size());
   std::vector<std::size_t> n_boundary(groups.size());  // segs[gi][0 .. n) are boundary
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
@@ -286,48 +608,51 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
     bnd[gi].insert(bnd[gi].end(), kept[gi].begin(), kept[gi].end());
   }
   kept.clear();
+  auto weld_id = [&](int v) {
+    int& w = weld[std::size_t(v)];
+    if (w < 0) {
+      const auto [it, fresh] = index.emplace(v, static_cast<int>(pv.size()));
+      if (fresh) pv.push_back(v);
+      w = it->second;
+    }
+    return w;
+  };
   for (std::size_t gi = 0; gi < groups.size(); ++gi)
     for (const auto& [a, b] : bnd[gi]) {
-      int ids[2];
-      const K::Point_3* ab[2] = {&a, &b};
-      for (int e = 0; e < 2; ++e) {
-        auto [it, fresh] = index.emplace(*ab[e], static_cast<int>(pts.size()));
-        if (fresh) pts.push_back(*ab[e]);
-        ids[e] = it->second;
-      }
-      segs[gi].emplace_back(ids[0], ids[1]);
+      const int ia = weld_id(a);
+      segs[gi].emplace_back(ia, weld_id(b));
     }
   // Input contour vertices that are not segment end points (inside a straight run of a
   // contour): candidates for the T-junction pass below, ids npts + k; only those that lie
   // strictly inside some segment become mesh points.
-  const std::size_t npts = pts.size();
-  std::vector<K::Point_3> extra;
+  const std::size_t npts = pv.size();
+  std::vector<int> extra;                 // vertex-table ids
   std::vector<char> is_contour(npts, 0);  // welded points that are input contour vertices
-  for (const K::Point_3& p : contour_vertices) {
-    const auto [it, fresh] = index.emplace(p, static_cast<int>(npts + extra.size()));
+  for (std::size_t k = 0; k < contour_vertices.size(); ++k) {
+    const int v = int(nregion_vertices + k);
+    const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
     if (fresh)
-      extra.push_back(p);
+      extra.push_back(v);
     else if (std::size_t(it->second) < npts)
       is_contour[std::size_t(it->second)] = 1;
   }
   index.clear();
   bnd.clear();
-  if (pts.empty()) {
+  if (pv.empty()) {
     progress("conform", 1.0);
     return {};
   }
 
   // 4. T-junctions: welded points (and input contour vertices) strictly inside a segment
   //    split it.
-  auto point = [&](int id) -> const K::Point_3& {
-    return std::size_t(id) < npts ? pts[std::size_t(id)] : extra[std::size_t(id) - npts];
-  };
   const std::size_t ncand = npts + extra.size();
+  std::vector<const Homogeneous*> hom(ncand);
+  for (std::size_t i = 0; i < ncand; ++i)
+    hom[i] = &hv[std::size_t(i < npts ? pv[i] : extra[i - npts])];
   std::vector<std::array<double, 3>> approx(ncand);
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (std::size_t i = 0; i < ncand; ++i) {
-    const K::Point_3& p = point(int(i));
-    approx[i] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+    approx[i] = {hom[i]->approx(0), hom[i]->approx(1), hom[i]->approx(2)};
     if (i >= npts) continue;  // the grid spans the segments; farther candidates clamp to it
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], approx[i][a]);
@@ -335,7 +660,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
     }
   }
   Grid g;
-  const int per_axis = std::clamp(static_cast<int>(std::cbrt(double(pts.size()))), 1, 128);
+  const int per_axis = std::clamp(static_cast<int>(std::cbrt(double(npts))), 1, 128);
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max(extent, hi[a] - lo[a]);
   // The grid only selects candidates; the search box is padded generously (approximate
@@ -350,8 +675,6 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   for (std::size_t i = 0; i < ncand; ++i)
     g.bins[(g.coord(approx[i][2], 2) * g.n[1] + g.coord(approx[i][1], 1)) * g.n[0] + g.coord(approx[i][0], 0)]
         .push_back(static_cast<int>(i));
-  std::vector<std::optional<Homogeneous>> hom(ncand);
-  parallel_for(ncand, threads, [&](std::size_t i) { hom[i].emplace(CGAL::exact(point(int(i)))); });
   std::vector<std::vector<std::vector<int>>> chains(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
     for (const auto& [a, b] : segs[gi]) {
@@ -372,8 +695,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
               const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2], d[0] * w[1] - d[1] * w[0]};
               const double c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
               if (c2 > len2 * 1e4 * pad * pad) continue;  // candidate filter only (see above)
-              if (strictly_inside_segment(*hom[std::size_t(a)], *hom[std::size_t(b)], *hom[std::size_t(p)],
-                                          {&pts[a], &pts[b], &point(p)}))
+              if (strictly_inside_segment(*hom[std::size_t(a)], *hom[std::size_t(b)], *hom[std::size_t(p)]))
                 on.push_back(p);
             }
       if (on.size() > 1) {
@@ -382,10 +704,9 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
         const Homogeneous &A = *hom[std::size_t(a)], &B = *hom[std::size_t(b)];
         int ax = 0, dir = 0;
         for (; ax < 3; ++ax)
-          if ((dir = sgn(B.c[ax] * A.w - A.c[ax] * B.w)) != 0) break;
+          if ((dir = compare_coordinate(B, A, ax)) != 0) break;
         std::sort(on.begin(), on.end(), [&](int p, int q) {
-          const Homogeneous &P = *hom[std::size_t(p)], &Q = *hom[std::size_t(q)];
-          const int c = sgn(P.c[ax] * Q.w - Q.c[ax] * P.w);
+          const int c = compare_coordinate(*hom[std::size_t(p)], *hom[std::size_t(q)], ax);
           return dir > 0 ? c < 0 : c > 0;
         });
       }
@@ -404,8 +725,8 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
           if (std::size_t(p) >= npts) id[std::size_t(p) - npts] = 0;
     for (std::size_t k = 0; k < extra.size(); ++k)
       if (id[k] == 0) {
-        id[k] = static_cast<int>(pts.size());
-        pts.push_back(extra[k]);
+        id[k] = static_cast<int>(pv.size());
+        pv.push_back(extra[k]);
         is_contour.push_back(1);
       }
     for (auto& cs : chains)
@@ -414,6 +735,8 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
           if (std::size_t(p) >= npts) p = id[std::size_t(p) - npts];
     extra.clear();
   }
+  hom.resize(pv.size());
+  for (std::size_t i = npts; i < pv.size(); ++i) hom[i] = &hv[std::size_t(pv[i])];
   progress("conform", 0.4);
 
   // 5. Constrained Delaunay triangulation of each group's polygons with holes; inside =
@@ -421,12 +744,14 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   std::vector<std::vector<meshing::Tri>> tris(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
     const Projection pr(planes.oriented(groups[gi][0]->plane));
-    Cdt cdt;
+    const CdtTraits::Data data{&hom, {pr.axis[0], pr.axis[1]}};
+    Cdt cdt{CdtTraits(&data)};
     std::map<int, Cdt::Vertex_handle> vh;
     auto vertex = [&](int id) {
       auto it = vh.find(id);
       if (it != vh.end()) return it->second;
-      Cdt::Vertex_handle v = cdt.insert(pr.leaf(pts[std::size_t(id)]));
+      const Homogeneous& h = *hom[std::size_t(id)];
+      Cdt::Vertex_handle v = cdt.insert(CdtPoint{h.a[pr.axis[0]], h.a[pr.axis[1]], id});
       v->info() = id;
       vh.emplace(id, v);
       return v;
@@ -503,7 +828,10 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
 
   // 6. The exact mesh; rounding to doubles is rounding.cpp.
   ExactMesh em;
-  em.points = std::move(pts);
+  em.points.reserve(pv.size());
+  for (int v : pv) em.points.push_back(vpoint[std::size_t(v)]);
+  em.doubles.resize(pv.size());
+  parallel_for(pv.size(), threads, [&](std::size_t i) { em.doubles[i] = hom[i]->truncated(); });
   em.contour = std::move(is_contour);
   em.groups.resize(groups.size());
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {

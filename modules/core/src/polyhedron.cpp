@@ -49,6 +49,33 @@ OrientedPlane PlaneTable::intern(const K::Plane_3& p) {
   return {id, flip};
 }
 
+std::array<mpz_class, 4> homogeneous_point(const VertexPlanes& def, const PlaneTable& t) {
+  const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]);
+  // Cofactor of column j in the 4x4 determinant with the fourth row free:
+  // h_j = (-1)^(j+3) det of rows P, Q, R without column j (j = 0..3), each expanded along
+  // P against the 2x2 minors of Q, R (six minors, each shared by two cofactors).
+  thread_local mpz_class m[4][4], tmp;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) {
+      mpz_mul(m[i][j].get_mpz_t(), Q[std::size_t(i)].get_mpz_t(), R[std::size_t(j)].get_mpz_t());
+      mpz_mul(tmp.get_mpz_t(), Q[std::size_t(j)].get_mpz_t(), R[std::size_t(i)].get_mpz_t());
+      mpz_sub(m[i][j].get_mpz_t(), m[i][j].get_mpz_t(), tmp.get_mpz_t());
+    }
+  std::array<mpz_class, 4> h;
+  auto det3 = [&](mpz_class& out, int c0, int c1, int c2) {
+    mpz_mul(out.get_mpz_t(), P[std::size_t(c0)].get_mpz_t(), m[c1][c2].get_mpz_t());
+    mpz_submul(out.get_mpz_t(), P[std::size_t(c1)].get_mpz_t(), m[c0][c2].get_mpz_t());
+    mpz_addmul(out.get_mpz_t(), P[std::size_t(c2)].get_mpz_t(), m[c0][c1].get_mpz_t());
+  };
+  det3(h[0], 1, 2, 3);
+  mpz_neg(h[0].get_mpz_t(), h[0].get_mpz_t());
+  det3(h[1], 0, 2, 3);
+  det3(h[2], 0, 1, 3);
+  mpz_neg(h[2].get_mpz_t(), h[2].get_mpz_t());
+  det3(h[3], 0, 1, 2);
+  return h;
+}
+
 namespace {
 
 using LazyPoint = K::Point_3::Rep;  // CGAL::Lazy<approximate point, exact point, E2A>
@@ -101,19 +128,7 @@ class ThreePlanePointRep final : public LazyPoint::Self_rep {
   /// it; one result is kept): each later exact side test is four products. Thread-safe.
   const std::array<mpz_class, 4>& homogeneous(const VertexPlanes& def, const PlaneTable& t) const {
     if (auto* h = homogeneous_.load(std::memory_order_acquire)) return *h;
-    const auto &P = t.integer(def[0]), &Q = t.integer(def[1]), &R = t.integer(def[2]);
-    // Cofactor of column j in the 4x4 determinant with the fourth row free:
-    // h_j = (-1)^(j+3) det of rows P, Q, R without column j (j = 0..3).
-    auto det3 = [&](int c0, int c1, int c2) -> mpz_class {  // (not a gmpxx expression template)
-      return P[c0] * (Q[c1] * R[c2] - Q[c2] * R[c1]) - P[c1] * (Q[c0] * R[c2] - Q[c2] * R[c0]) +
-             P[c2] * (Q[c0] * R[c1] - Q[c1] * R[c0]);
-    };
-    auto mine = std::make_unique<std::array<mpz_class, 4>>();
-    auto& x = *mine;
-    x[0] = -det3(1, 2, 3);
-    x[1] = det3(0, 2, 3);
-    x[2] = -det3(0, 1, 3);
-    x[3] = det3(0, 1, 2);
+    auto mine = std::make_unique<std::array<mpz_class, 4>>(homogeneous_point(def, t));
     std::array<mpz_class, 4>* expected = nullptr;
     if (homogeneous_.compare_exchange_strong(expected, mine.get(), std::memory_order_acq_rel))
       return *mine.release();

@@ -93,8 +93,11 @@ class Repairer {
     std::vector<int> rep(em_.points.size());
     for (std::size_t i = 0; i < em_.points.size(); ++i) {
       const K::Point_3& p = em_.points[i];
-      const std::array<double, 3> d{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
-                                    CGAL::to_double(p.z().exact())};
+      const std::array<double, 3> d =
+          em_.doubles.size() == em_.points.size()
+              ? em_.doubles[i]
+              : std::array<double, 3>{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
+                                      CGAL::to_double(p.z().exact())};
       auto [it, fresh] = by_double.emplace(d, static_cast<int>(v_.size()));
       if (fresh) {
         v_.push_back({d[0], d[1], d[2]});

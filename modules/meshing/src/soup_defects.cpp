@@ -4,7 +4,6 @@
 // at edges and vertices, which a halfedge mesh cannot hold.
 #include "xsect/meshing/soup_defects.h"
 
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
@@ -104,7 +103,10 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
 }  // namespace
 
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t) {
-  const ExactSoup<CGAL::Epeck> s(v, t, /*weld=*/true);
+  // Epick, as in find_soup_defects_of: only predicates on the double coordinates (exact,
+  // filtered), so the answer is Epeck's without building lazy points and triangles (this
+  // runs on every full mesh the rounding repair and the validator check).
+  const ExactSoup<CGAL::Epick> s(v, t, /*weld=*/true);
   SoupDefects out;
   out.degenerate = s.degenerate;
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;

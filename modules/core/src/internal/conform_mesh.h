@@ -27,6 +27,13 @@ namespace xsect::core::internal {
 /// the convex decomposition of the image) is still a mesh vertex; points on no segment are
 /// not added.
 /// Triangles are oriented back -> front (InterfaceMesh convention).
+/// Arithmetic: every region vertex is held in homogeneous integer coordinates from three
+/// planes through it (the region's plane and its two edges' planes: four 3x3 determinants
+/// of the table's integer coefficients); line keys, parameters along lines, welding,
+/// T-junction tests and the CDT's predicates are interval filters, then integer
+/// cross-multiplication: no rational number (no gcd) is formed, and no lazy point is
+/// evaluated exactly. ExactMesh::doubles is filled (truncated, as CGAL::to_double of the
+/// exact values), so the rounding does not evaluate them either.
 /// Cost: O(E log E) per group for the union (E region edges), O(V log V) welding, a uniform
 /// grid for the T-junction search (exact tests on candidates), O(n log n) CDT per group.
 /// Limitation: a group whose boundaries cross (never for a valid overlay) is an

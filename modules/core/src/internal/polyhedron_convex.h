@@ -78,6 +78,12 @@ std::pair<bool, bool> vertex_sides(const std::vector<K::Point_3>& points,
                                    const std::vector<VertexPlanes>& def, OrientedPlane h,
                                    const PlaneTable& t, std::vector<signed char>& sides);
 
+/// Homogeneous integer coordinates (x, y, z, w) of the intersection of the planes `def`,
+/// point = (x/w, y/w, z/w): the cofactors of a free fourth row in det[p; q; r; s] (so the
+/// side of the point w.r.t. a plane s is sign(s . (x, y, z, w)) * sign(w)). w = 0 iff the
+/// three normals are dependent. Not normalised (no gcd): ~4 3x3 determinants in mpz.
+std::array<mpz_class, 4> homogeneous_point(const VertexPlanes& def, const PlaneTable& t);
+
 /// The intersection point of three independent planes of `t`, as a lazy point whose exact
 /// value, when some predicate needs it, is computed by Cramer's rule on the planes' integer
 /// coefficients (mpz determinants, then one rational division per coordinate) instead of

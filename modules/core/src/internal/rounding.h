@@ -2,6 +2,7 @@
 // PRIVATE to xsect::core. The exact conforming mesh and its conversion to doubles
 // (DESIGN.md §3 step 5, last part; docs/core.md "rounding").
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +29,10 @@ struct ExactMesh {
   /// Per point: 1 if it is an input contour vertex (the repair never collapses it away).
   /// Empty = none known.
   std::vector<char> contour;
+  /// Per point (or empty): its coordinates as CGAL::to_double of the exact values gives
+  /// them (truncated, mpq_get_d), when the producer knows them without the lazy exact
+  /// evaluation (conform_exact computes them from homogeneous integers, no gcd).
+  std::vector<std::array<double, 3>> doubles;
 };
 
 /// What the rounding to double did (no tolerance anywhere).
