@@ -37,12 +37,23 @@ struct Homogeneous {
   /// From the exact rational value (one lcm of the denominators; used for points that are
   /// not intersections of three known planes, e.g. input contour vertices).
   explicit Homogeneous(const K::Point_3& p) {
-    const K::Exact_kernel::Point_3& e = CGAL::exact(p);
-    const EFT* q[3] = {&e.rep().x(), &e.rep().y(), &e.rep().z()};
-    w = 1;
-    for (const auto* x : q) mpz_lcm(w.get_mpz_t(), w.get_mpz_t(), x->get_den_mpz_t());
-    for (int i = 0; i < 3; ++i) c[i] = q[i]->get_num() * (w / q[i]->get_den());
+    const auto& ap = CGAL::approx(p);
+    if (ap.x().is_point() && ap.y().is_point() && ap.z().is_point()) {
+      // A point of doubles (its approximation is exact): no lazy exact evaluation (whose
+      // std::call_once costs a system call per point here).
+      const EFT q[3] = {EFT(ap.x().inf()), EFT(ap.y().inf()), EFT(ap.z().inf())};
+      set(q);
+    } else {
+      const K::Exact_kernel::Point_3& e = CGAL::exact(p);
+      const EFT q[3] = {e.x(), e.y(), e.z()};
+      set(q);
+    }
     set_box(p);
+  }
+  void set(const EFT (&q)[3]) {
+    w = 1;
+    for (const auto& x : q) mpz_lcm(w.get_mpz_t(), w.get_mpz_t(), x.get_den_mpz_t());
+    for (int i = 0; i < 3; ++i) c[i] = q[i].get_num() * (w / q[i].get_den());
   }
   /// From the cofactors of three planes (homogeneous_point); false if they are dependent.
   bool assign(std::array<mpz_class, 4>&& h, const K::Point_3& p) {
@@ -296,12 +307,13 @@ struct Projection {
   int drop = 2;
   bool ccw = true;
   int axis[2] = {0, 1};
-  explicit Projection(const K::Plane_3& pl) {
-    const FT n[3] = {pl.a(), pl.b(), pl.c()};
+  /// For the oriented plane h of the table (its integer coefficients: no lazy arithmetic).
+  Projection(OrientedPlane h, const PlaneTable& t) {
+    const auto& n = t.integer(h.id);
     drop = 0;
     for (int ax = 1; ax < 3; ++ax)
-      if (CGAL::compare(CGAL::abs(n[ax]), CGAL::abs(n[drop])) == CGAL::LARGER) drop = ax;
-    ccw = CGAL::is_positive(n[drop]);
+      if (mpz_cmpabs(n[std::size_t(ax)].get_mpz_t(), n[std::size_t(drop)].get_mpz_t()) > 0) drop = ax;
+    ccw = (sgn(n[std::size_t(drop)]) > 0) != h.flip;
     static constexpr int proj_axis[3][2] = {{1, 2}, {2, 0}, {0, 1}};
     axis[0] = proj_axis[drop][0];
     axis[1] = proj_axis[drop][1];
@@ -349,11 +361,15 @@ struct LineLess {
     const bool pa = sgn(p.a) != 0, qa = sgn(q.a) != 0;
     if (pa != qa) return !pa;
     const mpz_class &sp = pa ? p.a : p.b, &sq = qa ? q.a : q.b;  // positive
-    if (pa) {
-      const int cb = cmp(p.b * sq, q.b * sp);
-      if (cb != 0) return cb < 0;
-    }
-    return cmp(p.c * sq, q.c * sp) < 0;
+    thread_local mpz_class l, r;
+    auto compare = [&](const mpz_class& x, const mpz_class& y) {  // sign(x / sp - y / sq)
+      mpz_mul(l.get_mpz_t(), x.get_mpz_t(), sq.get_mpz_t());
+      mpz_mul(r.get_mpz_t(), y.get_mpz_t(), sp.get_mpz_t());
+      return mpz_cmp(l.get_mpz_t(), r.get_mpz_t());
+    };
+    if (pa)
+      if (const int cb = compare(p.b, q.b)) return cb < 0;
+    return compare(p.c, q.c) < 0;
   }
 };
 
@@ -462,9 +478,14 @@ std::vector<std::pair<int, int>> union_boundary(const std::vector<const Interfac
   return out;
 }
 
-/// Exact: p strictly inside the segment (a, b), a != b (interval rejection first, when the
-/// cross product (b - a) x (p - a) is certainly nonzero).
+/// Exact: p strictly inside the segment (a, b), a != b (interval rejection first: p's box
+/// outside the segment's on some axis, or the cross product (b - a) x (p - a) certainly
+/// nonzero).
 bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const Homogeneous& p) {
+  for (int i = 0; i < 3; ++i) {
+    const double lo = std::min(a.a[i].inf(), b.a[i].inf()), hi = std::max(a.a[i].sup(), b.a[i].sup());
+    if (p.a[i].sup() < lo || p.a[i].inf() > hi) return false;
+  }
   {
     CGAL::Protect_FPU_rounding<true> guard;
     const IA u[3] = {b.a[0] - a.a[0], b.a[1] - a.a[1], b.a[2] - a.a[2]};
@@ -475,22 +496,29 @@ bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const H
     }
   }
   // u = (b - a) * wa * wb, v = (p - a) * wa * wp: same directions, positive factors.
-  mpz_class u[3], v[3];
+  // Reused temporaries (no allocation once grown); one set per thread.
+  thread_local mpz_class u[3], v[3], l, r;
   for (int i = 0; i < 3; ++i) {
-    u[i] = b.c[i] * a.w - a.c[i] * b.w;
-    v[i] = p.c[i] * a.w - a.c[i] * p.w;
+    mpz_mul(u[i].get_mpz_t(), b.c[i].get_mpz_t(), a.w.get_mpz_t());
+    mpz_submul(u[i].get_mpz_t(), a.c[i].get_mpz_t(), b.w.get_mpz_t());
+    mpz_mul(v[i].get_mpz_t(), p.c[i].get_mpz_t(), a.w.get_mpz_t());
+    mpz_submul(v[i].get_mpz_t(), a.c[i].get_mpz_t(), p.w.get_mpz_t());
   }
-  for (int i = 0; i < 3; ++i)
-    if (u[(i + 1) % 3] * v[(i + 2) % 3] != u[(i + 2) % 3] * v[(i + 1) % 3]) return false;
+  for (int i = 0; i < 3; ++i) {
+    mpz_mul(l.get_mpz_t(), u[(i + 1) % 3].get_mpz_t(), v[(i + 2) % 3].get_mpz_t());
+    mpz_mul(r.get_mpz_t(), u[(i + 2) % 3].get_mpz_t(), v[(i + 1) % 3].get_mpz_t());
+    if (mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) != 0) return false;
+  }
   // Collinear: p = a + t (b - a) with t = (v_i / (wa wp)) / (u_i / (wa wb)) on an axis
   // where u_i != 0; strictly inside iff 0 < t < 1, i.e. v_i wb has u_i's sign and
   // |v_i wb| < |u_i wp|.
   int ax = 0;
   while (ax < 3 && sgn(u[ax]) == 0) ++ax;
   XSECT_CHECK(ax < 3, "degenerate boundary segment");
-  const mpz_class vt = v[ax] * b.w, ut = u[ax] * p.w;
-  if (sgn(vt) != sgn(ut)) return false;
-  return sgn(ut) > 0 ? vt < ut : vt > ut;
+  mpz_mul(l.get_mpz_t(), v[ax].get_mpz_t(), b.w.get_mpz_t());  // vt
+  mpz_mul(r.get_mpz_t(), u[ax].get_mpz_t(), p.w.get_mpz_t());  // ut
+  if (sgn(l) != sgn(r)) return false;
+  return sgn(r) > 0 ? mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) < 0 : mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) > 0;
 }
 
 /// Uniform grid over approximate vertex positions, for the T-junction search.
@@ -584,7 +612,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   // 2. Boundary of each group's union (internal fragment edges cancel).
   std::vector<std::vector<std::pair<int, int>>> bnd(groups.size()), kept(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
-    const Projection pr(planes.oriented(groups[gi][0]->plane));
+    const Projection pr(groups[gi][0]->plane, planes);
     const std::size_t id = std::size_t(groups[gi][0]->plane.id);
     std::vector<const std::array<mpz_class, 4>*> keep;
     if (id < keep_planes.size())
@@ -743,10 +771,10 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   //    odd nesting level (flood fill from the infinite face across constrained edges).
   std::vector<std::vector<meshing::Tri>> tris(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
-    const Projection pr(planes.oriented(groups[gi][0]->plane));
+    const Projection pr(groups[gi][0]->plane, planes);
     const CdtTraits::Data data{&hom, {pr.axis[0], pr.axis[1]}};
     Cdt cdt{CdtTraits(&data)};
-    std::map<int, Cdt::Vertex_handle> vh;
+    std::unordered_map<int, Cdt::Vertex_handle> vh;
     auto vertex = [&](int id) {
       auto it = vh.find(id);
       if (it != vh.end()) return it->second;

@@ -61,18 +61,21 @@ std::array<mpz_class, 4> homogeneous_point(const VertexPlanes& def, const PlaneT
       mpz_mul(tmp.get_mpz_t(), Q[std::size_t(j)].get_mpz_t(), R[std::size_t(i)].get_mpz_t());
       mpz_sub(m[i][j].get_mpz_t(), m[i][j].get_mpz_t(), tmp.get_mpz_t());
     }
+  // Accumulated in a reused temporary, then copied once (one allocation of the final size
+  // per coordinate instead of a reallocation per growing partial sum).
+  thread_local mpz_class acc;
   std::array<mpz_class, 4> h;
-  auto det3 = [&](mpz_class& out, int c0, int c1, int c2) {
-    mpz_mul(out.get_mpz_t(), P[std::size_t(c0)].get_mpz_t(), m[c1][c2].get_mpz_t());
-    mpz_submul(out.get_mpz_t(), P[std::size_t(c1)].get_mpz_t(), m[c0][c2].get_mpz_t());
-    mpz_addmul(out.get_mpz_t(), P[std::size_t(c2)].get_mpz_t(), m[c0][c1].get_mpz_t());
+  auto det3 = [&](mpz_class& out, int c0, int c1, int c2, bool negate) {
+    mpz_mul(acc.get_mpz_t(), P[std::size_t(c0)].get_mpz_t(), m[c1][c2].get_mpz_t());
+    mpz_submul(acc.get_mpz_t(), P[std::size_t(c1)].get_mpz_t(), m[c0][c2].get_mpz_t());
+    mpz_addmul(acc.get_mpz_t(), P[std::size_t(c2)].get_mpz_t(), m[c0][c1].get_mpz_t());
+    if (negate) mpz_neg(acc.get_mpz_t(), acc.get_mpz_t());
+    out = acc;
   };
-  det3(h[0], 1, 2, 3);
-  mpz_neg(h[0].get_mpz_t(), h[0].get_mpz_t());
-  det3(h[1], 0, 2, 3);
-  det3(h[2], 0, 1, 3);
-  mpz_neg(h[2].get_mpz_t(), h[2].get_mpz_t());
-  det3(h[3], 0, 1, 2);
+  det3(h[0], 1, 2, 3, true);
+  det3(h[1], 0, 2, 3, false);
+  det3(h[2], 0, 1, 3, true);
+  det3(h[3], 0, 1, 2, false);
   return h;
 }
 
