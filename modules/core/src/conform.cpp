@@ -10,7 +10,6 @@
 #include <cmath>
 #include <deque>
 #include <map>
-#include <optional>
 #include <set>
 #include <tuple>
 #include <unordered_map>
@@ -25,8 +24,8 @@ namespace {
 using IA = CGAL::Interval_nt<false>;
 using EFT = K::Exact_kernel::FT;
 
-/// A point in homogeneous integer coordinates (x, y, z) / w, w > 0, with the interval box
-/// of its lazy approximation. Comparisons, collinearity and orientations are decided by
+/// A point in homogeneous integer coordinates (x, y, z) / w, w > 0, with an interval box
+/// (set_box). Comparisons, collinearity and orientations are decided by
 /// integer cross-multiplication after an interval filter: no rationals (no gcd) anywhere
 /// between the overlay and the rounding. The coordinates are not normalised (a point may
 /// be held with any positive scale), so equality is x_p w_q == x_q w_p, never x_p == x_q.
@@ -68,9 +67,9 @@ struct Homogeneous {
     set_box(p);
     return true;
   }
-  /// The box: from the integers, x/w to a few ulps (mpz_get_d_2exp truncates the
-  /// mantissas to 53 bits, the division rounds once: relative error < 2^-51; the box is
-  /// widened by 2^-50 relative). The lazy approximation of a three-plane vertex (interval
+  /// The box: from the integers, x/w to a few ulps (mpz_get_d_2exp truncates each mantissa
+  /// to 53 bits, relative error < 2^-52 each, the division rounds once, <= 2^-53: in all
+  /// < 3 * 2^-52; the box is widened by 2^-48 relative). The lazy approximation of a three-plane vertex (interval
   /// Cramer) can be far wider for nearly dependent planes, and the boxes decide the
   /// T-junction candidates; a coordinate out of the double range keeps the lazy interval.
   void set_box(const K::Point_3& p) {
@@ -88,7 +87,7 @@ struct Homogeneous {
       const double m = mpz_get_d_2exp(&e, c[i].get_mpz_t());
       const long ex = e - ew;
       if (ex < -1000 || ex > 1000) continue;
-      const double q = std::ldexp(m / mw, int(ex)), r = std::abs(q) * 0x1p-50;
+      const double q = std::ldexp(m / mw, int(ex)), r = std::abs(q) * 0x1p-48;
       if (std::isfinite(q) && std::abs(q) > 1e-290) a[i] = IA(q - r, q + r);
     }
   }
