@@ -539,48 +539,92 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
                         int threads, const Progress& progress,
                         const std::vector<std::vector<const K::Plane_3*>>& keep_planes,
                         const std::vector<K::Point_3>& contour_vertices) {
-  // 0. The vertex table: every distinct point of the regions (one entry per lazy rep; the
-  //    same geometric point may still appear under several reps, welded in step 3) in
-  //    homogeneous integer coordinates from three planes through it: the region's plane
-  //    and its two edges' planes (InterfaceRegion::edge), no rational arithmetic. A point
-  //    whose planes are unknown or dependent (two collinear edges) takes its exact value.
+  // 0. The vertex table: every distinct point of the regions in homogeneous integer
+  //    coordinates from three planes through it: the region's plane and its two edges'
+  //    planes (InterfaceRegion::edge), no rational arithmetic. One entry per lazy rep, and
+  //    one per set of three independent planes (the same point however many cells and
+  //    regions hold it; 36,146 reps -> 21,848 entries on the oblique phantom); the same
+  //    geometric point may still have several entries, welded in step 3. A point whose
+  //    planes are unknown or dependent (two collinear edges) takes its exact value, one
+  //    entry per rep.
   std::vector<std::vector<int>> rv(regions.size());
   std::vector<K::Point_3> vpoint;
   struct Source {
     int region, k;
   };
   std::vector<Source> vsource;
-  {
-    std::unordered_map<const void*, int> by_rep;
-    by_rep.reserve(regions.size() * 4);
-    for (std::size_t ri = 0; ri < regions.size(); ++ri) {
-      const auto& loop = regions[ri].loop;
-      rv[ri].reserve(loop.size());
-      for (std::size_t k = 0; k < loop.size(); ++k) {
-        const void* rep = static_cast<const CGAL::Handle&>(loop[k]).for_compact_container();
-        const auto [it, fresh] = by_rep.emplace(rep, int(vpoint.size()));
-        if (fresh) {
-          vpoint.push_back(loop[k]);
+  auto rep_of = [](const K::Point_3& p) { return static_cast<const CGAL::Handle&>(p).for_compact_container(); };
+  auto planes_of = [&](const InterfaceRegion& r, std::size_t k) {
+    const std::size_t n = r.loop.size();
+    std::array<int, 3> t{r.plane.id, r.edge[(k + n - 1) % n], r.edge[k]};
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  struct TripleHash {
+    std::size_t operator()(const std::array<int, 3>& t) const {
+      return std::hash<std::uint64_t>()((std::uint64_t(std::uint32_t(t[0])) << 42) ^
+                                        (std::uint64_t(std::uint32_t(t[1])) << 21) ^ std::uint64_t(std::uint32_t(t[2])));
+    }
+  };
+  std::unordered_map<const void*, int> by_rep;
+  std::unordered_map<std::array<int, 3>, int, TripleHash> by_planes;
+  by_rep.reserve(regions.size() * 4);
+  by_planes.reserve(regions.size() * 2);
+  for (std::size_t ri = 0; ri < regions.size(); ++ri) {
+    const InterfaceRegion& r = regions[ri];
+    const bool with_planes = r.edge.size() == r.loop.size();
+    rv[ri].reserve(r.loop.size());
+    for (std::size_t k = 0; k < r.loop.size(); ++k) {
+      const auto [it, fresh] = by_rep.emplace(rep_of(r.loop[k]), -1);
+      if (fresh) {
+        const auto [jt, new_planes] =
+            with_planes ? by_planes.emplace(planes_of(r, k), int(vpoint.size())) : std::make_pair(by_planes.end(), true);
+        if (new_planes) {
+          vpoint.push_back(r.loop[k]);
           vsource.push_back({int(ri), int(k)});
         }
-        rv[ri].push_back(it->second);
+        it->second = with_planes ? jt->second : int(vpoint.size()) - 1;
       }
+      rv[ri].push_back(it->second);
     }
   }
-  const std::size_t nregion_vertices = vpoint.size();
-  for (const K::Point_3& p : contour_vertices) vpoint.push_back(p);  // ids nregion_vertices + k
-  std::vector<Homogeneous> hv(vpoint.size());
-  parallel_for(vpoint.size(), threads, [&](std::size_t i) {
-    if (i < nregion_vertices) {
-      const InterfaceRegion& r = regions[std::size_t(vsource[i].region)];
-      const std::size_t n = r.loop.size(), k = std::size_t(vsource[i].k);
-      if (r.edge.size() == n &&
-          hv[i].assign(homogeneous_point({r.plane.id, r.edge[(k + n - 1) % n], r.edge[k]}, planes), vpoint[i]))
-        return;
-    }
+  std::size_t nregion_vertices = vpoint.size();
+  std::vector<Homogeneous> hv(nregion_vertices);
+  std::vector<char> dependent(nregion_vertices, 0);
+  parallel_for(nregion_vertices, threads, [&](std::size_t i) {
+    const InterfaceRegion& r = regions[std::size_t(vsource[i].region)];
+    const std::size_t n = r.loop.size(), k = std::size_t(vsource[i].k);
+    if (r.edge.size() == n &&
+        hv[i].assign(homogeneous_point({r.plane.id, r.edge[(k + n - 1) % n], r.edge[k]}, planes), vpoint[i]))
+      return;
+    dependent[i] = r.edge.size() == n;  // shared by plane set, but not one point
     hv[i] = Homogeneous(vpoint[i]);
   });
   vsource.clear();
+  if (std::find(dependent.begin(), dependent.end(), 1) != dependent.end()) {
+    // Reps sharing a dependent plane set: each its own entry (its exact value). Rare.
+    std::unordered_map<const void*, int> own;
+    for (std::size_t ri = 0; ri < regions.size(); ++ri)
+      for (std::size_t k = 0; k < regions[ri].loop.size(); ++k) {
+        int& id = rv[ri][k];
+        const K::Point_3& p = regions[ri].loop[k];
+        if (std::size_t(id) >= dependent.size() || !dependent[std::size_t(id)] || rep_of(p) == rep_of(vpoint[std::size_t(id)]))
+          continue;
+        const auto [it, fresh] = own.emplace(rep_of(p), int(vpoint.size()));
+        if (fresh) {
+          vpoint.push_back(p);
+          hv.emplace_back(p);
+        }
+        id = it->second;
+      }
+    nregion_vertices = vpoint.size();
+  }
+  for (const K::Point_3& p : contour_vertices) {  // ids nregion_vertices + k
+    vpoint.push_back(p);
+    hv.emplace_back();
+  }
+  parallel_for(contour_vertices.size(), threads,
+               [&](std::size_t k) { hv[nregion_vertices + k] = Homogeneous(contour_vertices[k]); });
 
   // Keep planes as exact integer planes (a few dozen distinct section planes).
   std::map<const K::Plane_3*, std::array<mpz_class, 4>> keep_integer;
