@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <set>
 
+#include "common/lcg.h"
 #include "internal/conform_mesh.h"
 #include "internal/polyhedron_convex.h"
 
@@ -57,11 +58,7 @@ struct Scene {
 
 TEST(Conform, HomogeneousPointOfThreePlanesIsTheirIntersection) {
   PlaneTable t;
-  std::uint64_t seed = 777;
-  auto rnd = [&] {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return double(seed >> 11) / double(1ull << 53) * 2 - 1;
-  };
+  test::Lcg rnd{777};
   for (int trial = 0; trial < 100; ++trial) {
     K::Plane_3 pl[3];
     for (auto& p : pl) p = K::Plane_3(rnd(), rnd(), rnd(), rnd());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "common/lcg.h"
 #include "common/point_in_surface.h"
 #include "internal/diagram_build.h"
 #include "internal/diagram_reconstruct.h"
@@ -165,11 +166,7 @@ TEST(ConvexPolyhedron, VertexSideFromPlaneDeterminantsAgreesWithTheExactPoint) {
   // test planes through the vertex (a 4th plane through it: on) or within 1e-15 of it (the
   // interval filter fails and the integer determinants decide).
   PlaneTable t;
-  std::uint64_t seed = 12345;
-  auto rnd = [&] {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return double(seed >> 11) / double(1ull << 53) * 2 - 1;
-  };
+  test::Lcg rnd{12345};
   int on = 0, neg = 0, pos = 0;
   for (int trial = 0; trial < 200; ++trial) {
     K::Plane_3 pl[3];
