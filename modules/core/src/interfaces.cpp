@@ -19,7 +19,6 @@ struct FacePolygon {
   std::vector<VertexPlanes> vp;      ///< defining planes of v (empty if unknown)
   std::vector<int> edge;             ///< plane id of the neighbouring face across each edge
   std::vector<OrientedPlane> bound;  ///< the same planes oriented outward of the cell
-  CGAL::Bbox_3 bbox;
   int cell = 0;
   std::int32_t label = 0;
 };
@@ -112,7 +111,6 @@ FacePolygon face_polygon(const Diagram& d, int ci, int fi) {
     if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
     p.edge.push_back(c.faces[std::size_t(twin)].plane.id);
     p.bound.push_back(c.faces[std::size_t(twin)].plane);
-    p.bbox = k == 0 ? approx_bbox(c.vertices[std::size_t(a)]) : p.bbox + approx_bbox(c.vertices[std::size_t(a)]);
   }
   return p;
 }
