@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled default: four-sphere phantom (15 labelled domains) sliced by
 # 20 oblique full planes -> reconstruction (exact partition, then light fairing) ->
-# validation -> picture. (The fan family of partial frames does not reconstruct yet:
-# the core's CDT refuses it, docs/core.md.)
+# validation -> picture. (Other families: `xsect phantom spheres --planes
+# parallel|orthogonal|fan`; fan = partial frames, docs/phantoms.md.)
 # Usage: scripts/demo.sh [OUTDIR]   (default: ./xsect-demo)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -49,6 +49,18 @@ TEST_P(PhantomPipeline, ReconstructsValidatesAndRendersThroughTheCli) {
 INSTANTIATE_TEST_SUITE_P(Families, PhantomPipeline,
                          ::testing::Values("parallel", "oblique", "orthogonal", "fan"));
 
+TEST(Cli, EverySubcommandTakesQuietAfterItsName) {
+  for (const char* sub : {"convert", "phantom", "slice", "ingest", "reconstruct", "fair", "validate", "evaluate", "render"}) {
+    const auto r = run_cli(std::string(sub) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << sub;
+    EXPECT_NE(r.out.find("-q,--quiet"), std::string::npos) << sub;
+  }
+  const fs::path dir = xsect::test::fresh_dir("cli_quiet");
+  const auto r = run_cli("phantom spheres --planes parallel --count 2 -o " + (dir / "ph").string() + " -q");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
 TEST(Cli, ListsOnlyRealSubcommandsAndMapsErrorsToExitCodes) {
   auto r = run_cli("--help");
   EXPECT_EQ(r.exit_code, 0);

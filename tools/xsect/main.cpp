@@ -62,6 +62,15 @@ int main(int argc, char** argv) {
     auto subs = app.get_subcommands({});
     actions.emplace_back(subs.size() > before ? subs.back() : nullptr, std::move(action));
   }
+  // `-q` is accepted after every subcommand too (`xsect phantom spheres ... -q`, nested ones
+  // included), not only before it.
+  std::function<void(CLI::App*)> add_quiet = [&](CLI::App* sub) {
+    if (!sub->get_option_no_throw("--quiet"))
+      sub->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
+    for (CLI::App* s : sub->get_subcommands({})) add_quiet(s);
+  };
+  for (auto& [sub, action] : actions)
+    if (sub) add_quiet(sub);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
