@@ -124,15 +124,19 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
       return;
     }
     const auto& planes = prism[std::size_t(owner.section)];
+    out[ci].reserve(cand.size());
+    std::vector<signed char> side;
     for (int k : cand) {
       // Cheap exact rejection / containment by vertex sides first.
       bool outside = false, contained = true;
+      side.clear();
       for (const OrientedPlane& h : planes[std::size_t(k)]) {
         const int s = side_of(c.poly, h, d.planes);
         if (s > 0) {
           outside = true;
           break;
         }
+        side.push_back(static_cast<signed char>(s));
         contained &= s < 0;
       }
       if (outside) continue;
@@ -141,13 +145,19 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
         out[ci].push_back({c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
         return;
       }
-      std::optional<ConvexPolyhedron> cur = c.poly;
-      for (const OrientedPlane& h : planes[std::size_t(k)]) {
-        ClipResult r = clip(*cur, h, d.planes);
+      // Clip by the prism planes that cut the cell only (a plane whose closed negative side
+      // holds the cell holds every part of it), starting from the cell itself (no copy).
+      std::optional<ConvexPolyhedron> cur;
+      const ConvexPolyhedron* src = &c.poly;
+      bool empty = false;
+      for (std::size_t e = 0; e < side.size() && !empty; ++e) {
+        if (side[e] < 0) continue;
+        ClipResult r = clip(*src, planes[std::size_t(k)][e], d.planes);
         cur = std::move(r.inside);
-        if (!cur) break;
+        empty = !cur;
+        src = empty ? nullptr : &*cur;
       }
-      if (cur) out[ci].push_back({std::move(*cur), c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
+      if (!empty) out[ci].push_back({cur ? std::move(*cur) : c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
     }
     XSECT_CHECK(!out[ci].empty(), "label split of a cell lost all of it");
     // The candidates came from interval boxes, whose width depends on which exact values
