@@ -27,12 +27,16 @@ void parallel_for(std::size_t n, int threads, F&& body) {
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
+  // Indices are taken in blocks (about 16 per thread over the loop), not one at a time: a
+  // shared counter bumped per index by two threads cost more than short bodies did.
+  const std::size_t block = std::max<std::size_t>(1, n / (16 * nt));
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto worker = [&] {
     try {
-      for (std::size_t i; (i = next.fetch_add(1)) < n;) body(i);
+      for (std::size_t b; (b = next.fetch_add(block)) < n;)
+        for (std::size_t i = b, e = std::min(n, b + block); i < e; ++i) body(i);
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!error) error = std::current_exception();
