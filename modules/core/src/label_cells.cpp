@@ -148,16 +148,13 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
       // Clip by the prism planes that cut the cell only (a plane whose closed negative side
       // holds the cell holds every part of it), starting from the cell itself (no copy).
       std::optional<ConvexPolyhedron> cur;
-      const ConvexPolyhedron* src = &c.poly;
-      bool empty = false;
-      for (std::size_t e = 0; e < side.size() && !empty; ++e) {
+      const ConvexPolyhedron* src = &c.poly;  // the part so far; null once it is empty
+      for (std::size_t e = 0; e < side.size() && src; ++e) {
         if (side[e] < 0) continue;
-        ClipResult r = clip(*src, planes[std::size_t(k)][e], d.planes);
-        cur = std::move(r.inside);
-        empty = !cur;
-        src = empty ? nullptr : &*cur;
+        cur = clip(*src, planes[std::size_t(k)][e], d.planes).inside;
+        src = cur ? &*cur : nullptr;
       }
-      if (!empty) out[ci].push_back({cur ? std::move(*cur) : c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
+      if (src) out[ci].push_back({cur ? std::move(*cur) : c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
     }
     XSECT_CHECK(!out[ci].empty(), "label split of a cell lost all of it");
     // The candidates came from interval boxes, whose width depends on which exact values
