@@ -188,6 +188,7 @@ class Repairer {
 
   /// Applies `e` when it strictly lowers the exact defect count of everything it touches.
   bool try_edit(const Edit& e) {
+    if (drops_contour_vertex(e)) return false;  // cheap: before the scan and the exact counts
     std::vector<std::pair<Tri, int>> before;
     CGAL::Bbox_3 region;
     for (int k : e.killed) {
@@ -201,7 +202,6 @@ class Repairer {
           std::find(e.killed.begin(), e.killed.end(), int(i)) == e.killed.end())
         others.push_back(int(i));
     if (local_count(e.added, others) >= local_count(before, others)) return false;
-    if (drops_contour_vertex(e)) return false;
     for (int k : e.killed) alive_[std::size_t(k)] = 0;
     for (const auto& [t, g] : e.added) add(t, g);
     ++rr_.repairs;
