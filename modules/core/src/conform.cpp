@@ -129,18 +129,6 @@ struct LessXyz {
   }
 };
 
-/// Exact integer coefficients (a, b, c, d) of a plane (its rationals times the lcm of their
-/// denominators: same plane, same orientation).
-std::array<mpz_class, 4> integer_plane(const K::Plane_3& pl) {
-  const auto& e = CGAL::exact(pl);
-  const EFT q[4] = {e.a(), e.b(), e.c(), e.d()};
-  mpz_class l = 1;
-  for (const EFT& x : q) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
-  std::array<mpz_class, 4> out;
-  for (int i = 0; i < 4; ++i) out[std::size_t(i)] = q[i].get_num() * (l / q[i].get_den());
-  return out;
-}
-
 /// Exact: the point h lies on the integer plane q.
 bool on_plane(const std::array<mpz_class, 4>& q, const Homogeneous& h) {
   thread_local mpz_class acc, t;
@@ -630,7 +618,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   std::map<const K::Plane_3*, std::array<mpz_class, 4>> keep_integer;
   for (const auto& ks : keep_planes)
     for (const K::Plane_3* q : ks)
-      if (!keep_integer.count(q)) keep_integer.emplace(q, integer_plane(*q));
+      if (!keep_integer.count(q)) keep_integer.emplace(q, integer_coefficients(CGAL::exact(*q)));
 
   // 1. Groups: same oriented plane, same (front, back) labels.
   std::map<std::tuple<int, bool, std::int32_t, std::int32_t>, std::vector<std::size_t>> by_key;

@@ -14,6 +14,15 @@
 
 namespace xsect::core::internal {
 
+std::array<mpz_class, 4> integer_coefficients(const K::Exact_kernel::Plane_3& e) {
+  const K::Exact_kernel::FT c[4] = {e.a(), e.b(), e.c(), e.d()};
+  mpz_class l = 1;
+  for (const auto& x : c) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
+  std::array<mpz_class, 4> out;
+  for (int i = 0; i < 4; ++i) out[std::size_t(i)] = c[i].get_num() * (l / c[i].get_den());
+  return out;
+}
+
 OrientedPlane PlaneTable::intern(const K::Exact_kernel::Plane_3& e) {
   using EK = K::Exact_kernel;
   static_assert(std::is_same_v<EFT, mpq_class>, "the exact kernel's FT is expected to be mpq_class");
@@ -25,13 +34,12 @@ OrientedPlane PlaneTable::intern(const K::Exact_kernel::Plane_3& e) {
   // Canonical form: the primitive integer coefficient vector with a positive leading
   // coefficient. Integer coefficients spare later exact work (three-plane vertices, side
   // tests) much of the rational normalisation (gcds) of the exact fallbacks.
-  mpz_class l = 1, g = 0;
-  for (const EFT& x : c) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
+  mpz_class g = 0;
   std::array<EFT, 4> key;
+  const std::array<mpz_class, 4> n = integer_coefficients(e);
   for (int i = 0; i < 4; ++i) {
-    const mpz_class n = c[i].get_num() * (l / c[i].get_den());
-    mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), n.get_mpz_t());
-    key[std::size_t(i)] = n;
+    mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), n[std::size_t(i)].get_mpz_t());
+    key[std::size_t(i)] = n[std::size_t(i)];
   }
   if (CGAL::is_negative(c[lead])) g = -g;
   for (EFT& x : key) x = EFT(mpz_class(x.get_num() / g));

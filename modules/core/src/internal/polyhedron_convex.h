@@ -80,6 +80,10 @@ std::pair<bool, bool> vertex_sides(const std::vector<K::Point_3>& points,
                                    const std::vector<VertexPlanes>& def, OrientedPlane h,
                                    const PlaneTable& t, std::vector<signed char>& sides);
 
+/// Integer coefficients (a, b, c, d) of an exact plane: its rationals times the lcm of their
+/// denominators (same plane, same orientation; not reduced by their gcd).
+std::array<mpz_class, 4> integer_coefficients(const K::Exact_kernel::Plane_3& e);
+
 /// Homogeneous integer coordinates (x, y, z, w) of the intersection of the planes `def`,
 /// point = (x/w, y/w, z/w): the cofactors of a free fourth row in det[p; q; r; s] (so the
 /// side of the point w.r.t. a plane s is sign(s . (x, y, z, w)) * sign(w)). w = 0 iff the
