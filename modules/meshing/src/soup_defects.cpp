@@ -66,7 +66,42 @@ bool same_ray(const EP& v, const EP& a, const EP& c) {
   return CGAL::collinear(v, a, c) && (a - v) * (c - v) > 0;
 }
 
+/// The projection of p that drops coordinate `axis`.
+template <class K>
+typename K::Point_2 drop(const typename K::Point_3& p, int axis) {
+  return axis == 0 ? typename K::Point_2(p.y(), p.z())
+                   : axis == 1 ? typename K::Point_2(p.z(), p.x()) : typename K::Point_2(p.x(), p.y());
+}
+
+/// A coordinate axis along which both triangles (p0 p1 p2) and (q0 q1 q2) project to
+/// non-degenerate triangles, with the orientations of the projections; axis -1 if none.
+template <class K>
+struct Projection {
+  int axis = -1;
+  CGAL::Orientation op = CGAL::COLLINEAR, oq = CGAL::COLLINEAR;
+};
+template <class K, class EP = typename K::Point_3>
+Projection<K> common_projection(const EP& p0, const EP& p1, const EP& p2, const EP& q0, const EP& q1,
+                                const EP& q2) {
+  Projection<K> r;
+  for (int axis = 2; axis >= 0; --axis) {
+    const auto op = CGAL::orientation(drop<K>(p0, axis), drop<K>(p1, axis), drop<K>(p2, axis));
+    if (op == CGAL::COLLINEAR) continue;
+    const auto oq = CGAL::orientation(drop<K>(q0, axis), drop<K>(q1, axis), drop<K>(q2, axis));
+    if (oq == CGAL::COLLINEAR) continue;
+    r.axis = axis;
+    r.op = op;
+    r.oq = oq;
+    return r;
+  }
+  return r;
+}
+
 /// Do non-degenerate triangles i and j meet other than in their shared vertices / edge?
+/// Before the 3D tests, exact 2D tests on a projection along a coordinate axis prove the
+/// common cases disjoint (neighbours in a planar patch: coplanar, so the 3D orientation
+/// tests are exactly zero and CGAL's filters fall back to multiprecision). A projection
+/// only ever proves "disjoint"; anything it cannot prove goes to the 3D test.
 template <class K>
 bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) {
   using EP = typename K::Point_3;
@@ -78,14 +113,29 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
       if (ti[a] == tj[b]) { shared_i[n] = a; shared_j[n] = b; ++n; }
   const auto& P = s.points;
   if (n == 3) return true;  // the same triangle twice
-  if (n == 0) return CGAL::do_intersect(s.triangle(i), s.triangle(j));
+  if (n == 0) {
+    // Disjoint projections (any axis) mean disjoint triangles.
+    const auto pr = common_projection<K>(P[ti[0]], P[ti[1]], P[ti[2]], P[tj[0]], P[tj[1]], P[tj[2]]);
+    if (pr.axis >= 0) {
+      const int ax = pr.axis;
+      const typename K::Triangle_2 a(drop<K>(P[ti[0]], ax), drop<K>(P[ti[1]], ax), drop<K>(P[ti[2]], ax));
+      const typename K::Triangle_2 b(drop<K>(P[tj[0]], ax), drop<K>(P[tj[1]], ax), drop<K>(P[tj[2]], ax));
+      if (!CGAL::do_intersect(a, b)) return false;
+    }
+    return CGAL::do_intersect(s.triangle(i), s.triangle(j));
+  }
   if (n == 2) {
     // Non-coplanar triangles through a common edge meet only in it; coplanar ones overlap
-    // iff their third vertices lie on the same side of the edge.
+    // iff their third vertices lie on the same side of the edge. A projection in which
+    // (u, w, a) is non-degenerate maps a common plane affinely onto the coordinate plane,
+    // so third vertices strictly on opposite sides there are on opposite sides in it (and
+    // non-coplanar triangles do not overlap anyway).
     const EP& u = P[ti[shared_i[0]]];
     const EP& w = P[ti[shared_i[1]]];
     const EP& a = P[ti[3 - shared_i[0] - shared_i[1]]];
     const EP& b = P[tj[3 - shared_j[0] - shared_j[1]]];
+    const auto pr = common_projection<K>(u, w, a, u, w, b);
+    if (pr.axis >= 0 && pr.op != pr.oq) return false;
     return CGAL::coplanar(u, w, a, b) && CGAL::coplanar_orientation(u, w, a, b) == CGAL::POSITIVE;
   }
   // One shared vertex v: T1 = (v, a, b), T2 = (v, c, d) meet beyond v iff an opposite edge
@@ -95,6 +145,28 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
   const EP& b = P[ti[(shared_i[0] + 2) % 3]];
   const EP& c = P[tj[(shared_j[0] + 1) % 3]];
   const EP& d = P[tj[(shared_j[0] + 2) % 3]];
+  {
+    // A projection in which both triangles are non-degenerate maps no point of either
+    // other than v onto v's image (that would need a segment along the axis in it), so if
+    // the two projected triangles lie in closed half-planes of a line through v's image
+    // that holds no point of either other than it, the triangles meet only in v. Tried on
+    // the lines along the four edges at v: (v, e) separates when the other triangle's two
+    // far vertices are strictly on the side away from the triangle of e.
+    const auto pr = common_projection<K>(v, a, b, v, c, d);
+    if (pr.axis >= 0) {
+      const int ax = pr.axis;
+      const auto V = drop<K>(v, ax), A = drop<K>(a, ax), B = drop<K>(b, ax), C = drop<K>(c, ax),
+                 D = drop<K>(d, ax);
+      // (v, a): b is on side op; (v, b): a is on side -op. Likewise for T2 with oq.
+      const auto op = pr.op, oq = pr.oq;
+      const auto away = [](CGAL::Orientation o) { return o == CGAL::LEFT_TURN ? CGAL::RIGHT_TURN : CGAL::LEFT_TURN; };
+      if ((CGAL::orientation(V, A, C) == away(op) && CGAL::orientation(V, A, D) == away(op)) ||
+          (CGAL::orientation(V, B, C) == op && CGAL::orientation(V, B, D) == op) ||
+          (CGAL::orientation(V, C, A) == away(oq) && CGAL::orientation(V, C, B) == away(oq)) ||
+          (CGAL::orientation(V, D, A) == oq && CGAL::orientation(V, D, B) == oq))
+        return false;
+    }
+  }
   if (CGAL::do_intersect(typename K::Segment_3(a, b), s.triangle(j))) return true;
   if (CGAL::do_intersect(typename K::Segment_3(c, d), s.triangle(i))) return true;
   return same_ray(v, a, c) || same_ray(v, a, d) || same_ray(v, b, c) || same_ray(v, b, d);

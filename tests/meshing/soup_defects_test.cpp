@@ -1,0 +1,114 @@
+// meshing::find_soup_defects against an independent oracle: the exact intersection set of
+// every triangle pair (CGAL::intersection on Epeck) compared with what the pair shares. The
+// soups are built from a few points on a small lattice, so that coplanar neighbours, touching
+// edges, collinear vertices and triangles perpendicular to the coordinate axes (the cases the
+// projection filters of soup_defects.cpp must hand on to the 3D tests) are common.
+#include <gtest/gtest.h>
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "../common/lcg.h"
+#include "xsect/meshing/soup_defects.h"
+
+namespace {
+
+using xsect::Point3;
+using xsect::meshing::Tri;
+using EK = CGAL::Epeck;
+
+/// Do triangles i and j of the soup meet in more than the vertices they share (and the edge
+/// between two shared vertices)? Decided from the exact intersection set.
+bool oracle_improper(const std::vector<Point3>& v, const Tri& a, const Tri& b) {
+  auto P = [&](int k) { return EK::Point_3(v[std::size_t(k)].x, v[std::size_t(k)].y, v[std::size_t(k)].z); };
+  std::vector<int> shared;
+  for (int x : a)
+    if (std::find(b.begin(), b.end(), x) != b.end()) shared.push_back(x);
+  if (shared.size() == 3) return true;
+  const EK::Triangle_3 ta(P(a[0]), P(a[1]), P(a[2])), tb(P(b[0]), P(b[1]), P(b[2]));
+  const auto r = CGAL::intersection(ta, tb);
+  if (!r) return false;
+  if (shared.empty()) return true;
+  if (const auto* p = boost::get<EK::Point_3>(&*r)) {
+    return !(shared.size() == 1 ? *p == P(shared[0]) : (*p == P(shared[0]) || *p == P(shared[1])));
+  }
+  if (const auto* s = boost::get<EK::Segment_3>(&*r)) {
+    if (shared.size() != 2) return true;
+    const EK::Segment_3 e(P(shared[0]), P(shared[1]));
+    return !(*s == e || *s == e.opposite());
+  }
+  return true;  // a triangle or a polygon: an overlap
+}
+
+std::set<std::pair<std::int32_t, std::int32_t>> oracle_pairs(const std::vector<Point3>& v, const std::vector<Tri>& t,
+                                                             const std::vector<char>& degenerate) {
+  std::set<std::pair<std::int32_t, std::int32_t>> out;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (std::size_t j = i + 1; j < t.size(); ++j)
+      if (!degenerate[i] && !degenerate[j] && oracle_improper(v, t[i], t[j]))
+        out.emplace(std::int32_t(i), std::int32_t(j));
+  return out;
+}
+
+TEST(SoupDefects, AgreeWithExactIntersectionSetsOnDegenerateRandomSoups) {
+  xsect::test::Lcg rng{12345};
+  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
+  std::size_t intersecting = 0, total_pairs = 0;
+  for (int scene = 0; scene < 400; ++scene) {
+    // Distinct points: a 4 x 4 lattice on one of a few planes (axis-aligned or oblique),
+    // plus a few lattice points off it.
+    std::vector<Point3> pts;
+    std::set<std::tuple<double, double, double>> seen;
+    auto push = [&](double x, double y, double z) {
+      if (seen.emplace(x, y, z).second) pts.push_back({x, y, z});
+    };
+    const int plane = scene % 4;
+    for (int k = 0; k < 10; ++k) {
+      const double a = pick(4), b = pick(4);
+      if (plane == 0) push(a, b, 1);              // z = 1: projections along x and y degenerate
+      else if (plane == 1) push(a, 1, b);         // y = 1
+      else if (plane == 2) push(a, b, a + b - 2); // oblique
+      else push(a, b, 0.5 * a);                   // tilted about y
+    }
+    for (int k = 0; k < 3; ++k) push(pick(4), pick(4), pick(4));
+    std::vector<Tri> tris;
+    const int n = int(pts.size());
+    for (int k = 0; k < 12; ++k) {
+      Tri t{pick(n), pick(n), pick(n)};
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+      tris.push_back(t);
+    }
+    const auto d = xsect::meshing::find_soup_defects(pts, tris);
+    const auto expect = oracle_pairs(pts, tris, d.degenerate);
+    const std::set<std::pair<std::int32_t, std::int32_t>> got(d.intersecting.begin(), d.intersecting.end());
+    ASSERT_EQ(got, expect) << "scene " << scene;
+    intersecting += expect.size();
+    total_pairs += tris.size() * (tris.size() - 1) / 2;
+  }
+  // The scenes must exercise both answers (a generator that never overlaps proves nothing).
+  EXPECT_GT(intersecting, total_pairs / 20);
+  EXPECT_LT(intersecting, total_pairs / 2);
+}
+
+TEST(SoupDefects, CoplanarFanAroundAVertexIsCleanAndAFoldIsNot) {
+  // Six coplanar triangles around the origin (a planar patch, as the core's output has):
+  // none intersect. Folding one onto its neighbour makes exactly the pairs that overlap.
+  std::vector<Point3> v{{0, 0, 0}, {2, 0, 0}, {1, 2, 0}, {-1, 2, 0}, {-2, 0, 0}, {-1, -2, 0}, {1, -2, 0}};
+  std::vector<Tri> t{{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}, {0, 5, 6}, {0, 6, 1}};
+  EXPECT_TRUE(xsect::meshing::find_soup_defects(v, t).intersecting.empty());
+  v.push_back({1.5, 1.0, 0});  // inside triangle (0 1 2) ... and (0 6 7) now crosses (0 1 2)
+  t[5] = {0, 6, 7};
+  const auto d = xsect::meshing::find_soup_defects(v, t);
+  const std::vector<char> none(t.size(), 0);
+  const auto expect = oracle_pairs(v, t, none);
+  EXPECT_FALSE(expect.empty());
+  using Pairs = std::set<std::pair<std::int32_t, std::int32_t>>;
+  EXPECT_EQ(Pairs(d.intersecting.begin(), d.intersecting.end()), expect);
+}
+
+}  // namespace
