@@ -14,13 +14,18 @@ function(xsect_add_module_tests module)
   gtest_discover_tests(test_xsect_${module} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# xsect_add_module(<name> PUBLIC_LIBS ... PRIVATE_LIBS ...): library xsect_<name> from src/*.cpp
-# (alias xsect::<name>), public headers in include/. Heavy dependencies go PRIVATE.
+# xsect_add_module(<name> [SHARED] PUBLIC_LIBS ... PRIVATE_LIBS ...): library xsect_<name> from
+# src/*.cpp (alias xsect::<name>), public headers in include/. Heavy dependencies go PRIVATE.
+# SHARED: a shared library (the render module, which the CLI loads at run time).
 function(xsect_add_module name)
-  cmake_parse_arguments(M "" "" "PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  cmake_parse_arguments(M "SHARED" "" "PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
   file(GLOB SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
   if(SRC)
-    add_library(xsect_${name} ${SRC})
+    if(M_SHARED)
+      add_library(xsect_${name} SHARED ${SRC})
+    else()
+      add_library(xsect_${name} ${SRC})
+    endif()
     target_include_directories(xsect_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
     target_link_libraries(xsect_${name} PUBLIC ${M_PUBLIC_LIBS} PRIVATE ${M_PRIVATE_LIBS})

@@ -3,7 +3,7 @@
 foreach(m sections meshing io eval render core ingest fairing cli)
   file(GLOB T CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/*_test.cpp)
   if(T)
-    set(libs xsect::sections xsect::meshing xsect::io xsect::eval xsect::render nlohmann_json::nlohmann_json)
+    set(libs xsect::sections xsect::meshing xsect::io xsect::eval nlohmann_json::nlohmann_json)
     foreach(opt core ingest fairing)
       if(TARGET xsect_${opt})
         list(APPEND libs xsect_${opt})

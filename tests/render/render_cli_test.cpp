@@ -1,5 +1,6 @@
 // tests for `xsect render` (modules/render): pictures are made headless and show the labels.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGReader.h>
@@ -99,6 +100,47 @@ TEST(RenderCli, RejectsAFolderWithoutSurfaces) {
   auto r = test::run_cli("render '" + dir.string() + "' -o '" + (dir / "p.png").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no label_"), std::string::npos) << r.err;
+}
+
+// The render module is a shared library that `xsect render` loads at run time (render.h):
+// other commands must not load VTK's rendering stack (~60 ms CPU of start-up each).
+TEST(RenderCli, OnlyTheRenderCommandLoadsTheRenderModule) {
+  const fs::path dir = test::fresh_dir("render_lazy");
+  auto libs_loaded_by = [&](const std::string& args) {
+    const fs::path log = dir / "ld.txt";
+    const std::string cmd = "LD_DEBUG=files '" + std::string(XSECT_CLI) + "' " + args + " >/dev/null 2>'" + log.string() + "'";
+    (void)std::system(cmd.c_str());
+    return test::slurp(log);
+  };
+  const std::string version = libs_loaded_by("--version");
+  ASSERT_NE(version.find("libvtkCommonCore"), std::string::npos) << "LD_DEBUG gave no library list";
+  EXPECT_EQ(version.find("libvtkRenderingCore"), std::string::npos);
+  EXPECT_EQ(version.find("libxsect_render"), std::string::npos);
+  meshing::InterfaceMesh m;
+  add_box(m, {0, 0, 0}, {10, 10, 10}, 1);
+  io::write_output_meshes(m, dir.string(), {io::MeshFormat::stl}, {{1, "red", {0.9, 0.1, 0.1}}});
+  const std::string render = libs_loaded_by("render '" + dir.string() + "' -o '" + (dir / "p.png").string() +
+                                            "' --width 96 --height 64");
+  EXPECT_TRUE(fs::exists(dir / "p.png"));
+  EXPECT_NE(render.find("libxsect_render"), std::string::npos);
+  EXPECT_NE(render.find("libvtkRenderingCore"), std::string::npos);
+}
+
+TEST(RenderCli, NamesTheRenderModuleWhenItIsMissing) {
+  // The executable alone, without libxsect_render.so beside it: a clear error, no crash.
+  const fs::path dir = test::fresh_dir("render_no_module");
+  fs::copy_file(XSECT_CLI, dir / "xsect");
+  meshing::InterfaceMesh m;
+  add_box(m, {0, 0, 0}, {10, 10, 10}, 1);
+  io::write_output_meshes(m, dir.string(), {io::MeshFormat::stl}, {{1, "red", {0.9, 0.1, 0.1}}});
+  const std::string cmd = "DISPLAY=:0 '" + (dir / "xsect").string() + "' render '" + dir.string() + "' -o '" +
+                          (dir / "p.png").string() + "' >/dev/null 2>'" + (dir / "err.txt").string() + "'";
+  const int st = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(st), 1);
+  const std::string err = test::slurp(dir / "err.txt");
+  EXPECT_NE(err.find("libxsect_render.so"), std::string::npos) << err;
+  EXPECT_NE(err.find("cannot load the render module"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "p.png"));
 }
 
 TEST(RenderCli, RejectsAnUnknownView) {

@@ -1,4 +1,5 @@
 // xsect render OUTDIR -o picture.png: offscreen picture of a reconstruction's label surfaces.
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -32,6 +33,29 @@ struct RenderArgs {
   std::vector<int> hide;
 };
 
+/// The render module, loaded on first use from the executable's directory (render.h: it is
+/// not linked, so the other commands do not load VTK's rendering libraries).
+const xsect::render::Api& render_api() {
+  static const xsect::render::Api* api = [] {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    const fs::path lib = (ec ? fs::path(".") : exe.parent_path()) / "libxsect_render.so";
+    void* h = ::dlopen(lib.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+      const char* e = ::dlerror();
+      throw xsect::InputError(lib.string(), std::nullopt, "", std::string("cannot load the render module: ") + (e ? e : "?"),
+                              "it is built beside the xsect executable (CMake target xsect_render)");
+    }
+    using Entry = const xsect::render::Api* (*)();
+    auto entry = reinterpret_cast<Entry>(::dlsym(h, "xsect_render_api_v1"));
+    if (!entry)
+      throw xsect::InputError(lib.string(), std::nullopt, "", "not an xsect render module (no xsect_render_api_v1)",
+                              "rebuild xsect and its render module together");
+    return entry();
+  }();
+  return *api;
+}
+
 // VTK 9.1 on Debian is an X11-only build: without a display, re-run this process under
 // xvfb-run (a virtual X server) so the command works headless, as users expect.
 void ensure_display() {
@@ -64,7 +88,7 @@ void ensure_display() {
 
 xsect::render::RenderOptions render_options(const RenderArgs& a) {
   xsect::render::RenderOptions opt;
-  opt.view = xsect::render::parse_view(a.view);
+  opt.view = render_api().parse_view(a.view);
   opt.width = a.width;
   opt.height = a.height;
   opt.opacity = a.opacity;
@@ -148,7 +172,7 @@ int run_stage(const RenderArgs& a) {
   st.hidden.assign(a.hide.begin(), a.hide.end());
   const bool is_label = st.color_by.rfind("label", 0) == 0;
   auto label_entry = [&](std::int32_t v) {
-    std::pair<std::array<double, 3>, std::string> e{xsect::render::category_color(v),
+    std::pair<std::array<double, 3>, std::string> e{render_api().category_color(v),
                                                     "label " + std::to_string(v)};
     if (v == 0) e = {{0.85, 0.85, 0.85}, "0"};
     if (secs)
@@ -163,7 +187,7 @@ int run_stage(const RenderArgs& a) {
   for (std::int32_t v : values) {
     xsect::render::StageStyle::Entry e;
     e.value = v;
-    e.color = xsect::render::category_color(v);
+    e.color = render_api().category_color(v);
     e.name = st.color_by + " " + std::to_string(v);
     if (is_label) {
       std::tie(e.color, e.name) = label_entry(v);
@@ -188,7 +212,7 @@ int run_stage(const RenderArgs& a) {
   }
   const xsect::render::RenderOptions opt = render_options(a);
   ensure_display();
-  xsect::render::render_stage_png(soup, st, a.sections ? &*secs : nullptr, opt, a.png);
+  render_api().render_stage_png(soup, st, a.sections ? &*secs : nullptr, opt, a.png);
   if (!xsect::cli::globals().quiet) std::printf("picture: %s\n", a.png.c_str());
   return 0;
 }
@@ -239,7 +263,7 @@ int run(const RenderArgs& a) {
   }
   const xsect::render::RenderOptions opt = render_options(a);
   ensure_display();
-  xsect::render::render_png(scene, a.sections ? &*secs : nullptr, opt, a.png);
+  render_api().render_png(scene, a.sections ? &*secs : nullptr, opt, a.png);
   if (!xsect::cli::globals().quiet) std::printf("picture: %s\n", a.png.c_str());
   return 0;
 }

@@ -390,3 +390,9 @@ void render_stage_png(const meshing::PolygonSoup& soup, const StageStyle& style,
 }
 
 }  // namespace xsect::render
+
+extern "C" const xsect::render::Api* xsect_render_api_v1() {
+  static const xsect::render::Api api{&xsect::render::parse_view, &xsect::render::render_png,
+                                      &xsect::render::render_stage_png, &xsect::render::category_color};
+  return &api;
+}

@@ -3,6 +3,11 @@
 /// sections drawn as outlines. VTK 9.1 on Debian renders through X11 only: without a
 /// display the caller must run under `xvfb-run -a` (the `xsect render` command re-runs
 /// itself that way when DISPLAY is unset).
+/// The module is a shared library, libxsect_render.so, that the xsect CLI loads at run
+/// time (dlopen) through `xsect_render_api_v1()` below, only for `xsect render`: linked into
+/// the executable, VTK's rendering stack (OpenGL, X11, FreeType, MPI: ~50 shared libraries)
+/// cost every xsect command ~60 ms CPU of start-up (docs/core-performance.md). Programs may
+/// also link it and call the functions directly (the tests do).
 #include <array>
 #include <string>
 #include <vector>
@@ -78,3 +83,16 @@ void render_stage_png(const meshing::PolygonSoup& soup, const StageStyle& style,
 std::array<double, 3> category_color(std::int64_t i);
 
 }  // namespace xsect::render
+
+namespace xsect::render {
+/// The entry points, as one table for a program that loads the module with dlopen.
+struct Api {
+  decltype(&xsect::render::parse_view) parse_view;
+  decltype(&xsect::render::render_png) render_png;
+  decltype(&xsect::render::render_stage_png) render_stage_png;
+  decltype(&xsect::render::category_color) category_color;
+};
+}  // namespace xsect::render
+
+/// The module's table (stable C name for dlsym; `_v1`: bump when Api changes).
+extern "C" const xsect::render::Api* xsect_render_api_v1();
