@@ -139,9 +139,11 @@ TEST(FairInterfaceMesh, JunctionCurveStaysSharedAndPlanarWhileItsCornersRound) {
     rim += on_rim;
   }
   EXPECT_EQ(rim, 16u);
-  const FairingResult r = fair_interface_mesh(m, s);
+  FairOptions no_remesh;
+  no_remesh.remesh = false;
+  const FairingResult r = fair_interface_mesh(m, s, no_remesh);
   expect_valid(r.mesh, nullptr);
-  EXPECT_EQ(r.mesh.triangles, m.triangles);  // light: connectivity unchanged
+  EXPECT_EQ(r.mesh.triangles, m.triangles);  // light without remeshing: connectivity unchanged
   bool rim_moved = false;
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (c[i].on_curve) {
@@ -471,6 +473,105 @@ TEST(FairInterfaceMesh, TargetThinHoldsTheVerticesOfAThinSlab) {
   EXPECT_TRUE(slab_moved);
 }
 
+/// The index of the vertex of `m` at p (exact compare), or -1.
+std::int32_t vertex_at(const InterfaceMesh& m, const Point3& p) {
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (m.vertices[i] == p) return static_cast<std::int32_t>(i);
+  return -1;
+}
+
+bool has_edge(const InterfaceMesh& m, std::int32_t a, std::int32_t b) {
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k)
+      if ((t[k] == a && t[(k + 1) % 3] == b) || (t[k] == b && t[(k + 1) % 3] == a)) return true;
+  return false;
+}
+
+// Remeshing (FairOptions::remesh, docs/fairing.md "Remeshing"). The stacked boxes with the
+// section z = 2 through label 1: every free vertex is an open cap (its interfaces are seen
+// by one section at most), which smoothing leaves where it is by default, so what changes
+// the triangles here is the remeshing alone. A top-face vertex of label 2 moved within its
+// plane makes slivers; remeshing must raise the minimum angle, stay valid and keep the
+// known-region vertices bit-identical; without it the sliver stays.
+TEST(FairInterfaceMesh, RemeshingRaisesTheMinimumAngleOfAKnownSliverKeepingFixedVertices) {
+  InterfaceMesh m = stacked_boxes();
+  const sections::SectionSet s = sections_through_boxes();
+  const std::int32_t v = vertex_at(m, {1, 1, 6});
+  ASSERT_GE(v, 0);
+  m.vertices[v] = {1.8, 1.0, 6};  // inside its star's convex hexagon: valid, but slivers
+  expect_valid(m, &s);
+  const double before = min_angle_stats(m).min_deg;
+  ASSERT_LT(before, 8.0);
+  const std::vector<VertexConstraint> c = classify_vertices(m, s);
+  FairOptions off;
+  off.remesh = false;
+  const FairingResult r0 = fair_interface_mesh(m, s, off);
+  EXPECT_EQ(r0.stats.angles_after.min_deg, before) << "without remeshing the sliver stays";
+  const FairingResult r = fair_interface_mesh(m, s);
+  expect_valid(r.mesh, &s);
+  EXPECT_GT(r.stats.edges_flipped + r.stats.edges_collapsed, 0u);
+  EXPECT_GT(r.stats.angles_after.min_deg, 2 * before)
+      << before << " -> " << r.stats.angles_after.min_deg;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (c[i].on_section) {
+      EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << i;
+    }
+  EXPECT_EQ(r.stats.angles_before.min_deg, before);
+  // Every label keeps its volume exactly: the sliver lies in the flat top face.
+  EXPECT_NEAR(volume(r.mesh, 2), volume(m, 2), 1e-9);
+  // Flips alone (no collapses) raise it too.
+  FairOptions flips_only;
+  flips_only.collapse_below_deg = 0;
+  const FairingResult rf = fair_interface_mesh(m, s, flips_only);
+  expect_valid(rf.mesh, &s);
+  EXPECT_EQ(rf.stats.edges_collapsed, 0u);
+  EXPECT_GT(rf.stats.edges_flipped, 0u);
+  EXPECT_GT(rf.stats.angles_after.min_deg, before);
+  EXPECT_EQ(rf.mesh.triangles.size(), m.triangles.size());
+}
+
+// A contour edge whose flip would raise the minimum angle is never flipped: the validator
+// requires contour edges as mesh edges. A 4 × 4 × 3 block of label 1 standing on the
+// section z = 0 (its bottom face lies in the plane, inside the known region): the contour
+// edge (0,1,0)-(0,2,0) between the bottom face and the wall x = 0 has both triangles on one
+// side of the plane (the side rule does not protect it); only "never an edge between two
+// vertices on a known region" does. The wall vertex above it is pulled down to make the wall
+// triangle a flat cap, and the normal limit is lifted so that the 90° crease may be flipped.
+TEST(FairInterfaceMesh, RemeshingNeverFlipsAContourEdge) {
+  InterfaceMesh m = voxel_mesh(4, 4, 3, [](int, int, int) { return Label(1); });
+  sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 5}});
+  sections::Section q;
+  q.id = "z0";
+  q.origin = {0, 0, 0};
+  q.known = std::vector<Polygon2WithHoles>{{{{-1, -1}, {5, -1}, {5, 5}, {-1, 5}}, {}}};
+  q.regions.push_back({1, {{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, {}}});
+  s.sections.push_back(q);
+  sections::validate_sections(s, "test");
+  const std::int32_t a = vertex_at(m, {0, 1, 0}), b = vertex_at(m, {0, 2, 0}), w = vertex_at(m, {0, 2, 1});
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  ASSERT_GE(w, 0);
+  ASSERT_TRUE(has_edge(m, a, b));
+  m.vertices[w] = {0, 1.5, 0.1};  // within its star's convex hexagon on the wall
+  expect_valid(m, &s);
+  const std::vector<VertexConstraint> c = classify_vertices(m, s);
+  ASSERT_TRUE(c[a].on_section && c[b].on_section);
+  FairOptions o;
+  o.collapse_below_deg = 0;  // flips only: the moved vertex stays
+  o.flip_max_normal_deg = 180;
+  const FairingResult r = fair_interface_mesh(m, s, o);
+  expect_valid(r.mesh, &s);
+  EXPECT_TRUE(has_edge(r.mesh, a, b)) << "the contour edge was flipped";
+  EXPECT_GT(r.stats.edges_flipped, 0u) << "other edges around the moved vertex are flipped";
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (c[i].on_section) {
+      EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << i;
+    }
+}
+
+// Remeshing on the phantom-like exact partition of a sphere is covered by
+// fair_reconstruction_test.cpp (every FairSphere case runs with the default remeshing).
+
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
   EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
   EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
@@ -523,6 +624,18 @@ TEST(FairCli, FairsAFolderAndTheResultValidatesWithItsSections) {
   const auto vt = test::run_cli("validate '" + (d / "out_t").string() + "' --sections '" +
                                 (d / "out_t" / "sections.json").string() + "'");
   EXPECT_EQ(vt.exit_code, 0) << vt.out << vt.err;
+  // Remeshing: on by default and recorded; --fair-remesh off switches it off.
+  EXPECT_EQ(rep["options"]["remesh"], true);
+  EXPECT_EQ(rep["options"]["flip_max_normal_deg"].get<double>(), 5.0);
+  EXPECT_TRUE(rep.at("mesh").contains("edges_flipped"));
+  EXPECT_TRUE(rep.at("mesh").contains("edges_collapsed"));
+  const auto ro = test::run_cli("fair '" + (d / "in").string() + "' -o '" + (d / "out_o").string() +
+                                "' --fair-remesh off -q");
+  ASSERT_EQ(ro.exit_code, 0) << ro.err;
+  const auto repo = nlohmann::json::parse(test::slurp(d / "out_o" / "fairing.json"));
+  EXPECT_EQ(repo["options"]["remesh"], false);
+  EXPECT_EQ(repo["mesh"]["edges_flipped"], 0);
+  EXPECT_EQ(test::run_cli("fair '" + (d / "in").string() + "' --fair-remesh maybe").exit_code, 2);
   const auto bad = test::run_cli("fair '" + (d / "in").string() + "' --fair medium");
   EXPECT_EQ(bad.exit_code, 2);
   fs::remove_all(d);

@@ -70,6 +70,35 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
   c->add_option("--fair-target-steps", opt.target_steps, "steps toward the target surface")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
+  c->add_option_function<std::string>(
+       "--fair-remesh", [&opt](const std::string& v) { opt.remesh = v == "on"; },
+       "remeshing: angle-improving edge flips inside interface patches and tangential relaxation "
+       "of free vertices, guarded (on|off; default on)")
+      ->check(CLI::IsMember({"on", "off"}));
+  c->add_option("--fair-flip-angle", opt.flip_max_normal_deg,
+                "remeshing: flip an edge only where its two triangles bend less than this (degrees)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  c->add_option("--fair-collapse-below", opt.collapse_below_deg,
+                "remeshing: collapse the shortest edge of triangles whose smallest angle is below this "
+                "(degrees; 0: no collapses)")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  c->add_option("--fair-collapse-short", opt.collapse_short_fraction,
+                "remeshing: an edge shorter than this fraction of the median edge length may be "
+                "collapsed whatever the displacement bound")
+      ->check(CLI::Range(0.0, 1e3))
+      ->capture_default_str();
+  c->add_option("--fair-collapse-angle", opt.collapse_max_normal_deg,
+                "remeshing: a collapse turns no triangle by more than this (degrees)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  c->add_option("--fair-remesh-before", opt.remesh_before,
+                "remeshing: also collapse and flip before the smoothing (true|false)")
+      ->capture_default_str();
+  c->add_option("--fair-relax-steps", opt.relax_steps, "remeshing: tangential relaxation steps")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
 }
 
 namespace {
@@ -102,10 +131,21 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"target_spacing_mm", st.target_spacing},
                     {"target_grid_voxels", st.target_grid_voxels},
                     {"target_thin", st.target_sigma > 0 ? opt.target_thin : 0},
-                    {"target_steps", st.target_sigma > 0 ? opt.target_steps : 0}};
+                    {"target_steps", st.target_sigma > 0 ? opt.target_steps : 0},
+                    {"remesh", st.remesh},
+                    {"flip_passes", st.remesh ? opt.flip_passes : 0},
+                    {"flip_max_normal_deg", st.remesh ? opt.flip_max_normal_deg : 0},
+                    {"relax_steps", st.remesh ? opt.relax_steps : 0},
+                    {"relax_factor", st.remesh ? opt.relax_factor : 0},
+                    {"collapse_below_deg", st.remesh ? opt.collapse_below_deg : 0},
+                    {"collapse_short_fraction", st.remesh ? opt.collapse_short_fraction : 0},
+                    {"collapse_max_normal_deg", st.remesh ? opt.collapse_max_normal_deg : 0},
+                    {"remesh_before", st.remesh && opt.remesh_before}};
   rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
                  {"vertices_out", st.vertices_out}, {"triangles_out", st.triangles_out},
-                 {"edges_split", st.edges_split}};
+                 {"edges_split", st.edges_split}, {"edges_flipped", st.edges_flipped},
+                 {"flips_undone", st.flips_undone}, {"edges_collapsed", st.edges_collapsed},
+                 {"collapses_undone", st.collapses_undone}};
   rep["vertices"] = {{"fixed_on_section", st.fixed_on_section}, {"fixed_corners", st.fixed_corners},
                      {"curve", st.curve_vertices}, {"box_face", st.box_face_vertices},
                      {"free", st.free_vertices}};
@@ -182,7 +222,7 @@ int run_fair(FairArgs a) {
   const fairing::FairingResult r = fairing::fair_interface_mesh(m, s, a.opt, stderr_progress());
   const fs::path out(a.outdir.empty() ? a.indir : a.outdir);
   fs::create_directories(out);
-  const std::vector<std::string> written = io::write_output_meshes(r.mesh, out.string(), formats, s.labels);
+  const std::vector<std::string> written = io::write_output_meshes(fairing::without_unused_vertices(r.mesh), out.string(), formats, s.labels);
   if (fs::weakly_canonical(out) != fs::weakly_canonical(fs::path(sections_path).parent_path()) ||
       fs::path(sections_path).filename() != "sections.json")
     sections::write_sections_json(s, (out / "sections.json").string());

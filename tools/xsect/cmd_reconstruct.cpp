@@ -74,7 +74,7 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   fair_opt.level = fairing::parse_fair_level(a.fair);
   const fairing::FairingResult faired =
       fairing::fair_interface_mesh(r.interfaces, used, fair_opt, stderr_progress());
-  const meshing::InterfaceMesh& out_mesh = faired.mesh;
+  const meshing::InterfaceMesh out_mesh = fairing::without_unused_vertices(faired.mesh);  // collapsed vertices dropped
 
   std::filesystem::create_directories(a.outdir);
   const std::vector<std::string> written =

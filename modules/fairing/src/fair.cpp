@@ -20,7 +20,9 @@ namespace {
 
 using meshing::InterfaceMesh;
 using meshing::Tri;
-constexpr double kPi = 3.14159265358979323846;
+using detail::EdgeUse;
+using detail::edge_uses;
+using detail::for_each_edge;
 /// The guard compares vertex indices (a vertex moved onto another is still two vertices, and
 /// the triangles through them must not touch), as before the guard shared the validator's
 /// predicate.
@@ -28,37 +30,6 @@ constexpr meshing::VertexIdentity kIdentity = meshing::VertexIdentity::index;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// One undirected edge occurrence: (lo, hi) and the triangle using it.
-struct EdgeUse {
-  std::int32_t lo, hi, tri;
-};
-
-/// All edge uses sorted by (lo, hi): runs of equal (lo, hi) are one edge.
-std::vector<EdgeUse> edge_uses(const std::vector<Tri>& t) {
-  std::vector<EdgeUse> e;
-  e.reserve(3 * t.size());
-  for (std::size_t i = 0; i < t.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t a = t[i][k], b = t[i][(k + 1) % 3];
-      e.push_back({std::min(a, b), std::max(a, b), static_cast<std::int32_t>(i)});
-    }
-  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.tri < y.tri;
-  });
-  return e;
-}
-
-/// Calls f(begin, end) for every run of uses of one edge.
-template <class F>
-void for_each_edge(const std::vector<EdgeUse>& e, F f) {
-  for (std::size_t i = 0; i < e.size();) {
-    std::size_t j = i + 1;
-    while (j < e.size() && e[j].lo == e[i].lo && e[j].hi == e[i].hi) ++j;
-    f(i, j);
-    i = j;
-  }
 }
 
 Box3 box_for(const InterfaceMesh& m, const sections::SectionSet& s) {
@@ -461,6 +432,25 @@ std::vector<VertexConstraint> classify_vertices(const InterfaceMesh& m,
   return classify(m, s).c;
 }
 
+InterfaceMesh without_unused_vertices(const InterfaceMesh& m) {
+  std::vector<std::int32_t> index(m.vertices.size(), -1);
+  for (const Tri& q : m.triangles)
+    for (std::int32_t x : q) index[x] = 0;
+  InterfaceMesh out;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (index[i] == 0) {
+      index[i] = static_cast<std::int32_t>(out.vertices.size());
+      out.vertices.push_back(m.vertices[i]);
+    }
+  out.triangles = m.triangles;
+  for (Tri& q : out.triangles)
+    for (std::int32_t& x : q) x = index[x];
+  out.label_front = m.label_front;
+  out.label_back = m.label_back;
+  out.owner = m.owner;
+  return out;
+}
+
 double roughness(const InterfaceMesh& m) {
   const std::vector<EdgeUse> e = edge_uses(m.triangles);
   auto normal = [&](std::int32_t t) {
@@ -489,16 +479,8 @@ MinAngleStats min_angle_stats(const InterfaceMesh& m) {
   if (m.triangles.empty()) return st;
   std::vector<double> a;
   a.reserve(m.triangles.size());
-  auto angle = [](const Point3& o, const Point3& p, const Point3& q) {
-    const Point3 u = p - o, v = q - o;
-    return std::atan2(norm(cross(u, v)), dot(u, v)) * 180.0 / kPi;
-  };
-  for (const Tri& t : m.triangles) {
-    const Point3& p = m.vertices[t[0]];
-    const Point3& q = m.vertices[t[1]];
-    const Point3& r = m.vertices[t[2]];
-    a.push_back(std::min({angle(p, q, r), angle(q, r, p), angle(r, p, q)}));
-  }
+  for (const Tri& t : m.triangles)
+    a.push_back(detail::triangle_min_angle_deg(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]));
   std::sort(a.begin(), a.end());
   const std::size_t n = a.size();
   auto rank = [&](double f) {  // nearest rank: the ceil(f n)-th smallest
@@ -547,21 +529,50 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::vector<std::int8_t> side0;
     side0.reserve(V * S);
     for (const auto& p : m.vertices) detail::section_sides(p, s, side0);
+    // Remeshing (FairOptions::remesh): collapses and flips after the smoothing (and before
+    // it with remesh_before). Neither moves a vertex that stays, and neither changes a
+    // junction curve, so the classification stays exact (a collapsed vertex is unused).
+    st.remesh = opt.remesh;
     std::vector<std::int32_t> start, nb;
-    vertex_neighbours(V, m.triangles, start, nb);
     // triangles around each vertex (CSR)
     std::vector<std::int32_t> tstart(V + 1, 0), tv(3 * m.triangles.size());
-    for (const Tri& q : m.triangles)
-      for (int k = 0; k < 3; ++k) ++tstart[q[k] + 1];
-    for (std::size_t i = 0; i < V; ++i) tstart[i + 1] += tstart[i];
-    {
+    auto build_adjacency = [&] {
+      vertex_neighbours(V, m.triangles, start, nb);
+      std::fill(tstart.begin(), tstart.end(), 0);
+      for (const Tri& q : m.triangles)
+        for (int k = 0; k < 3; ++k) ++tstart[q[k] + 1];
+      for (std::size_t i = 0; i < V; ++i) tstart[i + 1] += tstart[i];
       std::vector<std::int32_t> fill(tstart.begin(), tstart.end() - 1);
       for (std::size_t t = 0; t < m.triangles.size(); ++t)
         for (int k = 0; k < 3; ++k) tv[fill[m.triangles[t][k]]++] = static_cast<std::int32_t>(t);
-    }
+    };
+    build_adjacency();
 
     // Displacement bound (FairOptions::max_move_fraction) around the start position.
     const std::vector<MoveBall> ball = move_balls(m, s, cl, tstart, tv, opt);
+    // A collapse removes vertex i: the new fan must still meet i's allowed ball (the surface
+    // stays within the bound where i was).
+    auto in_ball = [&](std::int32_t i, const std::vector<Tri>& fan) {
+      if (ball[i].radius < 0) return true;
+      for (const Tri& q : fan)
+        if (detail::point_triangle_distance(ball[i].centre, m.vertices[q[0]], m.vertices[q[1]], m.vertices[q[2]]) <=
+            ball[i].radius)
+          return true;
+      return false;
+    };
+    auto flip_stage = [&] {
+      const auto tf = std::chrono::steady_clock::now();
+      if (opt.collapse_below_deg > 0)
+        st.edges_collapsed += detail::collapse_edges(m, cl.c, side0, S, in_ball, opt.collapse_below_deg,
+                                                     opt.collapse_short_fraction, opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone);
+      st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
+                                             &st.flips_undone);
+      st.seconds_remesh += seconds_since(tf);
+    };
+    if (opt.remesh && opt.remesh_before) {
+      flip_stage();
+      build_adjacency();
+    }
     const std::vector<Point3> start_pos = m.vertices;
     st.max_move_fraction = opt.max_move_fraction;
     st.curvature_allowance = opt.max_move_fraction > 0 ? opt.curvature_allowance : 0;
@@ -628,12 +639,22 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     }
     // Taubin pairs, the target steps, then (keep_volume) correction-only steps that take up
     // what the bound and the guard held back.
+    // With remeshing, between the target steps and the volume-only steps: flips, the
+    // tangential relaxation steps, flips again.
     const int smooth_steps = 2 * st.iterations;
     const int target_steps = field ? opt.target_steps : 0;
-    const int steps = smooth_steps + target_steps + (opt.keep_volume ? opt.volume_steps : 0);
-    for (int step = 0; step < steps; ++step) {
+    const int relax_begin = smooth_steps + target_steps;
+    const int relax_end = relax_begin + (opt.remesh ? opt.relax_steps : 0);
+    const int steps = relax_end + (opt.keep_volume ? opt.volume_steps : 0);
+    for (int step = 0; step <= steps; ++step) {
+      if (opt.remesh && (step == relax_begin || step == relax_end)) {
+        flip_stage();
+        build_adjacency();
+      }
+      if (step == steps) break;
       progress("fair-smooth", static_cast<double>(step) / steps);
-      const bool to_target = step >= smooth_steps && step < smooth_steps + target_steps;
+      const bool to_target = step >= smooth_steps && step < relax_begin;
+      const bool relax = step >= relax_begin && step < relax_end;
       const double f = step >= smooth_steps ? 0.0 : step % 2 == 0 ? opt.lambda : opt.mu;
       std::vector<std::int32_t> moving;
       for (std::size_t i = 0; i < V; ++i) {
@@ -651,6 +672,36 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           target = (1.0 / n) * target;
         }
         Point3 di = f * (target - m.vertices[i]);
+        if (relax) {
+          // Tangential relaxation: toward the area-weighted centroid of the vertex's
+          // triangles, within its tangent plane (normal: area-weighted, oriented by the
+          // labels); a junction-curve vertex along its curve (toward the midpoint of its two
+          // curve neighbours, projected on the chord between them).
+          di = {0, 0, 0};
+          if (c.on_curve) {
+            const Point3 q0 = m.vertices[cl.curve_nb[i][0]], q1 = m.vertices[cl.curve_nb[i][1]];
+            const Point3 tg = q1 - q0;
+            const double tl2 = dot(tg, tg);
+            if (tl2 > 0) di = (opt.relax_factor * dot(0.5 * (q0 + q1) - m.vertices[i], tg) / tl2) * tg;
+          } else {
+            Point3 cen{0, 0, 0}, n{0, 0, 0};
+            double area = 0;
+            const meshing::Label lo = std::min(m.label_front[tv[tstart[i]]], m.label_back[tv[tstart[i]]]);
+            for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
+              const Tri& q = m.triangles[tv[k]];
+              const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
+              const double ar = norm(tn);
+              cen = cen + (ar / 3) * (m.vertices[q[0]] + m.vertices[q[1]] + m.vertices[q[2]]);
+              area += ar;
+              n = m.label_back[tv[k]] == lo ? n + tn : n - tn;
+            }
+            const double nl2 = dot(n, n);
+            if (area > 0 && nl2 > 0) {
+              const Point3 w = (1.0 / area) * cen - m.vertices[i];
+              di = opt.relax_factor * (w - (dot(w, n) / nl2) * n);
+            }
+          }
+        }
         if (to_target) {
           // Along the vertex normal (area-weighted, from the pair's smaller label into the
           // larger) onto the zero of the smoothed indicators' difference.
@@ -692,7 +743,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         if (!c.on_curve) allowed[i] = a;
         d[i] = di;
       }
-      if (opt.keep_volume) {
+      if (opt.keep_volume && !relax) {  // tangential steps keep the volume to first order
         const std::vector<Point3> corr = keeper.correction(m.vertices, m, d, allowed);
         for (std::size_t i = 0; i < V; ++i) d[i] = d[i] + corr[i];
       }
@@ -774,13 +825,19 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     }
   }
   double sum = 0;
+  std::vector<char> used(m.vertices.size(), 0);  // a vertex removed by a collapse is unused
+  for (const Tri& q : m.triangles)
+    for (std::int32_t x : q) used[x] = 1;
+  std::size_t counted = 0;
   for (std::size_t i = 0; i < in.vertices.size(); ++i) {
+    if (!used[i]) continue;
     const double mv = norm(m.vertices[i] - in.vertices[i]);
     st.max_move_mm = std::max(st.max_move_mm, mv);
     sum += mv;
+    ++counted;
   }
-  st.mean_move_mm = in.vertices.empty() ? 0 : sum / static_cast<double>(in.vertices.size());
-  st.vertices_out = m.vertices.size();
+  st.mean_move_mm = counted ? sum / static_cast<double>(counted) : 0;
+  st.vertices_out = static_cast<std::size_t>(std::count(used.begin(), used.end(), 1));  // collapsed ones not counted
   st.triangles_out = m.triangles.size();
   st.roughness_after = roughness(m);
   st.angles_after = min_angle_stats(m);

@@ -5,17 +5,80 @@
 //  - volume.cpp (Eigen): the per-label volume correction of the smoothing steps.
 // The validity guard (degenerate / improperly intersecting triangles among those that moved)
 // is meshing::find_soup_defects_of, the validator's predicate.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <utility>
 #include <vector>
 
+#include "xsect/fairing/fair.h"
 #include "xsect/meshing/interface_mesh.h"
 #include "xsect/meshing/voxel_grid.h"
 #include "xsect/sections/section_set.h"
 
 namespace xsect::fairing::detail {
+
+/// One undirected edge occurrence: (lo, hi) and the triangle using it.
+struct EdgeUse {
+  std::int32_t lo, hi, tri;
+};
+
+/// All edge uses sorted by (lo, hi): runs of equal (lo, hi) are one edge.
+inline std::vector<EdgeUse> edge_uses(const std::vector<meshing::Tri>& t) {
+  std::vector<EdgeUse> e;
+  e.reserve(3 * t.size());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t a = t[i][k], b = t[i][(k + 1) % 3];
+      e.push_back({std::min(a, b), std::max(a, b), static_cast<std::int32_t>(i)});
+    }
+  std::sort(e.begin(), e.end(), [](const EdgeUse& x, const EdgeUse& y) {
+    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.tri < y.tri;
+  });
+  return e;
+}
+
+/// Distance from p to triangle (a, b, c) (doubles: a step bound, not a decision).
+inline double point_triangle_distance(const Point3& p, const Point3& a, const Point3& b, const Point3& c) {
+  const Point3 n = cross(b - a, c - a);
+  const double nn = dot(n, n);
+  auto seg = [&](const Point3& x, const Point3& y) {
+    const Point3 d = y - x;
+    const double l2 = dot(d, d);
+    const double t = l2 > 0 ? std::clamp(dot(p - x, d) / l2, 0.0, 1.0) : 0.0;
+    return norm(p - (x + t * d));
+  };
+  if (nn > 0) {
+    const Point3 q = p - (dot(p - a, n) / nn) * n;  // projection on the plane
+    if (dot(cross(b - a, q - a), n) >= 0 && dot(cross(c - b, q - b), n) >= 0 && dot(cross(a - c, q - c), n) >= 0)
+      return std::abs(dot(p - a, n)) / std::sqrt(nn);
+  }
+  return std::min({seg(a, b), seg(b, c), seg(c, a)});
+}
+
+/// The smallest angle of triangle (p, q, r) in degrees (doubles: a quality measure).
+inline double triangle_min_angle_deg(const Point3& p, const Point3& q, const Point3& r) {
+  auto angle = [](const Point3& o, const Point3& a, const Point3& b) {
+    const Point3 u = a - o, v = b - o;
+    return std::atan2(norm(cross(u, v)), dot(u, v)) * (180.0 / 3.14159265358979323846);
+  };
+  return std::min({angle(p, q, r), angle(q, r, p), angle(r, p, q)});
+}
+
+/// Calls f(begin, end) for every run of uses of one edge.
+template <class F>
+void for_each_edge(const std::vector<EdgeUse>& e, F f) {
+  for (std::size_t i = 0; i < e.size();) {
+    std::size_t j = i + 1;
+    while (j < e.size() && e[j].lo == e[i].lo && e[j].hi == e[i].hi) ++j;
+    f(i, j);
+    i = j;
+  }
+}
+
 
 /// Per vertex: may the exact point it was rounded from lie on the closed known region of
 /// some section (see classify_vertices in fair.h)? The point is taken as the box
@@ -79,5 +142,36 @@ class SmoothedIndicators {
   std::vector<meshing::Label> labels_;
   std::vector<Field> fields_;
 };
+
+
+/// Edge flips of the remeshing (remesh.cpp, fair.h FairOptions::remesh): up to `passes`
+/// passes; each flips, worst first, independent edges inside one interface patch whose flip
+/// raises the smaller minimum angle of their two triangles (both pairs bending less than
+/// `max_normal_deg`), never an edge with both ends on a section's known region, a box edge,
+/// or a quad with vertices on both sides of a section plane (`side0`: V × S exact sides); a
+/// coplanar quad must be strictly convex. The pass's new triangles are checked with the
+/// validator's predicate (meshing::find_soup_defects_of); flips in a defect are undone until
+/// none is left, so a valid mesh stays valid. Vertices are never moved. Returns the flips
+/// kept; `undone` (optional) counts those taken back. Cost per pass: O(T log T) + the check.
+std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
+                       const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
+                       int passes, std::size_t* undone);
+
+/// Short-edge collapses of the remeshing (remesh.cpp): up to `passes` passes; each collapses,
+/// worst first, independent shortest edges (u, w) of triangles whose smallest angle is below
+/// `below_deg`, u removed and its triangles given to w, which keeps its position: only when
+/// u is free (not fixed, not on a junction curve or a box face, on no section plane), a
+/// manifold vertex of one patch, the link condition holds (u and w share exactly the two
+/// vertices opposite their edge), no section plane separates two vertices of u's star,
+/// |u − w| ≤ `short_fraction` × the median edge length or `may_replace(u, fan)` (the
+/// displacement bound: the new fan meets u's allowed ball), no new triangle lies on a box
+/// face or turns more than `max_normal_deg` from the one it replaces, and the new fan has
+/// fewer triangles below `below_deg` than the star and a smallest angle not below the star's. Guarded like flip_edges. The removed vertex
+/// stays in `m.vertices`, referenced by no triangle; triangles are renumbered.
+std::size_t collapse_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
+                           const std::vector<std::int8_t>& side0, std::size_t S,
+                           const std::function<bool(std::int32_t, const std::vector<meshing::Tri>&)>& may_replace,
+                           double below_deg, double short_fraction, double max_normal_deg, int passes,
+                           std::size_t* undone);
 
 }  // namespace xsect::fairing::detail

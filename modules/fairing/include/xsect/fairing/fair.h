@@ -107,6 +107,42 @@ struct FairOptions {
   /// partition has it) stays where it is in every step (thin labels: smoothing them only
   /// lost accuracy on the frog, docs/fairing.md). 0: no such gate.
   double target_thin = 0;
+  /// Remeshing (docs/fairing.md "Remeshing"; `--fair-remesh on|off`, on by default), after
+  /// the smoothing and target steps, before the volume-only steps:
+  ///  1. short-edge collapses (collapse_*): the shortest edge (u, w) of a triangle whose
+  ///     smallest angle is below collapse_below_deg; u (free, off every box face and
+  ///     section plane, inside one patch) is removed, w keeps its position;
+  ///  2. edge flips that raise the smaller minimum angle of the two triangles of an edge
+  ///     inside one interface patch (two triangles, one label pair, one box face or none;
+  ///     never a junction-curve edge, an edge between two vertices on a section's known
+  ///     region — a contour edge may be one —, a box edge, a quad across a section plane;
+  ///     a coplanar quad must be strictly convex);
+  ///  3. (opt-in, relax_steps) tangential relaxation steps — a free vertex moves relax_factor
+  ///     of the way to the area-weighted centroid of its triangles within its tangent plane,
+  ///     a junction-curve vertex along its curve — bounded and guarded as the Taubin steps,
+  ///     then 1–2 again.
+  /// No fixed, corner, curve or box-face vertex is moved or removed; every batch of
+  /// collapses or flips is checked by the validator's predicate and undone where it fails.
+  /// Not for level none.
+  bool remesh = true;
+  int flip_passes = 8;            ///< flip passes per flip stage (each pass: independent flips)
+  double flip_max_normal_deg = 5;  ///< flip only where both the old and the new pair bend less
+  int relax_steps = 0;  ///< opt-in: 3 steps lowered the parallel phantom's Dice (docs/fairing.md)
+  double relax_factor = 0.5;
+  /// Short-edge collapses before each flip stage: the shortest edge of a triangle whose
+  /// smallest angle is below collapse_below_deg, when one end is free (internal.h
+  /// collapse_edges: guarded, bounded, link condition); 0: none. The removed vertex stays in
+  /// FairingResult::mesh.vertices, referenced by no triangle (input indices are kept).
+  double collapse_below_deg = 10;
+  /// A collapsed edge shorter than collapse_short_fraction × the median edge length may go
+  /// whatever the displacement bound (the surface moves by less than the edge's length and
+  /// every replaced triangle turns by at most flip_max_normal_deg); a longer one only when the
+  /// new fan meets the removed vertex's allowed ball.
+  double collapse_short_fraction = 1;
+  double collapse_max_normal_deg = 20;  ///< a collapse turns no replaced triangle more than this
+  /// Also collapse and flip once before the smoothing (the umbrella steps then see the new
+  /// neighbourhoods). Off: measured worse on the orthogonal and fan phantoms (docs/fairing.md).
+  bool remesh_before = false;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
@@ -155,6 +191,11 @@ struct FairingStats {
   std::size_t fixed_on_section = 0, fixed_corners = 0, curve_vertices = 0,
               box_face_vertices = 0, free_vertices = 0;
   std::size_t edges_split = 0;
+  bool remesh = false;            ///< remeshing used (FairOptions::remesh)
+  std::size_t edges_flipped = 0;  ///< flips kept (all flip stages)
+  std::size_t flips_undone = 0;   ///< flips taken back by the validity guard
+  std::size_t edges_collapsed = 0;   ///< collapses kept (vertices removed)
+  std::size_t collapses_undone = 0;  ///< collapses taken back by the validity guard
   std::size_t steps_halved = 0;   ///< vertex steps halved by the validity guard
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
   double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
@@ -173,7 +214,9 @@ struct FairingStats {
 };
 
 struct FairingResult {
-  meshing::InterfaceMesh mesh;  ///< vertices 0..V-1 are the input vertices (maybe moved)
+  /// Vertices 0..V-1 are the input vertices (maybe moved); a vertex removed by a collapse
+  /// stays, referenced by no triangle.
+  meshing::InterfaceMesh mesh;
   FairingStats stats;
 };
 
@@ -184,11 +227,17 @@ struct FairingResult {
 ///      every vertex with a fixed constraint keeps its exact double coordinates.
 /// Cost: per step O(V + T) for the Laplacian plus a box_intersection_d pass of the moved
 /// triangles against all (O(T log T + pairs·exact predicate)); `iterations`×2 steps.
-/// Limitations: uniform (umbrella) weights; 'full' splits edges but does not flip or
-/// collapse; the guard undoes steps, so a tight spot can stay jagged.
+/// Limitations: uniform (umbrella) weights; remeshing flips and collapses only inside one
+/// interface patch and never touches a sliver whose vertices are all fixed (the exact
+/// partition's slivers at junction curves and contours stay); the guard undoes steps, so a
+/// tight spot can stay jagged.
 FairingResult fair_interface_mesh(const meshing::InterfaceMesh& m,
                                   const sections::SectionSet& sections_used,
                                   const FairOptions& opt = {}, const Progress& progress = {});
+
+/// `m` without the vertices no triangle uses (those a collapse removed), the others in their
+/// order: what the CLI writes. O(V + T).
+meshing::InterfaceMesh without_unused_vertices(const meshing::InterfaceMesh& m);
 
 /// Roughness of a mesh: mean over smooth edges (exactly two incident triangles with the
 /// same label pair) of the squared angle (rad²) between the two triangles' normals, both
