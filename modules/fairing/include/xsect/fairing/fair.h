@@ -13,6 +13,9 @@
 ///    then undone (exact predicates on the double coordinates).
 ///  - accuracy: a free vertex never moves farther from the exact partition than the data
 ///    leave open (FairOptions::max_move_fraction), whatever the iteration count.
+///  - remeshing (FairOptions::remesh, on by default): after smoothing, guarded collapses of
+///    slivers' short edges and angle-raising flips inside interface patches; no fixed, corner,
+///    curve or box-face vertex is moved or removed, no contour edge is flipped.
 ///  - opt-in target surface (FairOptions::target_sigma): after smoothing, free vertices move
 ///    along their normals onto the zero of the exact partition's Gaussian-smoothed label
 ///    indicators, under the same bound, volume correction and guard.
