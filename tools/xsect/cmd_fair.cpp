@@ -85,8 +85,13 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
   c->add_option("--fair-collapse-short", opt.collapse_short_fraction,
-                "remeshing: an edge shorter than this fraction of the median edge length may be "
-                "collapsed whatever the displacement bound")
+                "remeshing: an edge shorter than this fraction of the median edge length gets "
+                "--fair-collapse-slack beyond the displacement bound")
+      ->check(CLI::Range(0.0, 1e3))
+      ->capture_default_str();
+  c->add_option("--fair-collapse-slack", opt.collapse_slack_fraction,
+                "remeshing: a short edge's collapse may move the surface this fraction of the edge's "
+                "length beyond the displacement bound")
       ->check(CLI::Range(0.0, 1e3))
       ->capture_default_str();
   c->add_option("--fair-collapse-angle", opt.collapse_max_normal_deg,
@@ -139,6 +144,7 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"relax_factor", st.remesh ? opt.relax_factor : 0},
                     {"collapse_below_deg", st.remesh ? opt.collapse_below_deg : 0},
                     {"collapse_short_fraction", st.remesh ? opt.collapse_short_fraction : 0},
+                    {"collapse_slack_fraction", st.remesh ? opt.collapse_slack_fraction : 0},
                     {"collapse_max_normal_deg", st.remesh ? opt.collapse_max_normal_deg : 0},
                     {"remesh_before", st.remesh && opt.remesh_before}};
   rep["mesh"] = {{"vertices_in", st.vertices_in}, {"triangles_in", st.triangles_in},
@@ -174,10 +180,10 @@ std::string fairing_summary(const fairing::FairingStats& st) {
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 "fair %s: %zu vertices moved up to %.3g mm, roughness %.4g -> %.4g, median "
-                "min-angle %.1f -> %.1f deg",
+                "min-angle %.1f -> %.1f deg, remesh: %zu collapses, %zu flips",
                 fairing::to_string(st.level).c_str(), st.vertices_in, st.max_move_mm,
                 st.roughness_before, st.roughness_after, st.angles_before.median_deg,
-                st.angles_after.median_deg);
+                st.angles_after.median_deg, st.edges_collapsed, st.edges_flipped);
   return buf;
 }
 

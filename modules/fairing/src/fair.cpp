@@ -550,13 +550,13 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
 
     // Displacement bound (FairOptions::max_move_fraction) around the start position.
     const std::vector<MoveBall> ball = move_balls(m, s, cl, tstart, tv, opt);
-    // A collapse removes vertex i: the new fan must still meet i's allowed ball (the surface
-    // stays within the bound where i was).
-    auto in_ball = [&](std::int32_t i, const std::vector<Tri>& fan) {
+    // A collapse removes vertex i: the new fan must still come within i's allowed ball, +
+    // `slack` (the surface stays within the bound where i was, up to a part of a short edge).
+    auto in_ball = [&](std::int32_t i, const std::vector<Tri>& fan, double slack) {
       if (ball[i].radius < 0) return true;
       for (const Tri& q : fan)
         if (detail::point_triangle_distance(ball[i].centre, m.vertices[q[0]], m.vertices[q[1]], m.vertices[q[2]]) <=
-            ball[i].radius)
+            ball[i].radius + slack)
           return true;
       return false;
     };
@@ -564,7 +564,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       const auto tf = std::chrono::steady_clock::now();
       if (opt.collapse_below_deg > 0)
         st.edges_collapsed += detail::collapse_edges(m, cl.c, side0, S, in_ball, opt.collapse_below_deg,
-                                                     opt.collapse_short_fraction, opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone);
+                                                     opt.collapse_short_fraction, opt.collapse_slack_fraction,
+                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone);
       st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
                                              &st.flips_undone);
       st.seconds_remesh += seconds_since(tf);

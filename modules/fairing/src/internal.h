@@ -163,15 +163,17 @@ std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstr
 /// u is free (not fixed, not on a junction curve or a box face, on no section plane), a
 /// manifold vertex of one patch, the link condition holds (u and w share exactly the two
 /// vertices opposite their edge), no section plane separates two vertices of u's star,
-/// |u − w| ≤ `short_fraction` × the median edge length or `may_replace(u, fan)` (the
-/// displacement bound: the new fan meets u's allowed ball), no new triangle lies on a box
+/// `may_replace(u, fan, slack)` (the displacement bound: the new fan comes within u's allowed
+/// ball's radius + slack of its centre; slack = `slack_fraction` × |u − w| when |u − w| ≤
+/// `short_fraction` × the median edge length, else 0), no new triangle lies on a box
 /// face or turns more than `max_normal_deg` from the one it replaces, and the new fan has
 /// fewer triangles below `below_deg` than the star and a smallest angle not below the star's. Guarded like flip_edges. The removed vertex
 /// stays in `m.vertices`, referenced by no triangle; triangles are renumbered.
 std::size_t collapse_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                            const std::vector<std::int8_t>& side0, std::size_t S,
-                           const std::function<bool(std::int32_t, const std::vector<meshing::Tri>&)>& may_replace,
-                           double below_deg, double short_fraction, double max_normal_deg, int passes,
+                           const std::function<bool(std::int32_t, const std::vector<meshing::Tri>&, double)>& may_replace,
+                           double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
+                           int passes,
                            std::size_t* undone);
 
 }  // namespace xsect::fairing::detail

@@ -198,8 +198,9 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
 
 std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                            const std::vector<std::int8_t>& side0, std::size_t S,
-                           const std::function<bool(std::int32_t, const std::vector<Tri>&)>& may_replace,
-                           double below_deg, double short_fraction, double max_normal_deg, int passes,
+                           const std::function<bool(std::int32_t, const std::vector<Tri>&, double)>& may_replace,
+                           double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
+                           int passes,
                            std::size_t* undone) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
@@ -357,11 +358,15 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
           if (x == u) x = w;
         fan.push_back(nq);
       }
-      // The bound: a short edge (below short_fraction × the median edge length) may always
-      // go (the surface moves by less than its length there); a longer one only when the new
-      // fan still meets u's allowed ball.
+      // The bound: the new fan must come within u's allowed ball (radius r) plus, for an
+      // edge shorter than short_fraction × the median edge length, slack_fraction × |u − w|:
+      // where the surface moves by a small part of a short edge (a needle's tip in its
+      // neighbours' surface) the collapse may go even with r = 0 (an open cap), but not where
+      // it cuts a crease or a corner (a flat cap's corner, a prism's edge: the fan passes far
+      // from u).
       const Point3 uw = v[w] - v[u];
-      if (!(dot(uw, uw) <= short2) && !may_replace(u, fan)) continue;
+      const double slack = dot(uw, uw) <= short2 ? slack_fraction * std::sqrt(dot(uw, uw)) : 0.0;
+      if (!may_replace(u, fan, slack)) continue;
       Applied a{u, star, {}};
       for (std::int32_t t : star) {
         a.old.push_back(m.triangles[t]);

@@ -137,11 +137,13 @@ struct FairOptions {
   /// collapse_edges: guarded, bounded, link condition); 0: none. The removed vertex stays in
   /// FairingResult::mesh.vertices, referenced by no triangle (input indices are kept).
   double collapse_below_deg = 10;
-  /// A collapsed edge shorter than collapse_short_fraction × the median edge length may go
-  /// whatever the displacement bound (the surface moves by less than the edge's length and
-  /// every replaced triangle turns by at most flip_max_normal_deg); a longer one only when the
-  /// new fan meets the removed vertex's allowed ball.
+  /// The displacement bound of a collapse: the new fan must come within the removed vertex
+  /// u's allowed ball (radius r) + collapse_slack_fraction × |u − w| when the edge is shorter
+  /// than collapse_short_fraction × the median edge length (+ 0 otherwise): a needle's tip
+  /// lying in its neighbours' surface may go even where r = 0, a corner or crease cut off
+  /// may not.
   double collapse_short_fraction = 1;
+  double collapse_slack_fraction = 0.5;
   double collapse_max_normal_deg = 20;  ///< a collapse turns no replaced triangle more than this
   /// Also collapse and flip once before the smoothing (the umbrella steps then see the new
   /// neighbourhoods). Off: measured worse on the orthogonal and fan phantoms (docs/fairing.md).
