@@ -164,7 +164,8 @@ TEST(ConvexPolyhedron, ClipSplitsTheBoxIntoTwoValidPartsOfExactVolume) {
 TEST(ConvexPolyhedron, VertexSideFromPlaneDeterminantsAgreesWithTheExactPoint) {
   // Random planes with double coefficients (rational canonical forms of many digits), and
   // test planes through the vertex (a 4th plane through it: on) or within 1e-15 of it (the
-  // interval filter fails and the integer determinants decide).
+  // interval filter fails and the integer determinants decide; for our three-plane points
+  // the scaled intervals of their cached homogeneous coordinates decide first).
   PlaneTable t;
   test::Lcg rnd{12345};
   int on = 0, neg = 0, pos = 0;
@@ -181,7 +182,9 @@ TEST(ConvexPolyhedron, VertexSideFromPlaneDeterminantsAgreesWithTheExactPoint) {
     // A plane through v (a combination of two defining planes), then shifted by +-1e-15.
     const K::Vector_3 n = pl[0].orthogonal_vector() * FT(rnd()) + pl[1].orthogonal_vector() * FT(rnd());
     const FT d0 = -(n * (*v - CGAL::ORIGIN));
-    for (const FT& shift : {FT(0), FT(1e-15), FT(-1e-15), FT(rnd())}) {
+    // (1e-15: decided by the tight filter on the cached homogeneous coordinates once they
+    // exist; 1e-40: below its resolution too, decided by the integer products.)
+    for (const FT& shift : {FT(0), FT(1e-15), FT(-1e-15), FT(1e-40), FT(-1e-40), FT(rnd())}) {
       const K::Plane_3 test(n.x(), n.y(), n.z(), d0 + shift);
       const OrientedPlane h = t.intern(test);
       for (const OrientedPlane o : {h, OrientedPlane{h.id, !h.flip}}) {
