@@ -125,7 +125,10 @@ class KeyFilter {
     words_.assign(bits / 64, 0);
     mask_ = bits - 1;
   }
-  void insert(std::uint64_t k) { words_[(k & mask_) >> 6] |= std::uint64_t(1) << (k & 63); }
+  /// Safe from several threads at once (an atomic OR: the result is the same set).
+  void insert(std::uint64_t k) {
+    __atomic_fetch_or(&words_[(k & mask_) >> 6], std::uint64_t(1) << (k & 63), __ATOMIC_RELAXED);
+  }
   bool has(std::uint64_t k) const { return words_[(k & mask_) >> 6] >> (k & 63) & 1; }
 
  private:
@@ -156,7 +159,8 @@ class TouchGrid {
     range(b, a, c);
     for (int m = 0; m < 8; ++m) {  // corners of [a, c + 1) with alternating signs
       const int i = m & 1 ? c[0] + 1 : a[0], j = m & 2 ? c[1] + 1 : a[1], k = m & 4 ? c[2] + 1 : a[2];
-      at(i, j, k) += (__builtin_popcount(unsigned(m)) & 1) ? -1 : 1;
+      // Atomic: boxes are marked from several threads (sums commute: the same grid).
+      __atomic_fetch_add(&at(i, j, k), (__builtin_popcount(unsigned(m)) & 1) ? -1 : 1, __ATOMIC_RELAXED);
     }
   }
   /// After the last mark: coverage -> marked (0/1) -> prefix sums over [0, i) x [0, j) x [0, k).
@@ -211,10 +215,23 @@ class TouchGrid {
   }
 };
 
+/// Runs body(lo, hi, block) over [0, n) in blocks of a fixed size on `threads` threads;
+/// the blocks do not depend on `threads`, so per-block results are deterministic.
+template <class F>
+std::size_t for_blocks(std::size_t n, int threads, F&& body) {
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t nb = (n + kBlock - 1) / kBlock;
+  parallel_for(nb, threads, [&](std::size_t b) { body(b * kBlock, std::min(n, (b + 1) * kBlock), b); });
+  return nb;
+}
+
 /// Candidate pairs, sorted by (a, b, fa, fb), duplicates removed. `domain` holds every cell.
 /// Cost: one pass over the cells' bounding boxes (TouchGrid), then owner keys and faces of
 /// the unchecked cells and of the checked cells that touch one, a sweep per face group.
-std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const CGAL::Bbox_3& domain) {
+/// The per-cell work and the sweeps run on `threads` threads (fixed blocks; the entries
+/// are sorted before use, so the pairs do not depend on `threads`).
+std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const CGAL::Bbox_3& domain,
+                                  int threads) {
   // Only groups (plane, owner, label, face size) holding a face of an unchecked cell can
   // give a new pair: index those alone. Keys are hashed to 64 bits: a collision only adds
   // entries to the index (the groups below compare the full key).
@@ -222,13 +239,24 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   // its own faces' keys with the opposite orientation. A face of a checked cell enters the
   // index only if it is wanted; an unchecked cell's face enters if it is wanted or can pair
   // with a checked cell's face that entered.
-  // Scratch reused across passes and calls (one merge runs at a time per thread).
-  thread_local std::vector<std::size_t> unchecked;
-  thread_local std::vector<std::uint64_t> okey;
-  thread_local KeyFilter live_cell, wanted, found;
-  thread_local TouchGrid grid;
-  thread_local std::vector<FaceEntry> e;
-  thread_local std::vector<std::size_t> active[2];
+  // Scratch reused across passes and calls (one merge runs at a time per calling thread;
+  // the pool's threads write only into distinct elements).
+  // (Bound to references here: a thread_local named inside a lambda run by a pool thread
+  // would be that thread's own instance.)
+  thread_local std::vector<std::size_t> tl_unchecked;
+  thread_local std::vector<std::uint64_t> tl_okey;
+  thread_local KeyFilter tl_live_cell, tl_wanted, tl_found;
+  thread_local TouchGrid tl_grid;
+  thread_local std::vector<FaceEntry> tl_e;
+  thread_local std::vector<std::vector<FaceEntry>> tl_block_entries;
+  thread_local std::vector<std::vector<Pair>> tl_block_pairs;
+  auto& unchecked = tl_unchecked;
+  auto& okey = tl_okey;
+  auto &live_cell = tl_live_cell, &wanted = tl_wanted, &found = tl_found;
+  auto& grid = tl_grid;
+  auto& e = tl_e;
+  auto& block_entries = tl_block_entries;
+  auto& block_pairs = tl_block_pairs;
   std::size_t nfaces = 0;
   unchecked.clear();
   for (std::size_t ci = 0; ci < cells.size(); ++ci)
@@ -249,15 +277,33 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   // diagrams get a small grid).
   const int n = std::clamp(int(std::cbrt(double(cells.size()))), 2, 48);
   grid.reset(domain, n);
-  for (std::size_t ci : unchecked) {
-    okey[ci] = owner_key(cells[ci]);
-    live_cell.insert(cell_key(ci));
-    for (const PolyFace& f : cells[ci].poly.faces) wanted.insert(face_key(ci, f, !f.plane.flip));
-    grid.mark(cells[ci].poly.bbox);
-  }
+  for_blocks(unchecked.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t) {
+    for (std::size_t u = lo; u < hi; ++u) {
+      const std::size_t ci = unchecked[u];
+      okey[ci] = owner_key(cells[ci]);
+      live_cell.insert(cell_key(ci));
+      for (const PolyFace& f : cells[ci].poly.faces) wanted.insert(face_key(ci, f, !f.plane.flip));
+      grid.mark(cells[ci].poly.bbox);
+    }
+  });
   grid.finish();
-  e.clear();
-  auto add = [&](std::size_t ci, std::size_t fi) {
+  // The planes of the unchecked cells' faces (a dense bitmap by plane id: exact, and small
+  // enough to stay in cache): a checked cell's face on another plane cannot pair, so most
+  // checked cells are dropped here before any key is hashed.
+  thread_local std::vector<std::uint64_t> tl_planes;
+  auto& planes = tl_planes;
+  planes.clear();
+  for (std::size_t ci : unchecked)
+    for (const PolyFace& f : cells[ci].poly.faces) {
+      const std::size_t w = std::size_t(f.plane.id) >> 6;
+      if (w >= planes.size()) planes.resize(w + 1, 0);
+      planes[w] |= std::uint64_t(1) << (f.plane.id & 63);
+    }
+  auto plane_wanted = [&](int id) {
+    const std::size_t w = std::size_t(id) >> 6;
+    return w < planes.size() && (planes[w] >> (id & 63) & 1);
+  };
+  auto entry = [&](std::size_t ci, std::size_t fi) {
     const ConvexPolyhedron& p = cells[ci].poly;
     const PolyFace& f = p.faces[fi];
     FaceEntry x{f.plane.id, okey[ci], cells[ci].label, f.plane.flip, int(ci), int(fi),
@@ -271,78 +317,110 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
         x.max_inf[d] = std::max(x.max_inf[d], b.min(d));
       }
     }
-    e.push_back(x);
+    return x;
   };
   // Checked cells' wanted faces (their keys in `found`), then the unchecked cells' faces
   // that can pair with one of them or with another unchecked cell's face.
-  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
-    if (!cells[ci].merge_checked || !grid.touches(cells[ci].poly.bbox)) continue;
-    okey[ci] = owner_key(cells[ci]);
-    if (!live_cell.has(cell_key(ci))) continue;
-    const ConvexPolyhedron& p = cells[ci].poly;
-    for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
-      const std::uint64_t k = face_key(ci, p.faces[fi], p.faces[fi].plane.flip);
-      if (!wanted.has(k)) continue;
-      found.insert(k);
-      add(ci, fi);
+  e.clear();
+  auto gather = [&](std::size_t nb) {
+    for (std::size_t b = 0; b < nb; ++b) e.insert(e.end(), block_entries[b].begin(), block_entries[b].end());
+  };
+  const std::size_t nblocks = (cells.size() + 1023) / 1024;
+  if (block_entries.size() < nblocks) block_entries.resize(nblocks);
+  gather(for_blocks(cells.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t b) {
+    std::vector<FaceEntry>& out = block_entries[b];
+    out.clear();
+    for (std::size_t ci = lo; ci < hi; ++ci) {
+      if (!cells[ci].merge_checked || !grid.touches(cells[ci].poly.bbox)) continue;
+      const ConvexPolyhedron& p = cells[ci].poly;
+      bool on_wanted_plane = false;
+      for (const PolyFace& f : p.faces) on_wanted_plane |= plane_wanted(f.plane.id);
+      if (!on_wanted_plane) continue;
+      okey[ci] = owner_key(cells[ci]);
+      if (!live_cell.has(cell_key(ci))) continue;
+      for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
+        if (!plane_wanted(p.faces[fi].plane.id)) continue;
+        const std::uint64_t k = face_key(ci, p.faces[fi], p.faces[fi].plane.flip);
+        if (!wanted.has(k)) continue;
+        found.insert(k);
+        out.push_back(entry(ci, fi));
+      }
     }
-  }
-  for (std::size_t ci : unchecked) {
-    const ConvexPolyhedron& p = cells[ci].poly;
-    for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
-      const PolyFace& f = p.faces[fi];
-      if (wanted.has(face_key(ci, f, f.plane.flip)) || found.has(face_key(ci, f, !f.plane.flip)))
-        add(ci, fi);
+  }));
+  gather(for_blocks(unchecked.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t b) {
+    std::vector<FaceEntry>& out = block_entries[b];
+    out.clear();
+    for (std::size_t u = lo; u < hi; ++u) {
+      const std::size_t ci = unchecked[u];
+      const ConvexPolyhedron& p = cells[ci].poly;
+      for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
+        const PolyFace& f = p.faces[fi];
+        if (wanted.has(face_key(ci, f, f.plane.flip)) || found.has(face_key(ci, f, !f.plane.flip)))
+          out.push_back(entry(ci, fi));
+      }
     }
-  }
+  }));
   auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
   std::sort(e.begin(), e.end(), [&](const FaceEntry& x, const FaceEntry& y) {
     if (group(x) != group(y)) return group(x) < group(y);
     return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
   });
-  std::vector<Pair> out;
-  for (std::size_t i = 0; i < e.size();) {
-    std::size_t j = i;
-    while (j < e.size() && group(e[j]) == group(e[i])) ++j;
-    // Sweep over [i, j) along the axis in which the group's faces spread most (a plane
-    // x = c would put every face at the same x): pair each face with the active faces of
-    // the other orientation.
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (std::size_t k = i; k < j; ++k)
-      for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], e[k].bbox.min(d));
-        hi[d] = std::max(hi[d], e[k].bbox.max(d));
-      }
-    int axis = 0;
-    for (int d = 1; d < 3; ++d)
-      if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
-    std::sort(e.begin() + std::ptrdiff_t(i), e.begin() + std::ptrdiff_t(j),
-              [axis](const FaceEntry& x, const FaceEntry& y) {
-                if (x.bbox.min(axis) != y.bbox.min(axis)) return x.bbox.min(axis) < y.bbox.min(axis);
-                return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
-              });
-    active[0].clear();
-    active[1].clear();
-    for (std::size_t k = i; k < j; ++k) {
-      const FaceEntry& x = e[k];
-      auto& other = active[x.flip ? 0 : 1];
-      std::size_t w = 0;
-      for (std::size_t o : other) {
-        if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
-        other[w++] = o;
-        if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell && may_be_same_polygon(e[o], x) &&
-            !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked) &&
-            same_owners(cells[std::size_t(e[o].cell)], cells[std::size_t(x.cell)])) {
-          const FaceEntry& y = e[o];
-          if (x.cell < y.cell) out.push_back({x.cell, x.face, y.cell, y.face});
-          else out.push_back({y.cell, y.face, x.cell, x.face});
+  // Group starts, then the sweeps in parallel over runs of whole groups (~1024 entries each).
+  std::vector<std::size_t> runs{0};
+  for (std::size_t i = 1; i < e.size(); ++i)
+    if (group(e[i]) != group(e[i - 1]) && i - runs.back() >= 1024) runs.push_back(i);
+  runs.push_back(e.size());
+  if (block_pairs.size() < runs.size()) block_pairs.resize(runs.size());
+  parallel_for(runs.size() - 1, threads, [&](std::size_t r) {
+    std::vector<Pair>& out = block_pairs[r];
+    out.clear();
+    std::vector<std::size_t> active[2];
+    for (std::size_t i = runs[r]; i < runs[r + 1];) {
+      std::size_t j = i;
+      while (j < runs[r + 1] && group(e[j]) == group(e[i])) ++j;
+      // Sweep over [i, j) along the axis in which the group's faces spread most (a plane
+      // x = c would put every face at the same x): pair each face with the active faces of
+      // the other orientation.
+      double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+      for (std::size_t k = i; k < j; ++k)
+        for (int d = 0; d < 3; ++d) {
+          lo[d] = std::min(lo[d], e[k].bbox.min(d));
+          hi[d] = std::max(hi[d], e[k].bbox.max(d));
         }
+      int axis = 0;
+      for (int d = 1; d < 3; ++d)
+        if (hi[d] - lo[d] > hi[axis] - lo[axis]) axis = d;
+      std::sort(e.begin() + std::ptrdiff_t(i), e.begin() + std::ptrdiff_t(j),
+                [axis](const FaceEntry& x, const FaceEntry& y) {
+                  if (x.bbox.min(axis) != y.bbox.min(axis)) return x.bbox.min(axis) < y.bbox.min(axis);
+                  return std::make_pair(x.cell, x.face) < std::make_pair(y.cell, y.face);
+                });
+      active[0].clear();
+      active[1].clear();
+      for (std::size_t k = i; k < j; ++k) {
+        const FaceEntry& x = e[k];
+        auto& other = active[x.flip ? 0 : 1];
+        std::size_t w = 0;
+        for (std::size_t o : other) {
+          if (e[o].bbox.max(axis) < x.bbox.min(axis)) continue;  // no later face overlaps it
+          other[w++] = o;
+          if (CGAL::do_overlap(e[o].bbox, x.bbox) && e[o].cell != x.cell && may_be_same_polygon(e[o], x) &&
+              !(cells[std::size_t(e[o].cell)].merge_checked && cells[std::size_t(x.cell)].merge_checked) &&
+              same_owners(cells[std::size_t(e[o].cell)], cells[std::size_t(x.cell)])) {
+            const FaceEntry& y = e[o];
+            if (x.cell < y.cell) out.push_back({x.cell, x.face, y.cell, y.face});
+            else out.push_back({y.cell, y.face, x.cell, x.face});
+          }
+        }
+        other.resize(w);
+        active[x.flip ? 1 : 0].push_back(k);
       }
-      other.resize(w);
-      active[x.flip ? 1 : 0].push_back(k);
+      i = j;
     }
-    i = j;
-  }
+  });
+  std::vector<Pair> out;
+  for (std::size_t r = 0; r + 1 < runs.size(); ++r)
+    out.insert(out.end(), block_pairs[r].begin(), block_pairs[r].end());
   std::sort(out.begin(), out.end(), [](const Pair& x, const Pair& y) {
     return std::tie(x.a, x.b, x.fa, x.fb) < std::tie(y.a, y.b, y.fa, y.fb);
   });
@@ -541,7 +619,7 @@ MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& 
   MergeStats st;
   while (st.passes < std::size_t(max_passes)) {
     ++st.passes;
-    const std::vector<Pair> pairs = candidate_pairs(cells, box.bbox);
+    const std::vector<Pair> pairs = candidate_pairs(cells, box.bbox, threads);
     st.candidates += pairs.size();
     std::vector<char> ok(pairs.size(), 0);
     parallel_for(pairs.size(), threads, [&](std::size_t k) {
