@@ -259,38 +259,73 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     ++d.pieces_used;
     ip.bbox = omega.bbox;
 
-    // Cheap rejection of every cell, sequentially: bounding boxes, then the sign of Ω's
-    // bounds and of the differences {f <= g} over the cell's bounding box (interval
-    // arithmetic, box_sign). A cell rejected here is one the exact test would reject too;
-    // halfspaces found to contain the cell's box are not tested again.
+    // Cheap rejection of every cell: bounding boxes, then the sign of Ω's bounds and of the
+    // differences {f <= g} over the cell's bounding box (interval arithmetic, box_sign). A
+    // cell rejected here is one the exact test would reject too; halfspaces found to
+    // contain the cell's box are not tested again. In parallel over fixed blocks of cells
+    // (per-block results concatenated in order: independent of `threads`), in two rounds
+    // around the sequential interning of the differences with the owners met (the plane
+    // table is not thread-safe for intern()).
+    constexpr std::size_t kBlock = 1024;
     std::vector<std::size_t> candidates;
     std::vector<KnownInside> known;
     {
-      CGAL::Protect_FPU_rounding<true> guard;
-      for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
-        const DiagramCell& c = d.cells[ci];
-        if (!overlaps(c.poly.bbox, ip.bbox)) continue;
-        KnownInside in = 0;
-        bool reject = false;
-        // (No plane references kept across the loop: difference() may grow the table.)
-        for (std::size_t k = 0; k < ip.omega.size() && !reject; ++k) {
-          const int s = box_sign(c.poly.bbox, d.planes.oriented(ip.omega[k]));
-          reject = s > 0;
-          if (s < 0 && k < 32) in |= KnownInside(1) << (32 + k);
+      std::vector<const K::Plane_3*> omega_planes;
+      for (const OrientedPlane& h : ip.omega) omega_planes.push_back(&d.planes.oriented(h));
+      const std::size_t nb = (d.cells.size() + kBlock - 1) / kBlock;
+      std::vector<std::vector<std::pair<std::size_t, KnownInside>>> pre(nb);
+      parallel_for(nb, threads, [&](std::size_t b) {
+        CGAL::Protect_FPU_rounding<true> guard;
+        for (std::size_t ci = b * kBlock, e = std::min(d.cells.size(), (b + 1) * kBlock); ci < e; ++ci) {
+          const CGAL::Bbox_3& bb = d.cells[ci].poly.bbox;
+          if (!overlaps(bb, ip.bbox)) continue;
+          KnownInside in = 0;
+          bool reject = false;
+          for (std::size_t k = 0; k < omega_planes.size() && !reject; ++k) {
+            const int s = box_sign(bb, *omega_planes[k]);
+            reject = s > 0;
+            if (s < 0 && k < 32) in |= KnownInside(1) << (32 + k);
+          }
+          if (!reject) pre[b].emplace_back(ci, in);
         }
-        const std::size_t nowners = 1 + c.co_owners.size();
-        for (std::size_t k = 0; k < nowners && !reject; ++k) {
-          const Difference& df = difference(ip.index, k == 0 ? c.owner : c.co_owners[k - 1]);
-          if (df.kind == Difference::nowhere) reject = true;
-          if (df.kind != Difference::plane) continue;
-          const int s = box_sign(c.poly.bbox, d.planes.oriented(df.h));
-          reject = s > 0;
-          if (s < 0 && k < 32) in |= KnownInside(1) << k;
+      });
+      // Every owner met gets its difference (memoised per owner for this piece).
+      for (const auto& blk : pre)
+        for (const auto& [ci, in] : blk) {
+          const DiagramCell& c = d.cells[ci];
+          difference(ip.index, c.owner);
+          for (int g : c.co_owners) difference(ip.index, g);
         }
-        if (reject) continue;
-        candidates.push_back(ci);
-        known.push_back(in);
-      }
+      std::vector<std::size_t> starts(nb + 1, 0);
+      for (std::size_t b = 0; b < nb; ++b) starts[b + 1] = starts[b] + pre[b].size();
+      std::vector<char> keep(starts[nb], 0);
+      std::vector<KnownInside> in_all(starts[nb], 0);
+      parallel_for(nb, threads, [&](std::size_t b) {
+        CGAL::Protect_FPU_rounding<true> guard;
+        for (std::size_t j = 0; j < pre[b].size(); ++j) {
+          const auto [ci, in0] = pre[b][j];
+          const DiagramCell& c = d.cells[ci];
+          KnownInside in = in0;
+          bool reject = false;
+          const std::size_t nowners = 1 + c.co_owners.size();
+          for (std::size_t k = 0; k < nowners && !reject; ++k) {
+            const Difference& df = diff_of[std::size_t(k == 0 ? c.owner : c.co_owners[k - 1])];
+            if (df.kind == Difference::nowhere) reject = true;
+            if (df.kind != Difference::plane) continue;
+            const int s = box_sign(c.poly.bbox, d.planes.oriented(df.h));
+            reject = s > 0;
+            if (s < 0 && k < 32) in |= KnownInside(1) << k;
+          }
+          keep[starts[b] + j] = !reject;
+          in_all[starts[b] + j] = in;
+        }
+      });
+      for (std::size_t b = 0; b < nb; ++b)
+        for (std::size_t j = 0; j < pre[b].size(); ++j)
+          if (keep[starts[b] + j]) {
+            candidates.push_back(pre[b][j].first);
+            known.push_back(in_all[starts[b] + j]);
+          }
     }
     if (candidates.empty()) return;
 
@@ -301,7 +336,13 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     });
 
     // In place: a changed cell's first part takes its slot, the others are appended (in
-    // candidate order: deterministic, independent of `threads`). No copy of the cells.
+    // candidate order: deterministic, independent of `threads`). No copy of the cells; the
+    // vector grows once (reallocating moves every cell: 654k at 100 oblique sections).
+    std::size_t added = 0;
+    for (const Insertion& r : out)
+      if (r.kind == Insertion::replace) added += r.parts.size() - 1;
+    if (d.cells.size() + added > d.cells.capacity())
+      d.cells.reserve(std::max(d.cells.size() + added, d.cells.capacity() + d.cells.capacity() / 2));
     for (std::size_t k = 0; k < candidates.size(); ++k) {
       DiagramCell& c = d.cells[candidates[k]];
       if (out[k].kind == Insertion::join) {
