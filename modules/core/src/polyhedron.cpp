@@ -502,7 +502,7 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   }
   const std::size_t nv = p.vertices.size();
   const bool implicit = p.vplanes.size() == nv;
-  std::vector<signed char> s;
+  thread_local std::vector<signed char> s;  // per-thread scratch (a clip runs per candidate)
   const auto [neg, pos] = vertex_sides(p.vertices, p.vplanes, h, t, s);
   if (!pos) {
     r.inside = p;
@@ -525,6 +525,7 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   static const std::vector<VertexPlanes> kUnknown;
   ClipVertices all{p.vertices, implicit ? p.vplanes : kUnknown, {}, {}};
   std::vector<char> on_plane(nv);
+  on_plane.reserve(2 * nv);  // the cut points follow (at most one per edge)
   for (std::size_t i = 0; i < nv; ++i) on_plane[i] = s[i] == 0;
   std::vector<int>& cut_cache = scratch(1, nv * nv);  // undirected edge -> cut vertex id
   auto cut = [&](int a, int b, int face) -> int {
@@ -544,6 +545,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   };
 
   std::vector<PolyFace> in_faces, out_faces;
+  in_faces.reserve(p.faces.size() + 1);  // + the cap (assemble)
+  out_faces.reserve(p.faces.size() + 1);
   for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
     const PolyFace& f = p.faces[fi];
     bool fneg = false, fpos = false;
@@ -562,6 +565,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     }
     PolyFace fin{f.plane, {}}, fout{f.plane, {}};
     const std::size_t n = f.loop.size();
+    fin.loop.reserve(n + 1);
+    fout.loop.reserve(n + 1);
     for (std::size_t k = 0; k < n; ++k) {
       const int a = f.loop[k], b = f.loop[(k + 1) % n];
       if (s[a] <= 0) fin.loop.push_back(a);
