@@ -248,14 +248,14 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   thread_local KeyFilter tl_live_cell, tl_wanted, tl_found;
   thread_local TouchGrid tl_grid;
   thread_local std::vector<FaceEntry> tl_e;
-  thread_local std::vector<std::vector<FaceEntry>> tl_block_entries;
+  thread_local std::vector<std::vector<std::pair<int, int>>> tl_block_faces;
   thread_local std::vector<std::vector<Pair>> tl_block_pairs;
   auto& unchecked = tl_unchecked;
   auto& okey = tl_okey;
   auto &live_cell = tl_live_cell, &wanted = tl_wanted, &found = tl_found;
   auto& grid = tl_grid;
   auto& e = tl_e;
-  auto& block_entries = tl_block_entries;
+  auto& block_faces = tl_block_faces;
   auto& block_pairs = tl_block_pairs;
   std::size_t nfaces = 0;
   unchecked.clear();
@@ -320,15 +320,13 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
     return x;
   };
   // Checked cells' wanted faces (their keys in `found`), then the unchecked cells' faces
-  // that can pair with one of them or with another unchecked cell's face.
-  e.clear();
-  auto gather = [&](std::size_t nb) {
-    for (std::size_t b = 0; b < nb; ++b) e.insert(e.end(), block_entries[b].begin(), block_entries[b].end());
-  };
+  // that can pair with one of them or with another unchecked cell's face: (cell, face) per
+  // block, then the entries built in parallel at their offsets (entries are ~100 bytes:
+  // per-block copies of them doubled the index's memory).
   const std::size_t nblocks = (cells.size() + 1023) / 1024;
-  if (block_entries.size() < nblocks) block_entries.resize(nblocks);
-  gather(for_blocks(cells.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t b) {
-    std::vector<FaceEntry>& out = block_entries[b];
+  if (block_faces.size() < nblocks) block_faces.resize(nblocks);
+  const std::size_t nb_checked = for_blocks(cells.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t b) {
+    std::vector<std::pair<int, int>>& out = block_faces[b];
     out.clear();
     for (std::size_t ci = lo; ci < hi; ++ci) {
       if (!cells[ci].merge_checked || !grid.touches(cells[ci].poly.bbox)) continue;
@@ -343,12 +341,14 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
         const std::uint64_t k = face_key(ci, p.faces[fi], p.faces[fi].plane.flip);
         if (!wanted.has(k)) continue;
         found.insert(k);
-        out.push_back(entry(ci, fi));
+        out.emplace_back(int(ci), int(fi));
       }
     }
-  }));
-  gather(for_blocks(unchecked.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t b) {
-    std::vector<FaceEntry>& out = block_entries[b];
+  });
+  // The unchecked cells' blocks follow the checked cells' ones.
+  if (block_faces.size() < nb_checked + nblocks) block_faces.resize(nb_checked + nblocks);
+  const std::size_t nb_unchecked = for_blocks(unchecked.size(), threads, [&](std::size_t lo, std::size_t hi, std::size_t b) {
+    std::vector<std::pair<int, int>>& out = block_faces[nb_checked + b];
     out.clear();
     for (std::size_t u = lo; u < hi; ++u) {
       const std::size_t ci = unchecked[u];
@@ -356,10 +356,18 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
       for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
         const PolyFace& f = p.faces[fi];
         if (wanted.has(face_key(ci, f, f.plane.flip)) || found.has(face_key(ci, f, !f.plane.flip)))
-          out.push_back(entry(ci, fi));
+          out.emplace_back(int(ci), int(fi));
       }
     }
-  }));
+  });
+  const std::size_t nb_all = nb_checked + nb_unchecked;
+  std::vector<std::size_t> offset(nb_all + 1, 0);
+  for (std::size_t b = 0; b < nb_all; ++b) offset[b + 1] = offset[b] + block_faces[b].size();
+  e.resize(offset[nb_all]);
+  parallel_for(nb_all, threads, [&](std::size_t b) {
+    for (std::size_t k = 0; k < block_faces[b].size(); ++k)
+      e[offset[b] + k] = entry(std::size_t(block_faces[b][k].first), std::size_t(block_faces[b][k].second));
+  });
   auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
   std::sort(e.begin(), e.end(), [&](const FaceEntry& x, const FaceEntry& y) {
     if (group(x) != group(y)) return group(x) < group(y);
