@@ -122,39 +122,39 @@ EPoint cramer_exact(const std::array<const K::Exact_kernel::Plane_3*, 3>& pl) {
   return EPoint(ratio(num1), ratio(num2), ratio(num3));
 }
 
-/// The exact integer coordinates of a three-plane point (homogeneous_point) and, for a
-/// filter far tighter than the lazy interval Cramer approximation, the same four numbers
-/// as intervals scaled by one common power of two (so plane · (x, y, z, w) stays in the
-/// double range): sign(S · X) = sign(S · x) whenever the interval decides it.
-struct HomogeneousPoint {
-  std::array<mpz_class, 4> x;
-  CGAL::Interval_nt<false> scaled[4];
-
-  explicit HomogeneousPoint(std::array<mpz_class, 4>&& h) : x(std::move(h)) {
-    // mpz_get_d_2exp truncates the mantissa to 53 bits (bit manipulation, independent of
-    // the FPU rounding mode): |c| = (|m| + r) * 2^e with 0 <= r < 2^-53, |m| in [0.5, 1).
-    long e[4] = {0, 0, 0, 0}, emax = std::numeric_limits<long>::min();
-    double m[4];
-    for (int i = 0; i < 4; ++i) {
-      m[i] = mpz_get_d_2exp(&e[i], x[std::size_t(i)].get_mpz_t());
-      if (m[i] != 0) emax = std::max(emax, e[i]);
-    }
-    for (int i = 0; i < 4; ++i) {
-      if (m[i] == 0) {
-        scaled[i] = 0;
-        continue;
-      }
-      const long d = e[i] - emax;  // <= 0
-      const double am = std::abs(m[i]);
-      double lo = 0, hi = std::numeric_limits<double>::min();
-      if (d > -1000) {  // ldexp exact here (no subnormals); am +- 2^-52 exact in double
-        lo = std::ldexp(am - 0x1p-52, int(d));
-        hi = std::ldexp(am + 0x1p-52, int(d));
-      }
-      scaled[i] = m[i] > 0 ? CGAL::Interval_nt<false>(lo, hi) : CGAL::Interval_nt<false>(-hi, -lo);
-    }
+/// Sign of S · x for integer vectors S (a table plane's coefficients, as its interval
+/// approximation) and x (a point's homogeneous coordinates), if an interval evaluation
+/// decides it, else 0: x is scaled by one common power of two (so the products stay in
+/// the double range) from mpz_get_d_2exp, which truncates each mantissa to 53 bits (bit
+/// manipulation, independent of the FPU rounding mode): |x_i| = (|m_i| + r) 2^(e_i) with
+/// 0 <= r < 2^-53, |m_i| in [0.5, 1), so [|m_i|, |m_i| + 2^-52] 2^(e_i - emax) holds the
+/// scaled value. Far tighter than the lazy interval Cramer box of a nearly dependent
+/// triple; computed on the fly (storing the intervals cost 6% peak memory at 100 oblique
+/// sections). \pre the rounding mode is set for intervals.
+int scaled_sign(const CGAL::Interval_nt<false>* S, const std::array<mpz_class, 4>& x) {
+  using IA = CGAL::Interval_nt<false>;
+  long e[4] = {0, 0, 0, 0}, emax = std::numeric_limits<long>::min();
+  double m[4];
+  for (int i = 0; i < 4; ++i) {
+    m[i] = mpz_get_d_2exp(&e[i], x[std::size_t(i)].get_mpz_t());
+    if (m[i] != 0) emax = std::max(emax, e[i]);
   }
-};
+  IA sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (m[i] == 0) continue;
+    const long d = e[i] - emax;  // <= 0
+    const double am = std::abs(m[i]);
+    double lo = 0, hi = std::numeric_limits<double>::min();
+    if (d > -1000) {  // ldexp exact here (no subnormals); am +- 2^-52 exact in double
+      lo = std::ldexp(am - 0x1p-52, int(d));
+      hi = std::ldexp(am + 0x1p-52, int(d));
+    }
+    sum += S[i] * (m[i] > 0 ? IA(lo, hi) : IA(-hi, -lo));
+  }
+  if (sum.inf() > 0) return 1;
+  if (sum.sup() < 0) return -1;
+  return 0;
+}
 
 /// A lazy point that knows its three planes (CGAL's Lazy_rep, like the kernel's own
 /// construction nodes, but with an integer exact evaluation; see three_plane_point).
@@ -164,19 +164,19 @@ class ThreePlanePointRep final : public LazyPoint::Self_rep {
   // (x, y, z, w) as integers, point = (x/w, y/w, z/w); allocated only for the points that
   // need an exact side test (most never do: memory). Published by compare-and-swap, not
   // std::call_once: glibc's call_once slow path makes a futex system call per object.
-  mutable std::atomic<HomogeneousPoint*> homogeneous_{nullptr};
+  mutable std::atomic<std::array<mpz_class, 4>*> homogeneous_{nullptr};
 
  public:
   ~ThreePlanePointRep() override { delete homogeneous_.load(std::memory_order_acquire); }
 
   /// Homogeneous integer coordinates from the defining planes `def` (the cofactors of a
   /// fourth row in det[p; q; r; s]), computed once per point (two threads may both compute
-  /// it; one result is kept): each later exact side test is an interval dot product, and
-  /// four integer products only where that does not decide. Thread-safe.
-  const HomogeneousPoint& homogeneous(const VertexPlanes& def, const PlaneTable& t) const {
+  /// it; one result is kept): each later exact side test is a scaled interval dot product
+  /// (scaled_sign), and four integer products only where that does not decide. Thread-safe.
+  const std::array<mpz_class, 4>& homogeneous(const VertexPlanes& def, const PlaneTable& t) const {
     if (auto* h = homogeneous_.load(std::memory_order_acquire)) return *h;
-    auto mine = std::make_unique<HomogeneousPoint>(homogeneous_point(def, t));
-    HomogeneousPoint* expected = nullptr;
+    auto mine = std::make_unique<std::array<mpz_class, 4>>(homogeneous_point(def, t));
+    std::array<mpz_class, 4>* expected = nullptr;
     if (homogeneous_.compare_exchange_strong(expected, mine.get(), std::memory_order_acq_rel))
       return *mine.release();
     return *expected;  // another thread won; ours is freed
@@ -287,15 +287,13 @@ int exact_vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlan
     // A point of ours: its cached homogeneous coordinates (computed once per point), first
     // as scaled intervals (the fan's vertices lie within the lazy interval width of many
     // planes they are not on: this decides most of them), then exactly.
-    const HomogeneousPoint& hp = rep->homogeneous(def, t);
-    const auto& x = hp.x;
+    const auto& x = rep->homogeneous(def, t);
     const int w = mpz_sgn(x[3].get_mpz_t());
     XSECT_CHECK(w != 0, "vertex defined by three dependent planes");
     {
       const auto& H = CGAL::approx(t.canonical(h.id));  // holds the exact integers
-      const IA s = H.a() * hp.scaled[0] + H.b() * hp.scaled[1] + H.c() * hp.scaled[2] + H.d() * hp.scaled[3];
-      if (s.inf() > 0) return (h.flip ? -1 : 1) * w;
-      if (s.sup() < 0) return (h.flip ? 1 : -1) * w;
+      const IA S[4] = {H.a(), H.b(), H.c(), H.d()};
+      if (const int sg = scaled_sign(S, x); sg != 0) return (h.flip ? -1 : 1) * sg * w;
     }
     const auto& S = t.integer(h.id);
     thread_local mpz_class acc, tmp;
