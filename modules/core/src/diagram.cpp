@@ -269,33 +269,63 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     constexpr std::size_t kBlock = 1024;
     std::vector<std::size_t> candidates;
     std::vector<KnownInside> known;
-    {
-      std::vector<const K::Plane_3*> omega_planes;
-      for (const OrientedPlane& h : ip.omega) omega_planes.push_back(&d.planes.oriented(h));
-      const std::size_t nb = (d.cells.size() + kBlock - 1) / kBlock;
+    // Ω's bounds over the cell's box: false = rejected. \pre rounding mode protected. (No
+    // plane references kept: difference() may grow the table.)
+    auto omega_filter = [&](const CGAL::Bbox_3& bb, KnownInside& in) {
+      if (!overlaps(bb, ip.bbox)) return false;
+      for (std::size_t k = 0; k < ip.omega.size(); ++k) {
+        const int s = box_sign(bb, d.planes.oriented(ip.omega[k]));
+        if (s > 0) return false;
+        if (s < 0 && k < 32) in |= KnownInside(1) << (32 + k);
+      }
+      return true;
+    };
+    // Every owner met gets its difference (memoised per owner for this piece), in cell
+    // order, whichever filter rejects the cell later: the same planes, interned in the same
+    // order, for any `threads`.
+    auto intern_owners = [&](const DiagramCell& c) {
+      difference(ip.index, c.owner);
+      for (int g : c.co_owners) difference(ip.index, g);
+    };
+    // The differences {f <= g} over the cell's box (diff_of holds every owner's).
+    auto owner_filter = [&](const DiagramCell& c, KnownInside& in) {
+      const std::size_t nowners = 1 + c.co_owners.size();
+      for (std::size_t k = 0; k < nowners; ++k) {
+        const Difference& df = diff_of[std::size_t(k == 0 ? c.owner : c.co_owners[k - 1])];
+        if (df.kind == Difference::nowhere) return false;
+        if (df.kind != Difference::plane) continue;
+        const int s = box_sign(c.poly.bbox, d.planes.oriented(df.h));
+        if (s > 0) return false;
+        if (s < 0 && k < 32) in |= KnownInside(1) << k;
+      }
+      return true;
+    };
+    const std::size_t nb = (d.cells.size() + kBlock - 1) / kBlock;
+    if (threads <= 1 || nb < 2) {  // one pass (the same candidates as the rounds below)
+      CGAL::Protect_FPU_rounding<true> guard;
+      for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
+        const DiagramCell& c = d.cells[ci];
+        KnownInside in = 0;
+        if (!omega_filter(c.poly.bbox, in)) continue;
+        intern_owners(c);
+        if (!owner_filter(c, in)) continue;
+        candidates.push_back(ci);
+        known.push_back(in);
+      }
+    } else {
       std::vector<std::vector<std::pair<std::size_t, KnownInside>>> pre(nb);
       parallel_for(nb, threads, [&](std::size_t b) {
         CGAL::Protect_FPU_rounding<true> guard;
         for (std::size_t ci = b * kBlock, e = std::min(d.cells.size(), (b + 1) * kBlock); ci < e; ++ci) {
-          const CGAL::Bbox_3& bb = d.cells[ci].poly.bbox;
-          if (!overlaps(bb, ip.bbox)) continue;
           KnownInside in = 0;
-          bool reject = false;
-          for (std::size_t k = 0; k < omega_planes.size() && !reject; ++k) {
-            const int s = box_sign(bb, *omega_planes[k]);
-            reject = s > 0;
-            if (s < 0 && k < 32) in |= KnownInside(1) << (32 + k);
-          }
-          if (!reject) pre[b].emplace_back(ci, in);
+          if (omega_filter(d.cells[ci].poly.bbox, in)) pre[b].emplace_back(ci, in);
         }
       });
-      // Every owner met gets its difference (memoised per owner for this piece).
-      for (const auto& blk : pre)
-        for (const auto& [ci, in] : blk) {
-          const DiagramCell& c = d.cells[ci];
-          difference(ip.index, c.owner);
-          for (int g : c.co_owners) difference(ip.index, g);
-        }
+      {
+        CGAL::Protect_FPU_rounding<true> guard;  // (as in the one-pass loop)
+        for (const auto& blk : pre)
+          for (const auto& [ci, in] : blk) intern_owners(d.cells[ci]);
+      }
       std::vector<std::size_t> starts(nb + 1, 0);
       for (std::size_t b = 0; b < nb; ++b) starts[b + 1] = starts[b] + pre[b].size();
       std::vector<char> keep(starts[nb], 0);
@@ -303,20 +333,8 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       parallel_for(nb, threads, [&](std::size_t b) {
         CGAL::Protect_FPU_rounding<true> guard;
         for (std::size_t j = 0; j < pre[b].size(); ++j) {
-          const auto [ci, in0] = pre[b][j];
-          const DiagramCell& c = d.cells[ci];
-          KnownInside in = in0;
-          bool reject = false;
-          const std::size_t nowners = 1 + c.co_owners.size();
-          for (std::size_t k = 0; k < nowners && !reject; ++k) {
-            const Difference& df = diff_of[std::size_t(k == 0 ? c.owner : c.co_owners[k - 1])];
-            if (df.kind == Difference::nowhere) reject = true;
-            if (df.kind != Difference::plane) continue;
-            const int s = box_sign(c.poly.bbox, d.planes.oriented(df.h));
-            reject = s > 0;
-            if (s < 0 && k < 32) in |= KnownInside(1) << k;
-          }
-          keep[starts[b] + j] = !reject;
+          KnownInside in = pre[b][j].second;
+          keep[starts[b] + j] = owner_filter(d.cells[pre[b][j].first], in);
           in_all[starts[b] + j] = in;
         }
       });
@@ -336,13 +354,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     });
 
     // In place: a changed cell's first part takes its slot, the others are appended (in
-    // candidate order: deterministic, independent of `threads`). No copy of the cells; the
-    // vector grows once (reallocating moves every cell: 654k at 100 oblique sections).
-    std::size_t added = 0;
-    for (const Insertion& r : out)
-      if (r.kind == Insertion::replace) added += r.parts.size() - 1;
-    if (d.cells.size() + added > d.cells.capacity())
-      d.cells.reserve(std::max(d.cells.size() + added, d.cells.capacity() + d.cells.capacity() / 2));
+    // candidate order: deterministic, independent of `threads`). No copy of the cells.
     for (std::size_t k = 0; k < candidates.size(); ++k) {
       DiagramCell& c = d.cells[candidates[k]];
       if (out[k].kind == Insertion::join) {
