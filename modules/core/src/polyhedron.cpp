@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -145,9 +147,12 @@ int scaled_sign(const CGAL::Interval_nt<false>* S, const std::array<mpz_class, 4
     const long d = e[i] - emax;  // <= 0
     const double am = std::abs(m[i]);
     double lo = 0, hi = std::numeric_limits<double>::min();
-    if (d > -1000) {  // ldexp exact here (no subnormals); am +- 2^-52 exact in double
-      lo = std::ldexp(am - 0x1p-52, int(d));
-      hi = std::ldexp(am + 0x1p-52, int(d));
+    if (d > -1000) {  // 2^d is a normal double, the products exact (am +- 2^-52 is exact)
+      const std::uint64_t bits = std::uint64_t(1023 + d) << 52;
+      double p2;
+      std::memcpy(&p2, &bits, sizeof p2);
+      lo = (am - 0x1p-52) * p2;
+      hi = (am + 0x1p-52) * p2;
     }
     sum += S[i] * (m[i] > 0 ? IA(lo, hi) : IA(-hi, -lo));
   }
@@ -290,7 +295,15 @@ int exact_vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlan
     const auto& x = rep->homogeneous(def, t);
     const int w = mpz_sgn(x[3].get_mpz_t());
     XSECT_CHECK(w != 0, "vertex defined by three dependent planes");
-    {
+    // Only where the lazy box is loose (relative width > 2^-44: a nearly dependent triple,
+    // as near the fan's common axis): elsewhere the scaled intervals would not decide more
+    // than the box did (measured: on the oblique sets most of these tests are of points on
+    // the plane, and the filter cost more than it saved).
+    const auto& a = CGAL::approx(v);
+    auto loose = [](const IA& c) {
+      return c.sup() - c.inf() > std::max(std::abs(c.inf()), std::abs(c.sup())) * 0x1p-44;
+    };
+    if (loose(a.x()) || loose(a.y()) || loose(a.z())) {
       const auto& H = CGAL::approx(t.canonical(h.id));  // holds the exact integers
       const IA S[4] = {H.a(), H.b(), H.c(), H.d()};
       if (const int sg = scaled_sign(S, x); sg != 0) return (h.flip ? -1 : 1) * sg * w;
