@@ -125,8 +125,9 @@ class KeyFilter {
     words_.assign(bits / 64, 0);
     mask_ = bits - 1;
   }
+  void insert(std::uint64_t k) { words_[(k & mask_) >> 6] |= std::uint64_t(1) << (k & 63); }
   /// Safe from several threads at once (an atomic OR: the result is the same set).
-  void insert(std::uint64_t k) {
+  void insert_atomic(std::uint64_t k) {
     __atomic_fetch_or(&words_[(k & mask_) >> 6], std::uint64_t(1) << (k & 63), __ATOMIC_RELAXED);
   }
   bool has(std::uint64_t k) const { return words_[(k & mask_) >> 6] >> (k & 63) & 1; }
@@ -265,6 +266,10 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
       nfaces += cells[ci].poly.faces.size();
     }
   if (unchecked.empty()) return {};
+  // With one thread the blocks run in order on the caller: plain key-filter writes and the
+  // entries built at once (the same entries, sorted below).
+  const bool par = threads > 1;
+  e.clear();
   okey.assign(cells.size(), 0);
   live_cell.reset(unchecked.size());
   wanted.reset(nfaces);
@@ -281,8 +286,13 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
     for (std::size_t u = lo; u < hi; ++u) {
       const std::size_t ci = unchecked[u];
       okey[ci] = owner_key(cells[ci]);
-      live_cell.insert(cell_key(ci));
-      for (const PolyFace& f : cells[ci].poly.faces) wanted.insert(face_key(ci, f, !f.plane.flip));
+      if (par) {
+        live_cell.insert_atomic(cell_key(ci));
+        for (const PolyFace& f : cells[ci].poly.faces) wanted.insert_atomic(face_key(ci, f, !f.plane.flip));
+      } else {
+        live_cell.insert(cell_key(ci));
+        for (const PolyFace& f : cells[ci].poly.faces) wanted.insert(face_key(ci, f, !f.plane.flip));
+      }
       grid.mark(cells[ci].poly.bbox);
     }
   });
@@ -340,7 +350,12 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
         if (!plane_wanted(p.faces[fi].plane.id)) continue;
         const std::uint64_t k = face_key(ci, p.faces[fi], p.faces[fi].plane.flip);
         if (!wanted.has(k)) continue;
-        found.insert(k);
+        if (!par) {  // one thread: the entry at once (no second pass over the faces)
+          found.insert(k);
+          e.push_back(entry(ci, fi));
+          continue;
+        }
+        found.insert_atomic(k);
         out.emplace_back(int(ci), int(fi));
       }
     }
@@ -355,19 +370,23 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
       const ConvexPolyhedron& p = cells[ci].poly;
       for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
         const PolyFace& f = p.faces[fi];
-        if (wanted.has(face_key(ci, f, f.plane.flip)) || found.has(face_key(ci, f, !f.plane.flip)))
-          out.emplace_back(int(ci), int(fi));
+        if (wanted.has(face_key(ci, f, f.plane.flip)) || found.has(face_key(ci, f, !f.plane.flip))) {
+          if (par) out.emplace_back(int(ci), int(fi));
+          else e.push_back(entry(ci, fi));
+        }
       }
     }
   });
-  const std::size_t nb_all = nb_checked + nb_unchecked;
-  std::vector<std::size_t> offset(nb_all + 1, 0);
-  for (std::size_t b = 0; b < nb_all; ++b) offset[b + 1] = offset[b] + block_faces[b].size();
-  e.resize(offset[nb_all]);
-  parallel_for(nb_all, threads, [&](std::size_t b) {
-    for (std::size_t k = 0; k < block_faces[b].size(); ++k)
-      e[offset[b] + k] = entry(std::size_t(block_faces[b][k].first), std::size_t(block_faces[b][k].second));
-  });
+  if (par) {
+    const std::size_t nb_all = nb_checked + nb_unchecked;
+    std::vector<std::size_t> offset(nb_all + 1, 0);
+    for (std::size_t b = 0; b < nb_all; ++b) offset[b + 1] = offset[b] + block_faces[b].size();
+    e.resize(offset[nb_all]);
+    parallel_for(nb_all, threads, [&](std::size_t b) {
+      for (std::size_t k = 0; k < block_faces[b].size(); ++k)
+        e[offset[b] + k] = entry(std::size_t(block_faces[b][k].first), std::size_t(block_faces[b][k].second));
+    });
+  }
   auto group = [](const FaceEntry& x) { return std::make_tuple(x.plane, x.owner, x.label, x.nverts); };
   std::sort(e.begin(), e.end(), [&](const FaceEntry& x, const FaceEntry& y) {
     if (group(x) != group(y)) return group(x) < group(y);
