@@ -48,8 +48,9 @@ struct MergeStats {
 /// in a fixed order, so the result depends on the cells and their order only (not on
 /// interval approximations, nor on `threads`). The order of the other cells is kept; a
 /// merged cell takes the place of the first of its two cells.
-/// Cost per pass: O(C·F log) for the index, the exact tests on candidates (parallel on
-/// `threads`), one merge_union per merge.
+/// Cost per pass: O(C·F log) for the index (its per-cell keys, face entries and sweeps
+/// parallel on `threads`), the exact tests on candidates (parallel), one merge_union per
+/// merge (parallel).
 MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
                        const PlaneTable& t, int threads, int max_passes = 16,
                        std::size_t min_merges = 1);
