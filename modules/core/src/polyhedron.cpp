@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <type_traits>
@@ -120,6 +124,43 @@ EPoint cramer_exact(const std::array<const K::Exact_kernel::Plane_3*, 3>& pl) {
   return EPoint(ratio(num1), ratio(num2), ratio(num3));
 }
 
+/// Sign of S · x for integer vectors S (a table plane's coefficients, as its interval
+/// approximation) and x (a point's homogeneous coordinates), if an interval evaluation
+/// decides it, else 0: x is scaled by one common power of two (so the products stay in
+/// the double range) from mpz_get_d_2exp, which truncates each mantissa to 53 bits (bit
+/// manipulation, independent of the FPU rounding mode): |x_i| = (|m_i| + r) 2^(e_i) with
+/// 0 <= r < 2^-53, |m_i| in [0.5, 1), so [|m_i|, |m_i| + 2^-52] 2^(e_i - emax) holds the
+/// scaled value. Far tighter than the lazy interval Cramer box of a nearly dependent
+/// triple; computed on the fly (storing the intervals cost 6% peak memory at 100 oblique
+/// sections). \pre the rounding mode is set for intervals.
+int scaled_sign(const CGAL::Interval_nt<false>* S, const std::array<mpz_class, 4>& x) {
+  using IA = CGAL::Interval_nt<false>;
+  long e[4] = {0, 0, 0, 0}, emax = std::numeric_limits<long>::min();
+  double m[4];
+  for (int i = 0; i < 4; ++i) {
+    m[i] = mpz_get_d_2exp(&e[i], x[std::size_t(i)].get_mpz_t());
+    if (m[i] != 0) emax = std::max(emax, e[i]);
+  }
+  IA sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (m[i] == 0) continue;
+    const long d = e[i] - emax;  // <= 0
+    const double am = std::abs(m[i]);
+    double lo = 0, hi = std::numeric_limits<double>::min();
+    if (d > -1000) {  // 2^d is a normal double, the products exact (am +- 2^-52 is exact)
+      const std::uint64_t bits = std::uint64_t(1023 + d) << 52;
+      double p2;
+      std::memcpy(&p2, &bits, sizeof p2);
+      lo = (am - 0x1p-52) * p2;
+      hi = (am + 0x1p-52) * p2;
+    }
+    sum += S[i] * (m[i] > 0 ? IA(lo, hi) : IA(-hi, -lo));
+  }
+  if (sum.inf() > 0) return 1;
+  if (sum.sup() < 0) return -1;
+  return 0;
+}
+
 /// A lazy point that knows its three planes (CGAL's Lazy_rep, like the kernel's own
 /// construction nodes, but with an integer exact evaluation; see three_plane_point).
 class ThreePlanePointRep final : public LazyPoint::Self_rep {
@@ -135,7 +176,8 @@ class ThreePlanePointRep final : public LazyPoint::Self_rep {
 
   /// Homogeneous integer coordinates from the defining planes `def` (the cofactors of a
   /// fourth row in det[p; q; r; s]), computed once per point (two threads may both compute
-  /// it; one result is kept): each later exact side test is four products. Thread-safe.
+  /// it; one result is kept): each later exact side test is a scaled interval dot product
+  /// (scaled_sign), and four integer products only where that does not decide. Thread-safe.
   const std::array<mpz_class, 4>& homogeneous(const VertexPlanes& def, const PlaneTable& t) const {
     if (auto* h = homogeneous_.load(std::memory_order_acquire)) return *h;
     auto mine = std::make_unique<std::array<mpz_class, 4>>(homogeneous_point(def, t));
@@ -247,8 +289,25 @@ int exact_vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlan
   // for_compact_container()).
   const auto* base = static_cast<const CGAL::Rep*>(static_cast<const CGAL::Handle&>(v).for_compact_container());
   if (const auto* rep = dynamic_cast<const ThreePlanePointRep*>(base)) {
-    // A point of ours: its cached homogeneous coordinates (computed once per point).
+    // A point of ours: its cached homogeneous coordinates (computed once per point), first
+    // as scaled intervals (the fan's vertices lie within the lazy interval width of many
+    // planes they are not on: this decides most of them), then exactly.
     const auto& x = rep->homogeneous(def, t);
+    const int w = mpz_sgn(x[3].get_mpz_t());
+    XSECT_CHECK(w != 0, "vertex defined by three dependent planes");
+    // Only where the lazy box is loose (relative width > 2^-44: a nearly dependent triple,
+    // as near the fan's common axis): elsewhere the scaled intervals would not decide more
+    // than the box did (measured: on the oblique sets most of these tests are of points on
+    // the plane, and the filter cost more than it saved).
+    const auto& a = CGAL::approx(v);
+    auto loose = [](const IA& c) {
+      return c.sup() - c.inf() > std::max(std::abs(c.inf()), std::abs(c.sup())) * 0x1p-44;
+    };
+    if (loose(a.x()) || loose(a.y()) || loose(a.z())) {
+      const auto& H = CGAL::approx(t.canonical(h.id));  // holds the exact integers
+      const IA S[4] = {H.a(), H.b(), H.c(), H.d()};
+      if (const int sg = scaled_sign(S, x); sg != 0) return (h.flip ? -1 : 1) * sg * w;
+    }
     const auto& S = t.integer(h.id);
     thread_local mpz_class acc, tmp;
     mpz_mul(acc.get_mpz_t(), S[0].get_mpz_t(), x[0].get_mpz_t());
@@ -256,8 +315,6 @@ int exact_vertex_side(const K::Point_3& v, const VertexPlanes& def, OrientedPlan
       mpz_mul(tmp.get_mpz_t(), S[i].get_mpz_t(), x[i].get_mpz_t());
       mpz_add(acc.get_mpz_t(), acc.get_mpz_t(), tmp.get_mpz_t());
     }
-    const int w = mpz_sgn(x[3].get_mpz_t());
-    XSECT_CHECK(w != 0, "vertex defined by three dependent planes");
     return (h.flip ? -1 : 1) * mpz_sgn(acc.get_mpz_t()) * w;
   }
   // Reused temporaries (no allocation once grown); one set per thread.
@@ -456,7 +513,7 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   }
   const std::size_t nv = p.vertices.size();
   const bool implicit = p.vplanes.size() == nv;
-  std::vector<signed char> s;
+  thread_local std::vector<signed char> s;  // per-thread scratch (a clip runs per candidate)
   const auto [neg, pos] = vertex_sides(p.vertices, p.vplanes, h, t, s);
   if (!pos) {
     r.inside = p;
@@ -479,6 +536,7 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   static const std::vector<VertexPlanes> kUnknown;
   ClipVertices all{p.vertices, implicit ? p.vplanes : kUnknown, {}, {}};
   std::vector<char> on_plane(nv);
+  on_plane.reserve(2 * nv);  // the cut points follow (at most one per edge)
   for (std::size_t i = 0; i < nv; ++i) on_plane[i] = s[i] == 0;
   std::vector<int>& cut_cache = scratch(1, nv * nv);  // undirected edge -> cut vertex id
   auto cut = [&](int a, int b, int face) -> int {
@@ -498,6 +556,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
   };
 
   std::vector<PolyFace> in_faces, out_faces;
+  in_faces.reserve(p.faces.size() + 1);  // + the cap (assemble)
+  out_faces.reserve(p.faces.size() + 1);
   for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
     const PolyFace& f = p.faces[fi];
     bool fneg = false, fpos = false;
@@ -516,6 +576,8 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     }
     PolyFace fin{f.plane, {}}, fout{f.plane, {}};
     const std::size_t n = f.loop.size();
+    fin.loop.reserve(n + 1);
+    fout.loop.reserve(n + 1);
     for (std::size_t k = 0; k < n; ++k) {
       const int a = f.loop[k], b = f.loop[(k + 1) % n];
       if (s[a] <= 0) fin.loop.push_back(a);
