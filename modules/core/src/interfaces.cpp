@@ -94,23 +94,30 @@ FacePolygon face_polygon(const Diagram& d, int ci, int fi) {
   p.vp.reserve(n);
   p.edge.reserve(n);
   p.bound.reserve(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const int a = l[k], b = l[(k + 1) % n];
-    // The twin face holds the directed edge (b, a) (faces are few: a scan, no map).
-    int twin = -1;
-    for (std::size_t g = 0; g < c.faces.size() && twin < 0; ++g) {
-      const auto& m = c.faces[g].loop;
-      for (std::size_t j = 0; j < m.size(); ++j)
-        if (m[j] == b && m[(j + 1) % m.size()] == a) {
-          twin = int(g);
-          break;
-        }
+  // The twin face of edge k (l[k] -> l[k+1]) holds the directed edge (l[k+1], l[k]): one
+  // pass over the other faces' edges, with the position in l of every vertex of the face
+  // (scanning the faces once per edge was ~15% of the stage at 100 sections).
+  thread_local std::vector<int> at;  // vertex -> position in l, or -1
+  at.assign(c.vertices.size(), -1);
+  for (std::size_t k = 0; k < n; ++k) at[std::size_t(l[k])] = int(k);
+  thread_local std::vector<int> twin;
+  twin.assign(n, -1);
+  for (std::size_t g = 0; g < c.faces.size(); ++g) {
+    if (int(g) == fi) continue;
+    const auto& m = c.faces[g].loop;
+    for (std::size_t j = 0, mm = m.size(); j < mm; ++j) {
+      // m[j] -> m[j+1] is the twin of l[k] -> l[k+1] if m[j] = l[k+1] and m[j+1] = l[k].
+      const int k = at[std::size_t(m[(j + 1) % mm])];
+      if (k >= 0 && l[(std::size_t(k) + 1) % n] == m[j] && twin[std::size_t(k)] < 0) twin[std::size_t(k)] = int(g);
     }
-    XSECT_CHECK(twin >= 0, "cell edge without a twin");
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    XSECT_CHECK(twin[k] >= 0, "cell edge without a twin");
+    const int a = l[k];
     p.v.push_back(c.vertices[std::size_t(a)]);
     if (c.vplanes.size() == c.vertices.size()) p.vp.push_back(c.vplanes[std::size_t(a)]);
-    p.edge.push_back(c.faces[std::size_t(twin)].plane.id);
-    p.bound.push_back(c.faces[std::size_t(twin)].plane);
+    p.edge.push_back(c.faces[std::size_t(twin[k])].plane.id);
+    p.bound.push_back(c.faces[std::size_t(twin[k])].plane);
   }
   return p;
 }
@@ -120,17 +127,45 @@ FacePolygon face_polygon(const Diagram& d, int ci, int fi) {
 std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vector<Piece>& pieces,
                                                 int threads, std::size_t* overlays,
                                                 const Progress& progress) {
-  // Faces by plane: [0] = cells on the negative side of the canonical plane, [1] = positive.
-  std::vector<std::array<std::vector<FaceRef>, 2>> by_plane(d.planes.size());
-  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
-    const ConvexPolyhedron& c = d.cells[ci].poly;
-    for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
-      const auto& f = c.faces[fi];
-      CGAL::Bbox_3 bb = approx_bbox(c.vertices[std::size_t(f.loop[0])]);
-      for (int v : f.loop) bb += approx_bbox(c.vertices[std::size_t(v)]);
-      by_plane[f.plane.id][f.plane.flip ? 1 : 0].push_back({bb, int(ci), int(fi), d.cells[ci].label});
+  // Faces by plane: [0] = cells on the negative side of the canonical plane, [1] = positive;
+  // each list in (cell, face) order. A serial pass counts and gives every face its slot
+  // (plane ids only); the boxes (every vertex's approximation read once per cell, not once
+  // per face it is on) are computed and stored in parallel. Also per plane and side: the
+  // one label of all its faces, or -1 if they have several (kMixed).
+  constexpr std::int32_t kNone = -2, kMixed = -1;
+  const std::size_t nc = d.cells.size();
+  std::vector<std::size_t> first_face(nc + 1, 0);
+  for (std::size_t ci = 0; ci < nc; ++ci) first_face[ci + 1] = first_face[ci] + d.cells[ci].poly.faces.size();
+  std::vector<std::uint32_t> slot(first_face[nc]);
+  std::vector<std::array<std::uint32_t, 2>> face_count(d.planes.size(), {0, 0});
+  std::vector<std::array<std::int32_t, 2>> side_label(d.planes.size(), {kNone, kNone});
+  for (std::size_t ci = 0; ci < nc; ++ci) {
+    const std::int32_t label = d.cells[ci].label;
+    const auto& faces = d.cells[ci].poly.faces;
+    for (std::size_t fi = 0; fi < faces.size(); ++fi) {
+      const std::size_t id = std::size_t(faces[fi].plane.id), side = faces[fi].plane.flip ? 1 : 0;
+      slot[first_face[ci] + fi] = face_count[id][side]++;
+      std::int32_t& l = side_label[id][side];
+      l = l == kNone || l == label ? label : kMixed;
     }
   }
+  std::vector<std::array<std::vector<FaceRef>, 2>> by_plane(d.planes.size());
+  for (std::size_t id = 0; id < by_plane.size(); ++id)
+    for (int side = 0; side < 2; ++side) by_plane[id][side].resize(face_count[id][side]);
+  face_count.clear();
+  parallel_for(nc, threads, [&](std::size_t ci) {
+    const ConvexPolyhedron& c = d.cells[ci].poly;
+    thread_local std::vector<CGAL::Bbox_3> vbox;
+    vbox.clear();
+    for (const auto& v : c.vertices) vbox.push_back(approx_bbox(v));
+    for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
+      const auto& f = c.faces[fi];
+      CGAL::Bbox_3 bb = vbox[std::size_t(f.loop[0])];
+      for (int v : f.loop) bb += vbox[std::size_t(v)];
+      by_plane[std::size_t(f.plane.id)][f.plane.flip ? 1 : 0][slot[first_face[ci] + fi]] = {bb, int(ci), int(fi), d.cells[ci].label};
+    }
+  });
+  slot.clear();
   std::vector<char> is_box(d.planes.size(), 0);
   for (const auto& b : d.box_planes) is_box[b.id] = 1;
 
@@ -156,8 +191,13 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
       // intersection: a section plane holds thousands of faces on each side, and the test
       // of all pairs was ~20% of a 100-section reconstruction. Processed in (below, above)
       // index order, so the output is that of the nested loop over all pairs.
+      // A side whose faces all carry one label L: the faces of label L on the other side
+      // are in no pair (most planes inside one label's region have nothing to overlay).
+      const std::int32_t below_label = side_label[pl][0], above_label = side_label[pl][1];
       std::vector<std::pair<std::size_t, std::size_t>> pairs;
-      if (below.size() * above.size() <= 256) {
+      if (below_label >= 0 && below_label == above_label) {
+        // one label on both sides: no interface
+      } else if (below.size() * above.size() <= 256) {
         for (std::size_t i = 0; i < below.size(); ++i)
           for (std::size_t j = 0; j < above.size(); ++j)
             if (below[i].label != above[j].label && overlaps(below[i].bbox, above[j].bbox)) pairs.emplace_back(i, j);
@@ -166,8 +206,10 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
         std::vector<Box> bb, ab;
         bb.reserve(below.size());
         ab.reserve(above.size());
-        for (std::size_t i = 0; i < below.size(); ++i) bb.emplace_back(below[i].bbox, i);
-        for (std::size_t j = 0; j < above.size(); ++j) ab.emplace_back(above[j].bbox, j);
+        for (std::size_t i = 0; i < below.size(); ++i)
+          if (below[i].label != above_label) bb.emplace_back(below[i].bbox, i);
+        for (std::size_t j = 0; j < above.size(); ++j)
+          if (above[j].label != below_label) ab.emplace_back(above[j].bbox, j);
         CGAL::box_intersection_d(bb.begin(), bb.end(), ab.begin(), ab.end(), [&](const Box& x, const Box& y) {
           if (below[x.info()].label != above[y.info()].label) pairs.emplace_back(x.info(), y.info());
         });
