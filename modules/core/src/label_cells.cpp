@@ -124,59 +124,85 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
       return;
     }
     const auto& planes = prism[std::size_t(owner.section)];
-    out[ci].reserve(cand.size());
-    std::vector<signed char> side;
+    // Pass 1, sides only: candidates the cell is outside of are dropped; one that holds the
+    // cell gives it whole. If the rest carry one label, every full-dimensional part would
+    // (the parts are inside those candidates): the cell is not split, and no clip is made.
+    thread_local std::vector<signed char> sides;  // per survivor, one side per prism plane
+    thread_local std::vector<std::pair<int, std::size_t>> survivors;  // (candidate, offset in sides)
+    sides.clear();
+    survivors.clear();
+    bool one_label = true;
     for (int k : cand) {
       // Cheap exact rejection / containment by vertex sides first.
+      const std::size_t at = sides.size();
       bool outside = false, contained = true;
-      side.clear();
       for (const OrientedPlane& h : planes[std::size_t(k)]) {
         const int s = side_of(c.poly, h, d.planes);
         if (s > 0) {
           outside = true;
           break;
         }
-        side.push_back(static_cast<signed char>(s));
+        sides.push_back(static_cast<signed char>(s));
         contained &= s < 0;
       }
-      if (outside) continue;
+      if (outside) {
+        sides.resize(at);
+        continue;
+      }
       if (contained) {
         out[ci].clear();
         out[ci].push_back({c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
         return;
       }
-      // Clip by the prism planes that cut the cell only (a plane whose closed negative side
-      // holds the cell holds every part of it), starting from the cell itself (no copy).
+      one_label &= survivors.empty() || im.polygons[std::size_t(k)].label ==
+                                            im.polygons[std::size_t(survivors[0].first)].label;
+      survivors.emplace_back(k, at);
+    }
+    XSECT_CHECK(!survivors.empty(), "label split of a cell lost all of it");
+    if (one_label) {
+      c.label = im.polygons[std::size_t(survivors[0].first)].label;
+      return;
+    }
+    // Pass 2: clip by the prism planes that cut the cell only (a plane whose closed
+    // negative side holds the cell holds every part of it), starting from the cell itself
+    // (no copy).
+    std::vector<DiagramCell> parts;
+    for (const auto& [k, at] : survivors) {
+      const auto& prism_k = planes[std::size_t(k)];
       std::optional<ConvexPolyhedron> cur;
       const ConvexPolyhedron* src = &c.poly;  // the part so far; null once it is empty
-      for (std::size_t e = 0; e < side.size() && src; ++e) {
-        if (side[e] < 0) continue;
-        cur = clip(*src, planes[std::size_t(k)][e], d.planes).inside;
+      for (std::size_t e = 0; e < prism_k.size() && src; ++e) {
+        if (sides[at + e] < 0) continue;
+        cur = clip(*src, prism_k[e], d.planes).inside;
         src = cur ? &*cur : nullptr;
       }
-      if (src) out[ci].push_back({cur ? std::move(*cur) : c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
+      if (src) parts.push_back({cur ? std::move(*cur) : c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});
     }
-    XSECT_CHECK(!out[ci].empty(), "label split of a cell lost all of it");
+    XSECT_CHECK(!parts.empty(), "label split of a cell lost all of it");
     // The candidates came from interval boxes, whose width depends on which exact values
     // were evaluated before (e.g. by a stage dump): polygons that merely touch the cell
     // make it non-uniform above. The exact parts decide: a cell whose full-dimensional parts
     // all have one label is not split, so the decomposition is the same in every run.
-    bool one_label = true;
-    for (const auto& part : out[ci]) one_label &= part.label == out[ci][0].label;
-    if (one_label) {
-      c.label = out[ci][0].label;
-      out[ci].clear();
+    one_label = true;
+    for (const auto& part : parts) one_label &= part.label == parts[0].label;
+    if (one_label)
+      c.label = parts[0].label;
+    else
+      out[ci] = std::move(parts);
+  });
+  // The new cell list in the old order, each cell's parts in its place: offsets, then the
+  // moves in parallel (the serial rebuild was ~20% of the stage at 100 sections).
+  std::vector<std::size_t> at(d.cells.size() + 1, 0);
+  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) at[ci + 1] = at[ci] + std::max<std::size_t>(1, out[ci].size());
+  if (at.back() == d.cells.size()) return;  // nothing split
+  std::vector<DiagramCell> cells(at.back());
+  parallel_for(d.cells.size(), threads, [&](std::size_t ci) {
+    if (out[ci].empty()) {
+      cells[at[ci]] = std::move(d.cells[ci]);
+    } else {
+      for (std::size_t k = 0; k < out[ci].size(); ++k) cells[at[ci] + k] = std::move(out[ci][k]);
     }
   });
-  std::vector<DiagramCell> cells;
-  cells.reserve(d.cells.size());
-  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
-    if (out[ci].empty()) {
-      cells.push_back(std::move(d.cells[ci]));
-    } else {
-      for (auto& p : out[ci]) cells.push_back(std::move(p));
-    }
-  }
   d.cells = std::move(cells);
 }
 
