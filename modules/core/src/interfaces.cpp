@@ -202,17 +202,30 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           for (std::size_t j = 0; j < above.size(); ++j)
             if (below[i].label != above[j].label && overlaps(below[i].bbox, above[j].bbox)) pairs.emplace_back(i, j);
       } else {
+        // One search per label L of the side with fewer labels: its faces of label L
+        // against the other side's faces of other labels. Most overlapping boxes are faces
+        // of one label (4 in 5 at 40 sections), which a single search reports and drops.
         using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
+        auto labels_of = [](const std::vector<FaceRef>& fs) {
+          std::vector<std::int32_t> ls;
+          for (const auto& f : fs)
+            if (std::find(ls.begin(), ls.end(), f.label) == ls.end()) ls.push_back(f.label);
+          return ls;
+        };
+        const std::vector<std::int32_t> lb = labels_of(below), la = labels_of(above);
+        const bool by_below = lb.size() <= la.size();
         std::vector<Box> bb, ab;
-        bb.reserve(below.size());
-        ab.reserve(above.size());
-        for (std::size_t i = 0; i < below.size(); ++i)
-          if (below[i].label != above_label) bb.emplace_back(below[i].bbox, i);
-        for (std::size_t j = 0; j < above.size(); ++j)
-          if (above[j].label != below_label) ab.emplace_back(above[j].bbox, j);
-        CGAL::box_intersection_d(bb.begin(), bb.end(), ab.begin(), ab.end(), [&](const Box& x, const Box& y) {
-          if (below[x.info()].label != above[y.info()].label) pairs.emplace_back(x.info(), y.info());
-        });
+        for (const std::int32_t l : by_below ? lb : la) {
+          bb.clear();
+          ab.clear();
+          for (std::size_t i = 0; i < below.size(); ++i)
+            if (by_below ? below[i].label == l : below[i].label != l) bb.emplace_back(below[i].bbox, i);
+          for (std::size_t j = 0; j < above.size(); ++j)
+            if (by_below ? above[j].label != l : above[j].label == l) ab.emplace_back(above[j].bbox, j);
+          if (bb.empty() || ab.empty()) continue;
+          CGAL::box_intersection_d(bb.begin(), bb.end(), ab.begin(), ab.end(),
+                                   [&](const Box& x, const Box& y) { pairs.emplace_back(x.info(), y.info()); });
+        }
         std::sort(pairs.begin(), pairs.end());
       }
       // Polygons only of the faces in a pair: `a` for one run of equal ia at a time (pairs

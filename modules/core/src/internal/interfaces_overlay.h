@@ -24,9 +24,11 @@ struct InterfaceRegion {
 /// convex polygon intersection; every new vertex is computed from three planes) and emits
 /// the parts whose labels differ; faces on the box boundary face label 0 outside.
 /// `overlays` receives the number of planes on which an overlay was computed.
-/// Cost: per plane, a box intersection of the faces below with those above (CGAL
-/// box_intersection_d, O((n + k) log n) for n faces and k overlapping pairs), exact clipping on overlapping pairs of
-/// different labels. Planes are processed in parallel; output order is deterministic.
+/// Cost: per plane, for each label L of the side with fewer labels, a box intersection of
+/// that side's faces of label L with the other side's faces of other labels (CGAL
+/// box_intersection_d, O((n + k) log n) for n faces and k overlapping pairs), exact clipping
+/// on the overlapping pairs. Faces are collected and planes processed in parallel; output
+/// order is deterministic (that of the pairs in (below, above) index order).
 std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vector<Piece>& pieces,
                                                 int threads, std::size_t* overlays,
                                                 const Progress& progress);
