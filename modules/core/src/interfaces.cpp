@@ -23,16 +23,21 @@ struct FacePolygon {
   std::int32_t label = 0;
 };
 
-/// Clips `p` (on plane `on`) by the closed negative side of `h`. Returns false if the
-/// result is not two-dimensional.
-bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) {
+enum class Clipped { empty, unchanged, cut };
+
+/// Clips `p` (on plane `on`) by the closed negative side of `h`: `empty` if the result is
+/// not two-dimensional, `unchanged` if p is on that side, else `cut` with the result in `q`
+/// (p itself is not copied: most pairs are decided without a cut).
+Clipped clip_polygon(const FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t, FacePolygon& q) {
   const std::size_t n = p.v.size();
   const bool implicit = p.vp.size() == n;
-  std::vector<signed char> s;
+  thread_local std::vector<signed char> s;
   const auto [neg, pos] = vertex_sides(p.v, p.vp, h, t, s);
-  if (!neg) return false;
-  if (!pos) return true;
-  FacePolygon q;
+  if (!neg) return Clipped::empty;
+  if (!pos) return Clipped::unchanged;
+  q.v.clear();
+  q.vp.clear();
+  q.edge.clear();
   auto cut = [&](std::size_t k) {
     // The polygon's plane, its edge's plane and h (separating the edge's end points
     // strictly) meet in exactly one point.
@@ -61,10 +66,7 @@ bool clip_polygon(FacePolygon& p, int on, OrientedPlane h, const PlaneTable& t) 
     }
   }
   XSECT_CHECK(q.v.size() >= 3, "clipped polygon lost its area");
-  p.v = std::move(q.v);
-  p.vp = std::move(q.vp);
-  p.edge = std::move(q.edge);
-  return true;
+  return Clipped::cut;
 }
 
 bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
@@ -242,7 +244,11 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           const FacePolygon& a = *a_poly;
           const FacePolygon& b = *above_poly[ib];
           overlaid[pl] = 1;
-          FacePolygon r = a;
+          // The part of a inside b: a itself until a bound of b cuts it (two buffers, the
+          // current part and the next).
+          const FacePolygon* r = &a;
+          FacePolygon buf[2];
+          int next = 0;
           bool ok = true;
           const ConvexPolyhedron& ca = d.cells[std::size_t(a.cell)].poly;
           for (const auto& h : b.bound) {
@@ -250,16 +256,26 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
             // vertices on that plane would otherwise force exact evaluation).
             const int fs = face_side(ca, h);
             if (fs < 0) continue;
-            if (fs > 0 || !clip_polygon(r, static_cast<int>(pl), h, d.planes)) {
+            const Clipped c = fs > 0 ? Clipped::empty : clip_polygon(*r, static_cast<int>(pl), h, d.planes, buf[next]);
+            if (c == Clipped::empty) {
               ok = false;
               break;
+            }
+            if (c == Clipped::cut) {
+              r = &buf[next];
+              next ^= 1;
             }
           }
           // The section reported for the triangles: a's owner, or b's if a has co-owners
           // (informational only: conform keeps contour edges by plane, not by owner).
-          if (ok)
-            out[pl].push_back({std::move(r.v), std::move(r.edge), {static_cast<int>(pl), false}, b.label, a.label,
-                               d.cells[std::size_t(a.cell)].co_owners.empty() ? section_of(a.cell) : section_of(b.cell)});
+          if (ok) {
+            const int section = d.cells[std::size_t(a.cell)].co_owners.empty() ? section_of(a.cell) : section_of(b.cell);
+            if (r == &a)
+              out[pl].push_back({a.v, a.edge, {static_cast<int>(pl), false}, b.label, a.label, section});
+            else
+              out[pl].push_back({std::move(buf[next ^ 1].v), std::move(buf[next ^ 1].edge), {static_cast<int>(pl), false},
+                                 b.label, a.label, section});
+          }
         }
     }
     const std::size_t k = ++done;
