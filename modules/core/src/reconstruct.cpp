@@ -7,6 +7,7 @@
 #include "internal/cell_merge.h"
 #include "internal/conform_mesh.h"
 #include "internal/diagram_build.h"
+#include "internal/diagram_parallel.h"
 #include "internal/diagram_reconstruct.h"
 #include "internal/interfaces_overlay.h"
 #include "internal/label_cells.h"
@@ -79,6 +80,13 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
   }
   std::vector<InterfaceRegion> regions =
       compute_interfaces(d, pieces, threads, &out.stats.overlays, progress);
+  {
+    // The cells are not needed after the overlay: freed here, on the pool (their lazy
+    // points live on in the regions that hold them), instead of serially when `d` goes out
+    // of scope after conform, and before conform's own tables grow the peak.
+    parallel_for(d.cells.size(), threads, [&](std::size_t i) { d.cells[i] = DiagramCell(); });
+    d.cells = std::vector<DiagramCell>();
+  }
   clock.lap("interfaces");
   if (stages) {
     stages->interface_regions = dump_regions(regions);
