@@ -104,6 +104,9 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
                               images[i].contour_vertices.end());
   out.interfaces =
       conform_mesh(regions, d.planes, threads, progress, &rounding, keep_planes, contour_vertices);
+  // The regions (and with them most lazy points) are freed on the pool too.
+  parallel_for(regions.size(), threads, [&](std::size_t i) { regions[i] = InterfaceRegion(); });
+  regions = std::vector<InterfaceRegion>();
   out.stats.rounding_merged_vertices = rounding.merged_vertices;
   out.stats.rounding_repairs = rounding.repairs;
   out.stats.rounding_defects = std::move(rounding.defects);
