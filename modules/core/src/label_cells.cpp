@@ -167,13 +167,14 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
     // negative side holds the cell holds every part of it), starting from the cell itself
     // (no copy).
     std::vector<DiagramCell> parts;
+    parts.reserve(survivors.size());
     for (const auto& [k, at] : survivors) {
       const auto& prism_k = planes[std::size_t(k)];
       std::optional<ConvexPolyhedron> cur;
       const ConvexPolyhedron* src = &c.poly;  // the part so far; null once it is empty
       for (std::size_t e = 0; e < prism_k.size() && src; ++e) {
         if (sides[at + e] < 0) continue;
-        cur = clip(*src, prism_k[e], d.planes).inside;
+        cur = clip(*src, prism_k[e], d.planes, /*with_outside=*/false).inside;
         src = cur ? &*cur : nullptr;
       }
       if (src) parts.push_back({cur ? std::move(*cur) : c.poly, c.owner, im.polygons[std::size_t(k)].label, -1, {}, false});

@@ -446,12 +446,12 @@ ConvexPolyhedron assemble(const ClipVertices& all, std::vector<PolyFace>&& faces
 
 }  // namespace
 
-ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t) {
+ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t, bool with_outside) {
   ClipResult r;
   // A face of p on h's plane decides without any predicate (and without forcing exact
   // evaluation of the vertices on it, which a side test of a point on the plane would).
   if (const int f = face_side(p, h); f != 0) {
-    (f < 0 ? r.inside : r.outside) = p;
+    if (f < 0 || with_outside) (f < 0 ? r.inside : r.outside) = p;
     return r;
   }
   const std::size_t nv = p.vertices.size();
@@ -463,7 +463,7 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     return r;
   }
   if (!neg) {
-    r.outside = p;
+    if (with_outside) r.outside = p;
     return r;
   }
 
@@ -511,7 +511,7 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
       continue;
     }
     if (!fneg) {
-      out_faces.push_back(f);
+      if (with_outside) out_faces.push_back(f);
       continue;
     }
     PolyFace fin{f.plane, {}}, fout{f.plane, {}};
@@ -519,18 +519,18 @@ ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t)
     for (std::size_t k = 0; k < n; ++k) {
       const int a = f.loop[k], b = f.loop[(k + 1) % n];
       if (s[a] <= 0) fin.loop.push_back(a);
-      if (s[a] >= 0) fout.loop.push_back(a);
+      if (s[a] >= 0 && with_outside) fout.loop.push_back(a);
       if (s[a] * s[b] < 0) {
         const int c = cut(a, b, static_cast<int>(fi));
         fin.loop.push_back(c);
-        fout.loop.push_back(c);
+        if (with_outside) fout.loop.push_back(c);
       }
     }
     in_faces.push_back(std::move(fin));
-    out_faces.push_back(std::move(fout));
+    if (with_outside) out_faces.push_back(std::move(fout));
   }
   r.inside = assemble(all, std::move(in_faces), on_plane, h);
-  r.outside = assemble(all, std::move(out_faces), on_plane, {h.id, !h.flip});
+  if (with_outside) r.outside = assemble(all, std::move(out_faces), on_plane, {h.id, !h.flip});
   return r;
 }
 

@@ -135,7 +135,9 @@ struct ClipResult {
 /// Exact clip of `p` by halfspace `h`. Cost: O(#vertices) exact orientation tests (filtered)
 /// plus, when split, one three-plane intersection per crossing edge and O(E log E)
 /// bookkeeping. The parts keep the vertex/face invariants of ConvexPolyhedron.
-ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t);
+/// `with_outside` = false: only `inside` is built (the same as with true; `outside` stays
+/// unset), for callers that discard the rest.
+ClipResult clip(const ConvexPolyhedron& p, OrientedPlane h, const PlaneTable& t, bool with_outside = true);
 
 /// Side of all vertices of `p` w.r.t. the oriented plane: returns -1 if every vertex is on
 /// the closed negative side, +1 if every vertex is on the closed positive side, 0 if both
