@@ -194,8 +194,12 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
   // The new cell list in the old order, each cell's parts in its place: offsets, then the
   // moves in parallel (the serial rebuild was ~20% of the stage at 100 sections).
   std::vector<std::size_t> at(d.cells.size() + 1, 0);
-  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) at[ci + 1] = at[ci] + std::max<std::size_t>(1, out[ci].size());
-  if (at.back() == d.cells.size()) return;  // nothing split
+  bool replaced = false;  // some cell is replaced by its parts (also by one: a contained cell)
+  for (std::size_t ci = 0; ci < d.cells.size(); ++ci) {
+    at[ci + 1] = at[ci] + std::max<std::size_t>(1, out[ci].size());
+    replaced |= !out[ci].empty();
+  }
+  if (!replaced) return;
   std::vector<DiagramCell> cells(at.back());
   parallel_for(d.cells.size(), threads, [&](std::size_t ci) {
     if (out[ci].empty()) {
