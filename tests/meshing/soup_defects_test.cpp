@@ -9,6 +9,7 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <functional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -109,6 +110,38 @@ TEST(SoupDefects, CoplanarFanAroundAVertexIsCleanAndAFoldIsNot) {
   EXPECT_FALSE(expect.empty());
   using Pairs = std::set<std::pair<std::int32_t, std::int32_t>>;
   EXPECT_EQ(Pairs(d.intersecting.begin(), d.intersecting.end()), expect);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SoupDefects, AParallelLoopGivesTheSamePairs) {
+  // Many candidate pairs (several blocks): lattice triangles, a loop that runs the blocks
+  // backwards (any order a thread pool may take).
+  xsect::test::Lcg rng{777};
+  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
+  std::vector<Point3> pts;
+  for (int x = 0; x < 6; ++x)
+    for (int y = 0; y < 6; ++y)
+      for (int z = 0; z < 3; ++z) pts.push_back({double(x), double(y), double(z) * 0.5 + 0.1 * x});
+  std::vector<Tri> tris;
+  while (tris.size() < 3000) {
+    const int a = pick(int(pts.size()));
+    const int b = std::min(int(pts.size()) - 1, a + 1 + pick(20)), c = std::min(int(pts.size()) - 1, a + 2 + pick(40));
+    if (a != b && b != c && a != c) tris.push_back({a, b, c});
+  }
+  std::size_t blocks = 0;
+  const xsect::meshing::ParallelLoop backwards = [&](std::size_t n, const std::function<void(std::size_t)>& body) {
+    blocks = n;
+    for (std::size_t i = n; i-- > 0;) body(i);
+  };
+  const auto serial = xsect::meshing::find_soup_defects(pts, tris);
+  const auto parallel = xsect::meshing::find_soup_defects(pts, tris, backwards);
+  EXPECT_GT(blocks, 1u);
+  EXPECT_FALSE(serial.intersecting.empty());
+  EXPECT_EQ(serial.intersecting, parallel.intersecting);
+  EXPECT_EQ(serial.degenerate, parallel.degenerate);
 }
 
 }  // namespace

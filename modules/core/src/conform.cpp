@@ -913,7 +913,7 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const std::vector<K::Point_3>& contour_vertices) {
   const ExactMesh em = conform_exact(regions, planes, threads, progress, keep_planes, contour_vertices);
   RoundingReport local;
-  return round_exact_mesh(em, report ? *report : local);
+  return round_exact_mesh(em, report ? *report : local, threads);
 }
 
 }  // namespace xsect::core::internal

@@ -32,11 +32,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
 #include <sstream>
 
+#include "internal/diagram_parallel.h"
 #include "xsect/meshing/soup_defects.h"
 
 namespace xsect::core::internal {
@@ -54,7 +56,7 @@ struct Edit {
 
 class Repairer {
  public:
-  Repairer(const ExactMesh& em, RoundingReport& rr) : em_(em), rr_(rr) {}
+  Repairer(const ExactMesh& em, RoundingReport& rr, int threads) : em_(em), rr_(rr), threads_(threads) {}
 
   meshing::InterfaceMesh run() {
     to_doubles();
@@ -78,6 +80,7 @@ class Repairer {
 
   const ExactMesh& em_;
   RoundingReport& rr_;
+  int threads_ = 1;
   std::vector<Point3> v_;
   std::vector<K::Point_3> kp_;
   std::vector<Tri> t_;
@@ -166,7 +169,11 @@ class Repairer {
       tris.push_back(t_[i]);
       ids.push_back(int(i));
     }
-    for (const auto& [a, b] : meshing::find_soup_defects(v_, tris).intersecting) d.pairs.emplace_back(ids[a], ids[b]);
+    const meshing::ParallelLoop loop = [this](std::size_t n, const std::function<void(std::size_t)>& body) {
+      parallel_for(n, threads_, body);
+    };
+    for (const auto& [a, b] : meshing::find_soup_defects(v_, tris, loop).intersecting)
+      d.pairs.emplace_back(ids[a], ids[b]);
     return d;
   }
 
@@ -449,8 +456,8 @@ class Repairer {
 
 }  // namespace
 
-meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr) {
-  return Repairer(em, rr).run();
+meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr, int threads) {
+  return Repairer(em, rr, threads).run();
 }
 
 }  // namespace xsect::core::internal

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -174,7 +175,7 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
 
 }  // namespace
 
-SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t) {
+SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t, const ParallelLoop& parallel) {
   // Epick, as in find_soup_defects_of: only predicates on the double coordinates (exact,
   // filtered), so the answer is Epeck's without building lazy points and triangles (this
   // runs on every full mesh the rounding repair and the validator check).
@@ -188,10 +189,27 @@ SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tr
     if (s.degenerate[i]) continue;
     boxes.emplace_back(s.bbox(i), i);
   }
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
-    const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
-    if (improper_intersection(s, i, j)) out.intersecting.emplace_back(i, j);
-  });
+  if (!parallel || s.tris.size() > std::numeric_limits<std::uint32_t>::max()) {
+    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
+      const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
+      if (improper_intersection(s, i, j)) out.intersecting.emplace_back(i, j);
+    });
+  } else {
+    // The box search stays serial (its callback order is CGAL's); the exact tests, about
+    // half of the time on the core's meshes, run in blocks of candidates.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;
+    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
+      cand.emplace_back(std::uint32_t(std::min(x.info(), y.info())), std::uint32_t(std::max(x.info(), y.info())));
+    });
+    constexpr std::size_t kBlock = 4096;
+    std::vector<char> hit(cand.size(), 0);
+    parallel((cand.size() + kBlock - 1) / kBlock, [&](std::size_t b) {
+      for (std::size_t k = b * kBlock, e = std::min(cand.size(), k + kBlock); k < e; ++k)
+        hit[k] = improper_intersection(s, cand[k].first, cand[k].second);
+    });
+    for (std::size_t k = 0; k < cand.size(); ++k)
+      if (hit[k]) out.intersecting.emplace_back(cand[k].first, cand[k].second);
+  }
   std::sort(out.intersecting.begin(), out.intersecting.end());
   return out;
 }

@@ -44,7 +44,8 @@ struct RoundingReport {
 };
 
 /// Converts `m` to doubles (nearest) and repairs what the rounding broke. Triangles are
-/// oriented back -> front (InterfaceMesh convention); owner = the group's owner.
-meshing::InterfaceMesh round_exact_mesh(const ExactMesh& m, RoundingReport& report);
+/// oriented back -> front (InterfaceMesh convention); owner = the group's owner. `threads`:
+/// the full-mesh defect searches decide their candidate pairs on the pool (same result).
+meshing::InterfaceMesh round_exact_mesh(const ExactMesh& m, RoundingReport& report, int threads = 1);
 
 }  // namespace xsect::core::internal

@@ -5,6 +5,7 @@
 /// so both judge a mesh by the same predicates. CGAL (Epeck) stays inside the .cpp.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -25,8 +26,13 @@ struct SoupDefects {
 /// Vertices with equal coordinates count as one (a soup need not be welded). Candidate pairs
 /// come from CGAL::box_self_intersection_d on the triangles' bounding boxes, each decided by
 /// exact predicates. O(T log T + K) for K candidate pairs.
+/// With `parallel` (a loop runner such as the core's parallel_for: it must call body(i) once
+/// for every i in [0, n), on any threads), the candidate pairs found by the (serial) box
+/// search are decided in parallel; the result is the same.
 /// \pre every index of `t` is a valid index of `v`.
-SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t);
+using ParallelLoop = std::function<void(std::size_t n, const std::function<void(std::size_t)>& body)>;
+SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t,
+                              const ParallelLoop& parallel = {});
 
 /// Which vertices count as one in find_soup_defects_of.
 enum class VertexIdentity {
