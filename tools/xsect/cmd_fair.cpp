@@ -167,7 +167,8 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
   nlohmann::json labels = nlohmann::json::array();
   for (const sections::Label l : meshing::labels_in(r.mesh)) {
     const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));
-    const auto after = meshing::label_stats(meshing::extract_label_surface(r.mesh, l));
+    const bool unchanged = r.stats.level == fairing::FairLevel::none;  // r.mesh is m
+    const auto after = unchanged ? before : meshing::label_stats(meshing::extract_label_surface(r.mesh, l));
     labels.push_back({{"id", l}, {"volume_before_mm3", before.volume_mm3},
                       {"volume_after_mm3", after.volume_mm3}, {"area_before_mm2", before.area_mm2},
                       {"area_after_mm2", after.area_mm2}});

@@ -840,8 +840,13 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
   st.mean_move_mm = counted ? sum / static_cast<double>(counted) : 0;
   st.vertices_out = static_cast<std::size_t>(std::count(used.begin(), used.end(), 1));  // collapsed ones not counted
   st.triangles_out = m.triangles.size();
-  st.roughness_after = roughness(m);
-  st.angles_after = min_angle_stats(m);
+  if (opt.level == FairLevel::none) {  // the mesh is the input: its measures are known
+    st.roughness_after = st.roughness_before;
+    st.angles_after = st.angles_before;
+  } else {
+    st.roughness_after = roughness(m);
+    st.angles_after = min_angle_stats(m);
+  }
   progress("fair-smooth", 1);
   return r;
 }
