@@ -594,17 +594,19 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::optional<detail::SmoothedIndicators> field;
     std::vector<std::pair<meshing::Label, meshing::Label>> vpair(V, {-1, -1});  // single pair, else (-1, -1)
     std::vector<char> thin(V, 0);
-    // Area-weighted normal of a single-interface vertex, from its pair's smaller label into
-    // the larger (triangle normals point from label_back into label_front).
-    auto pair_normal = [&](std::size_t i) {
+    // Area-weighted normal of vertex i, oriented out of label `from` (triangle normals point
+    // from label_back into label_front; a triangle whose back is not `from` counts reversed).
+    auto label_normal = [&](std::size_t i, meshing::Label from) {
       Point3 n{0, 0, 0};
       for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
         const Tri& q = m.triangles[tv[k]];
         const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
-        n = m.label_back[tv[k]] == vpair[i].first ? n + tn : n - tn;
+        n = m.label_back[tv[k]] == from ? n + tn : n - tn;
       }
       return n;
     };
+    // ... of a single-interface vertex, from its pair's smaller label into the larger.
+    auto pair_normal = [&](std::size_t i) { return label_normal(i, vpair[i].first); };
     if (opt.target_sigma > 0) {
       const auto tt = std::chrono::steady_clock::now();
       st.target_sigma = opt.target_sigma;
@@ -685,17 +687,17 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
             const double tl2 = dot(tg, tg);
             if (tl2 > 0) di = (opt.relax_factor * dot(0.5 * (q0 + q1) - m.vertices[i], tg) / tl2) * tg;
           } else {
-            Point3 cen{0, 0, 0}, n{0, 0, 0};
+            Point3 cen{0, 0, 0};
             double area = 0;
-            const meshing::Label lo = std::min(m.label_front[tv[tstart[i]]], m.label_back[tv[tstart[i]]]);
             for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
               const Tri& q = m.triangles[tv[k]];
-              const Point3 tn = cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]);
-              const double ar = norm(tn);
+              const double ar =
+                  norm(cross(m.vertices[q[1]] - m.vertices[q[0]], m.vertices[q[2]] - m.vertices[q[0]]));
               cen = cen + (ar / 3) * (m.vertices[q[0]] + m.vertices[q[1]] + m.vertices[q[2]]);
               area += ar;
-              n = m.label_back[tv[k]] == lo ? n + tn : n - tn;
             }
+            const Point3 n =
+                label_normal(i, std::min(m.label_front[tv[tstart[i]]], m.label_back[tv[tstart[i]]]));
             const double nl2 = dot(n, n);
             if (area > 0 && nl2 > 0) {
               const Point3 w = (1.0 / area) * cen - m.vertices[i];
