@@ -271,6 +271,26 @@ TEST(ReconstructDiagram, TwoParallelSquaresOfTwoLabelsMeetOnTheirBisector) {
   EXPECT_NEAR(shared, 1.0, 1e-12);
 }
 
+TEST(ReconstructDiagram, ExactTiesGoToTheEarlierSectionWhateverTheInsertionOrder) {
+  // Two full sections on the plane z = 0 with labels 1 and 2: the same arrival time
+  // everywhere, so DESIGN §2's tie rule (earlier section wins) decides all of it. Inserted
+  // in either order, section 0 must own everything a section owns.
+  const auto pieces = make_pieces(kCube, {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {{{}, 1}}},
+                                          {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {{{}, 2}}}});
+  for (const std::vector<int>& order : {std::vector<int>{0, 1}, std::vector<int>{1, 0}}) {
+    const Diagram d = build_diagram(pieces, {}, kCube, 1, {}, order);
+    std::map<int, FT> vol;  // by owner label
+    for (const DiagramCell& c : d.cells) {
+      auto it = vol.find(pieces[std::size_t(c.owner)].label);
+      if (it == vol.end()) it = vol.emplace(pieces[std::size_t(c.owner)].label, FT(0)).first;
+      it->second += volume(c.poly);
+      EXPECT_NE(pieces[std::size_t(c.owner)].section, 1) << "order " << order[0] << "," << order[1];
+    }
+    EXPECT_TRUE(vol.count(1) && vol.at(1) == FT(7) / FT(3)) << "order " << order[0] << "," << order[1];
+    EXPECT_EQ(vol.count(2), 0u) << "order " << order[0] << "," << order[1];
+  }
+}
+
 TEST(ReconstructDiagram, ThreeOrthogonalPlanesAgreeWithTheEarliestFrontOnAGrid) {
   const Box3 box{{-1.2, -1.1, -1}, {1.1, 1.2, 1.3}};
   const auto pieces = make_pieces(

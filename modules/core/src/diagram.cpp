@@ -9,6 +9,7 @@
 #include "internal/cell_merge.h"
 #include "internal/diagram_build.h"
 #include "internal/diagram_parallel.h"
+#include "internal/insertion_order.h"
 #include "internal/label_cells.h"
 #include "xsect/common/errors.h"
 
@@ -49,6 +50,13 @@ int box_sign(const CGAL::Bbox_3& bb, const K::Plane_3& h) {
   if (s.inf() > 0) return 1;
   if (s.sup() < 0) return -1;
   return 0;
+}
+
+/// Adds piece `f` to the owners of `c`, keeping `owner` the lowest piece index and
+/// `co_owners` ascending (as inserting in index order gives), whatever the insertion order.
+void add_owner(DiagramCell& c, int f) {
+  if (f < c.owner) std::swap(f, c.owner);
+  c.co_owners.insert(std::upper_bound(c.co_owners.begin(), c.co_owners.end(), f), f);
 }
 
 /// What inserting a piece does to one cell.
@@ -138,7 +146,7 @@ Insertion insert_into(const DiagramCell& c, const InsertedPiece& ip,
       wp = &*w;
     }
     DiagramCell joined = part(owned ? std::move(*owned) : ConvexPolyhedron(c.poly));
-    joined.co_owners.push_back(ip.index);
+    add_owner(joined, ip.index);
     parts.push_back(std::move(joined));
     return out;
   }
@@ -159,7 +167,8 @@ Insertion insert_into(const DiagramCell& c, const InsertedPiece& ip,
 }  // namespace
 
 Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,
-                      const Box3& box, int threads, const Progress& progress) {
+                      const Box3& box, int threads, const Progress& progress,
+                      std::vector<int> section_order) {
   XSECT_CHECK(!pieces.empty(), "no pieces");
   XSECT_CHECK(pieces[0].bounds.empty(), "the first piece must cover the box");
   Diagram d;
@@ -200,8 +209,10 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     const auto grad = CGAL::exact(pieces[f].tau_grad) - CGAL::exact(pieces[g].tau_grad);
     const auto c = CGAL::exact(pieces[f].tau_const) - CGAL::exact(pieces[g].tau_const);
     r = Difference{};
+    // f = g + c: f wins everywhere if c < 0, nowhere if c > 0; on an exact tie (c = 0) the
+    // piece first in input order wins (DESIGN §2), whatever the insertion order.
     if (grad == CGAL::NULL_VECTOR)
-      r.kind = CGAL::is_negative(c) ? Difference::everywhere : Difference::nowhere;
+      r.kind = CGAL::is_negative(c) || (CGAL::is_zero(c) && f < g) ? Difference::everywhere : Difference::nowhere;
     else {
       r.kind = Difference::plane;
       r.h = d.planes.intern(K::Exact_kernel::Plane_3(grad.x(), grad.y(), grad.z(), c));
@@ -360,7 +371,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       if (out[k].kind == Insertion::join) {
         // The geometry is unchanged, so a merge check against the old neighbours still
         // holds; new cells of the same owners are unchecked and will be tried.
-        c.co_owners.push_back(ip.index);
+        add_owner(c, ip.index);
       } else if (out[k].kind == Insertion::replace) {
         std::vector<DiagramCell>& parts = out[k].parts;
         c = std::move(parts[0]);
@@ -372,15 +383,36 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
   // has grown by half since the last merge, so the peak cell count drops too: same-owner
   // neighbours with a convex union become one cell (insertion splits cells, never joins).
+  // The insertion order (internal/insertion_order.h): the box faces after the first, then
+  // each section's pieces in index order, the sections in `section_order`.
+  if (section_order.empty()) section_order = section_insertion_order(pieces, images);
+  std::vector<std::size_t> order;
+  order.reserve(np);
+  {
+    std::map<int, std::vector<std::size_t>> by_section;
+    for (std::size_t pi = 1; pi < np; ++pi)
+      if (pieces[pi].section < 0)
+        order.push_back(pi);
+      else
+        by_section[pieces[pi].section].push_back(pi);
+    for (int s : section_order) {
+      const auto it = by_section.find(s);
+      XSECT_CHECK(it != by_section.end(), "section order: section " + std::to_string(s) + " has no pieces or is listed twice");
+      order.insert(order.end(), it->second.begin(), it->second.end());
+      by_section.erase(it);
+    }
+    XSECT_CHECK(by_section.empty(), "section order: " + std::to_string(by_section.size()) + " sections not listed");
+  }
   std::size_t merged_count = d.cells.size();
-  for (std::size_t pi = 1; pi < np; ++pi) {
-    progress("diagram", double(pi) / double(np));
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t pi = order[k];
+    progress("diagram", double(k + 1) / double(np));
     insert_piece(pi);
-    const bool section_done = pi + 1 == np || pieces[pi + 1].section != pieces[pi].section;
+    const bool last = k + 1 == order.size();
+    const bool section_done = last || pieces[order[k + 1]].section != pieces[pi].section;
     if (section_done || 2 * d.cells.size() > 3 * merged_count) {
       // Passes that merge less than 1% of the cells are left to the next call (each pass
       // scans every cell's faces); the last call runs to the end.
-      const bool last = pi + 1 == np;
       const MergeStats ms = merge_cells(d.cells, box_poly, d.planes, threads, 16,
                                         last ? 1 : std::max<std::size_t>(1, d.cells.size() / 100));
       d.merges += ms.merges;

@@ -53,10 +53,11 @@ class StageClock {
 void reconstruct_from_pieces(const std::vector<Piece>& pieces,
                              const std::vector<ExtendedImage>& images, const Box3& box,
                              const ReconstructOptions& opt, const Progress& progress,
-                             Reconstruction& out, StageDump* stages) {
+                             Reconstruction& out, StageDump* stages,
+                             const std::vector<int>& section_order) {
   StageClock clock(out.stats);
   const int threads = std::max(1, opt.threads);
-  Diagram d = build_diagram(pieces, images, box, threads, progress);
+  Diagram d = build_diagram(pieces, images, box, threads, progress, section_order);
   out.stats.pieces = d.pieces_used;
   out.stats.diagram_cells = d.cells.size();
   clock.lap("diagram");

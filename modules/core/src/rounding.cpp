@@ -89,37 +89,67 @@ class Repairer {
   std::vector<CGAL::Bbox_3> box_;
   std::vector<std::vector<int>> inc_;  // vertex -> triangles (dead entries skipped)
   std::vector<char> contour_;          // vertex is an input contour vertex: never collapsed
+  std::vector<int> rank_;              // group -> its place in the canonical group order
 
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
+  // The repair's result depends on the order it meets vertices, triangles and defects in;
+  // that order is made canonical here (vertices by their doubles, groups by labels and
+  // exact plane, triangles by vertex ids), so the output depends on the exact mesh only,
+  // not on how the stages before numbered it (e.g. the diagram's insertion order).
   void to_doubles() {
-    std::map<std::array<double, 3>, int> by_double;
-    std::vector<int> rep(em_.points.size());
+    std::vector<std::array<double, 3>> dbl(em_.points.size());
     for (std::size_t i = 0; i < em_.points.size(); ++i) {
       const K::Point_3& p = em_.points[i];
-      const std::array<double, 3> d =
-          em_.doubles.size() == em_.points.size()
-              ? em_.doubles[i]
-              : std::array<double, 3>{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
-                                      CGAL::to_double(p.z().exact())};
-      auto [it, fresh] = by_double.emplace(d, static_cast<int>(v_.size()));
-      if (fresh) {
-        v_.push_back({d[0], d[1], d[2]});
-        kp_.emplace_back(d[0], d[1], d[2]);
-      }
-      rep[i] = it->second;
+      dbl[i] = em_.doubles.size() == em_.points.size()
+                   ? em_.doubles[i]
+                   : std::array<double, 3>{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
+                                           CGAL::to_double(p.z().exact())};
     }
+    std::map<std::array<double, 3>, int> by_double;
+    for (const auto& d : dbl) by_double.emplace(d, -1);
+    for (auto& [d, id] : by_double) {
+      id = static_cast<int>(v_.size());
+      v_.push_back({d[0], d[1], d[2]});
+      kp_.emplace_back(d[0], d[1], d[2]);
+    }
+    std::vector<int> rep(em_.points.size());
+    for (std::size_t i = 0; i < em_.points.size(); ++i) rep[i] = by_double.at(dbl[i]);
     rr_.merged_vertices = em_.points.size() - v_.size();
     contour_.assign(v_.size(), 0);
     for (std::size_t i = 0; i < em_.contour.size(); ++i)
       if (em_.contour[i]) contour_[std::size_t(rep[i])] = 1;
     inc_.resize(v_.size());
-    for (std::size_t g = 0; g < em_.groups.size(); ++g)
-      for (Tri t : em_.groups[g].tris) {
+    std::vector<int> order(em_.groups.size());
+    for (std::size_t g = 0; g < order.size(); ++g) order[g] = int(g);
+    auto plane_less = [](const K::Plane_3& a, const K::Plane_3& b) {
+      for (int k = 0; k < 4; ++k) {
+        const FT& x = k == 0 ? a.a() : k == 1 ? a.b() : k == 2 ? a.c() : a.d();
+        const FT& y = k == 0 ? b.a() : k == 1 ? b.b() : k == 2 ? b.c() : b.d();
+        const CGAL::Comparison_result c = CGAL::compare(x, y);
+        if (c != CGAL::EQUAL) return c == CGAL::SMALLER;
+      }
+      return false;
+    };
+    std::stable_sort(order.begin(), order.end(), [&](int i, int j) {
+      const ExactGroup &a = em_.groups[std::size_t(i)], &b = em_.groups[std::size_t(j)];
+      if (a.front != b.front) return a.front < b.front;
+      if (a.back != b.back) return a.back < b.back;
+      return plane_less(a.plane, b.plane);
+    });
+    rank_.assign(em_.groups.size(), 0);
+    for (std::size_t r = 0; r < order.size(); ++r) rank_[std::size_t(order[r])] = int(r);
+    for (int g : order) {
+      std::vector<Tri> tris;
+      for (Tri t : em_.groups[std::size_t(g)].tris) {
         for (auto& x : t) x = rep[std::size_t(x)];
         if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;  // collapsed by the merge
-        add(t, int(g));
+        while (t[0] > t[1] || t[0] > t[2]) t = Tri{t[1], t[2], t[0]};  // lowest vertex first
+        tris.push_back(t);
       }
+      std::sort(tris.begin(), tris.end());
+      for (const Tri& t : tris) add(t, g);
+    }
   }
 
   int add(const Tri& t, int g) {
@@ -430,7 +460,9 @@ class Repairer {
     std::vector<int> order;
     for (std::size_t i = 0; i < t_.size(); ++i)
       if (alive_[i]) order.push_back(int(i));
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return group_[std::size_t(a)] < group_[std::size_t(b)]; });
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return rank_[std::size_t(group_[std::size_t(a)])] < rank_[std::size_t(group_[std::size_t(b)])];
+    });
     meshing::InterfaceMesh m;
     std::vector<char> used(v_.size(), 0);
     for (int k : order)

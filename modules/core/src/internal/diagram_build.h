@@ -14,7 +14,7 @@ namespace xsect::core::internal {
 
 struct DiagramCell {
   ConvexPolyhedron poly;
-  int owner = 0;  ///< index into the pieces (the earliest, if the cell has co-owners)
+  int owner = 0;  ///< index into the pieces (the lowest, if the cell has co-owners)
   std::int32_t label = 0;  ///< set by split_label_cells (the owner piece's label before)
   /// The label every owner carries on all of the cell, if the diagram knows it; -1: not
   /// known (the owner's image may change label inside the cell).
@@ -23,7 +23,7 @@ struct DiagramCell {
   /// the cell is the minimum of the affine times of `owner` and the co-owners, all defined
   /// on the whole cell and all carrying the label `uniform` on all of it, so the label is
   /// the same whichever wins and the cell is not split between them.
-  std::vector<int> co_owners;
+  std::vector<int> co_owners;  ///< ascending
   /// Set by merge_cells: no merge with another such cell is possible (pairs of two checked
   /// cells are not tested again). New cells start unchecked.
   bool merge_checked = false;
@@ -40,8 +40,14 @@ struct Diagram {
   std::size_t merges = 0;                 ///< pairs of cells merged (cell_merge.h)
 };
 
-/// Builds the diagram by inserting `pieces` in order into the box (one cell owned by
-/// pieces[0]). Inserting piece (Ω, f) into a cell c owned by g replaces c by
+/// Builds the diagram by inserting `pieces` into the box (one cell owned by pieces[0]): the
+/// other box faces, then the sections in `section_order` (every section with pieces once;
+/// empty: section_insertion_order(), internal/insertion_order.h), each section's pieces in
+/// index order. The diagram does not depend on the order as a point set: where two pieces
+/// have the same arrival time on a full-dimensional region the lower index wins (DESIGN.md
+/// §2, ties), and a cell's owners are kept as if inserted in index order (`owner` the lowest,
+/// `co_owners` ascending); the cells (how the owners' regions are cut into convex parts)
+/// do depend on it. Inserting piece (Ω, f) into a cell c owned by g replaces c by
 /// c ∩ Ω ∩ {f < g} (owner f) and the parts clipped away on the way (owner g, a convex
 /// decomposition of the rest of c); cells where that region is not full-dimensional stay
 /// untouched. Cheap rejection first (bounding boxes, then an interval evaluation of Ω's
@@ -62,6 +68,7 @@ struct Diagram {
 /// Cost: O(P · C) bounding-box and interval tests (~10 ns per cell) plus exact work on the
 /// cells that pass them (docs/core-performance.md, "Diagram round").
 Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<ExtendedImage>& images,
-                      const Box3& box, int threads, const Progress& progress);
+                      const Box3& box, int threads, const Progress& progress,
+                      std::vector<int> section_order = {});
 
 }  // namespace xsect::core::internal

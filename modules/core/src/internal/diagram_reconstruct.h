@@ -17,10 +17,12 @@ namespace xsect::core::internal {
 /// by section (may be empty: then every piece carries its own `label`).
 /// `stages` (optional) receives the diagram cells, label cells and interface regions
 /// (xsect/core/stages.h); their conversion is not counted in the stage timings.
+/// `section_order`: build_diagram's insertion order (empty: its default; for tests).
 void reconstruct_from_pieces(const std::vector<Piece>& pieces,
                              const std::vector<ExtendedImage>& images, const Box3& box,
                              const ReconstructOptions& opt, const Progress& progress,
-                             Reconstruction& out, StageDump* stages = nullptr);
+                             Reconstruction& out, StageDump* stages = nullptr,
+                             const std::vector<int>& section_order = {});
 inline void reconstruct_from_pieces(const std::vector<Piece>& pieces, const Box3& box,
                                     const ReconstructOptions& opt, const Progress& progress,
                                     Reconstruction& out) {

@@ -71,7 +71,8 @@ struct ExtendedImage {
 
 struct FrontPieces {
   /// Box faces first (-1..-6: x-min, x-max, y-min, y-max, z-min, z-max), then the sections
-  /// in input order: insertion order = tie-break order (earlier wins ties, DESIGN §2).
+  /// in input order: index order = tie-break order (earlier wins ties, DESIGN §2; the
+  /// diagram inserts in another order, internal/insertion_order.h, but keeps this rule).
   std::vector<Piece> pieces;
   std::vector<ExtendedImage> images;  ///< one per input section (empty if it misses the box)
 };
