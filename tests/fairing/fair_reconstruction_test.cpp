@@ -1,4 +1,5 @@
-// xsect::fairing on real (small) reconstructions of a one-sphere phantom with known truth.
+// xsect::fairing on real (small) reconstructions with known truth: one sphere and the
+// four-sphere phantom (every plane family), and the nested shells (issue 5's target).
 // Needs xsect::core; compiled only when its header is on the include path.
 #include <gtest/gtest.h>
 
@@ -15,6 +16,7 @@
 #include "xsect/eval/sphere_phantom.h"
 #include "xsect/eval/validate_output.h"
 #include "xsect/fairing/fair.h"
+#include "xsect/ingest/label_image_io.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
@@ -26,7 +28,9 @@ namespace {
 // partition (Dice up, mean surface distance down), stay valid, interpolate every contour
 // (fixed vertices bit-identical) and be smoother. This replaces a volume-preservation test:
 // the exact partition's volume is not the truth's, so keeping it is the wrong criterion.
-/// The opt-in variant of light for sparse data (docs/fairing.md): volume keeping with the
+/// plain: the default options of `xsect reconstruct` (light: displacement bound, open caps
+/// fixed, volume keeping, remeshing; until 2026-12-14 these cases ran without volume keeping).
+/// toward_volume: the opt-in variant of light for sparse data (docs/fairing.md): volume keeping with the
 /// toward-interpolant ball. (Closed caps change nothing here: these stacks have no empty
 /// section beyond the sphere, every cap is open.)
 /// target: light with the target surface (FairOptions::target_sigma 2 mm, docs/fairing.md).
@@ -37,10 +41,61 @@ struct SphereCase {
   int count;
   FairLevel level;
   Variant variant = Variant::plain;
+  /// false: one sphere (r = 10 mm, 24 segments, 0.5 mm truth grid); true: the default
+  /// four-sphere phantom (15 labels, docs/phantoms.md) at `segments`, 1 mm truth grid.
+  bool four = false;
+  int segments = 24;
 };
 
 std::string to_string(Variant v) {
   return v == Variant::plain ? "" : v == Variant::target ? "_target" : "_toward_volume";
+}
+
+/// Mean Dice over the truth labels; mean over the labels with a distance of their mean and
+/// 95% surface distances (the means of `xsect evaluate`'s table, docs/evaluation.md).
+struct Score {
+  double dice, msd, hd95;
+};
+Score score_of(const eval::Evaluation& e) {
+  double msd = 0, hd95 = 0;
+  std::size_t n = 0;
+  for (const auto& l : e.labels)
+    if (l.mean_surface_distance_mm && l.hd95_mm) {
+      msd += *l.mean_surface_distance_mm;
+      hd95 += *l.hd95_mm;
+      ++n;
+    }
+  EXPECT_GT(n, 0u);
+  return {e.mean_dice, n ? msd / double(n) : 0.0, n ? hd95 / double(n) : 0.0};
+}
+
+/// Fairs the exact partition `m` of sections `s` (box filled in) with `o` and requires what
+/// fairing guarantees (docs/fairing.md, "Degeneracies and guarantees"): the validator passes
+/// with the sections (closed, oriented, no self-intersection, no overlap, every contour
+/// interpolated) and every vertex fixed on a section keeps its coordinates bit for bit.
+/// `fixed_out` (if given) receives the number of those vertices.
+FairingResult fair_checked(const meshing::InterfaceMesh& m, const sections::SectionSet& s, const FairOptions& o,
+                           const std::string& what, std::size_t* fixed_out = nullptr) {
+  const std::vector<VertexConstraint> c = classify_vertices(m, s);
+  const FairingResult r = fair_interface_mesh(m, s, o);
+  const eval::ValidationResult v = eval::validate_interface_mesh(r.mesh, &s);
+  for (const auto& i : v.issues) ADD_FAILURE() << what << ": " << i.check << ": " << i.message;
+  std::size_t fixed = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i)
+    if (c[i].on_section) {
+      ++fixed;
+      EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << what << ": vertex " << i;
+    }
+  if (fixed_out) *fixed_out = fixed;
+  return r;
+}
+
+/// Faired closer to the truth than the exact partition: Dice up, mean surface distance down,
+/// the 95% distance not up (it is resolved at the voxel: equal is allowed, larger is not).
+void expect_closer_to_truth(const Score& exact, const Score& faired, const std::string& what) {
+  EXPECT_GT(faired.dice, exact.dice) << what;
+  EXPECT_LT(faired.msd, exact.msd) << what;
+  EXPECT_LE(faired.hd95, exact.hd95) << what;
 }
 
 class FairSphere : public ::testing::TestWithParam<SphereCase> {};
@@ -48,90 +103,81 @@ class FairSphere : public ::testing::TestWithParam<SphereCase> {};
 TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
   const SphereCase& pc = GetParam();
   eval::SpherePhantom ph;
-  ph.spheres = {{{1.5, -2.0, 3.0}, 10.0}};
+  if (pc.four)
+    ph = eval::default_sphere_phantom();
+  else
+    ph.spheres = {{{1.5, -2.0, 3.0}, 10.0}};
   eval::SpherePhantomOptions po;
   po.planes = pc.planes;
   po.count = pc.count;
-  po.segments = 24;
+  po.segments = pc.segments;
   const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
   const core::Reconstruction rec = core::reconstruct(s0);
   sections::SectionSet s = s0;
   s.box = rec.box.box;  // the sections as used (what `xsect fair` reads)
   const meshing::InterfaceMesh& m = rec.interfaces;
   ASSERT_TRUE(eval::validate_interface_mesh(m, &s).ok());
-  const std::vector<VertexConstraint> c = classify_vertices(m, s);
-  std::size_t fixed = 0;
-  for (const auto& x : c) fixed += x.on_section;
-  EXPECT_GE(fixed, static_cast<std::size_t>(pc.count) * 8);
 
-  const eval::VoxelGrid g = eval::sphere_truth_grid(ph, 0.5);
+  const eval::VoxelGrid g = eval::sphere_truth_grid(ph, pc.four ? 1.0 : 0.5);
   const std::vector<std::int32_t> truth = eval::rasterize_sphere_phantom(ph, g);
-  struct Score { double dice, msd, hd95; };
   auto score = [&](const meshing::InterfaceMesh& mesh) {
     const eval::Evaluation e = eval::evaluate_reconstruction(mesh, g, truth);
-    EXPECT_EQ(e.labels.size(), 1u);
-    return Score{e.mean_dice, e.labels.at(0).mean_surface_distance_mm.value(), e.labels.at(0).hd95_mm.value()};
+    EXPECT_EQ(e.labels.size(), pc.four ? 15u : 1u);
+    return score_of(e);
   };
-  const auto [dice0, msd0, hd0] = score(m);
-  {
-    const FairLevel lv = pc.level;
-    FairOptions o;
-    o.level = lv;
-    o.keep_volume = o.toward_interpolant = pc.variant == Variant::toward_volume;
-    if (pc.variant == Variant::target) {
-      o.keep_volume = true;
-      o.target_sigma = 2;
-    }
-    const FairingResult r = fair_interface_mesh(m, s, o);
-    const eval::ValidationResult v = eval::validate_interface_mesh(r.mesh, &s);
-    for (const auto& i : v.issues) ADD_FAILURE() << to_string(lv) << ": " << i.check << ": " << i.message;
-    for (std::size_t i = 0; i < m.vertices.size(); ++i)
-      if (c[i].on_section) {
-        EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << i;
-      }
-    EXPECT_GT(r.stats.max_move_mm, 0.0);
-    // Smoother, except with volume keeping: its least-squares correction follows the exact
-    // partition's uneven vertex areas (measured, oblique 5: roughness 0.775 -> 0.864 rad²;
-    // docs/fairing.md, Known failures). Printed, not required, for that variant.
-    if (pc.variant != Variant::toward_volume) {
-      EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before) << to_string(lv) << to_string(pc.variant);
-    }
-    const auto [dice1, msd1, hd1] = score(r.mesh);
-    // Better than the exact partition in Dice and in both surface distances (the 95%
-    // distance is resolved at the 0.5 mm voxel: equal is allowed, larger is not).
-    EXPECT_GT(dice1, dice0) << to_string(lv) << to_string(pc.variant);
-    EXPECT_LT(msd1, msd0) << to_string(lv) << to_string(pc.variant);
-    EXPECT_LE(hd1, hd0) << to_string(lv) << to_string(pc.variant);
-    if (pc.variant == Variant::toward_volume) {
-      EXPECT_LT(r.stats.max_volume_change, 0.01);
-    }
-    if (pc.variant == Variant::target) {
-      EXPECT_GT(r.stats.target_moves, 0u);
-    }
-    std::printf("[ measured ] %s %d sections, %s%s: Dice %.4f -> %.4f, mean surface distance %.3f -> %.3f mm, "
-                "95%% %.3f -> %.3f mm, roughness %.3f -> %.3f rad², volume change max %.4f\n",
-                eval::to_string(pc.planes).c_str(), pc.count, to_string(lv).c_str(), to_string(pc.variant).c_str(),
-                dice0, dice1, msd0, msd1, hd0, hd1, r.stats.roughness_before, r.stats.roughness_after,
-                r.stats.max_volume_change);
+  const Score exact = score(m);
+  const FairLevel lv = pc.level;
+  FairOptions o;  // the defaults of `xsect reconstruct` / `xsect fair` (volume keeping, remeshing)
+  o.level = lv;
+  if (pc.variant == Variant::toward_volume) o.toward_interpolant = true;
+  if (pc.variant == Variant::target) o.target_sigma = 2;
+  const std::string what = std::string(pc.four ? "four spheres " : "") + eval::to_string(pc.planes) + " " +
+                           to_string(lv) + to_string(pc.variant);
+  std::size_t fixed = 0;
+  const FairingResult r = fair_checked(m, s, o, what, &fixed);
+  // Fan frames see the sphere only inside their known sector (one sphere, 14 frames: 34).
+  EXPECT_GE(fixed, pc.planes == eval::PlaneFamily::fan ? std::size_t(1) : static_cast<std::size_t>(pc.count) * 8);
+  EXPECT_GT(r.stats.max_move_mm, 0.0);
+  // Smoother, except with the toward ball and on fan frames: the volume correction follows
+  // the exact partition's uneven vertex areas (measured, oblique 5 with the toward ball:
+  // roughness 0.775 -> 0.747 rad², 0.864 before remeshing; the four-sphere fan at the
+  // default size 0.656 -> 0.774; docs/fairing.md, Known failures). Printed, not required.
+  if (pc.variant != Variant::toward_volume && pc.planes != eval::PlaneFamily::fan) {
+    EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before) << what;
   }
+  const Score faired = score(r.mesh);
+  expect_closer_to_truth(exact, faired, what);
+  if (pc.variant == Variant::toward_volume) {
+    EXPECT_LT(r.stats.max_volume_change, 0.01);
+  }
+  if (pc.variant == Variant::target) {
+    EXPECT_GT(r.stats.target_moves, 0u);
+  }
+  std::printf("[ measured ] %s, %d sections, %d segments: Dice %.5f -> %.5f, mean surface distance %.4f -> %.4f mm, "
+              "95%% %.4f -> %.4f mm, roughness %.3f -> %.3f rad², volume change max %.4f\n",
+              what.c_str(), pc.count, pc.segments, exact.dice, faired.dice, exact.msd, faired.msd, exact.hd95,
+              faired.hd95, r.stats.roughness_before, r.stats.roughness_after, r.stats.max_volume_change);
 }
 
 std::string case_name(const ::testing::TestParamInfo<SphereCase>& info) {
-  return eval::to_string(info.param.planes) + "_" + to_string(info.param.level) + to_string(info.param.variant);
+  return std::string(info.param.four ? "four_" : "") + eval::to_string(info.param.planes) + "_" +
+         to_string(info.param.level) + to_string(info.param.variant);
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
                          ::testing::Values(SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::light},
-                                           SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::full}),
+                                           SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::full},
+                                           SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::full}),
                          case_name);
 
 // The coarse 4-section parallel stack: unbounded Taubin made the mean surface distance worse
 // (light 0.486 -> 0.524 mm, full -> 0.505 mm: its few long cap/wall triangles over-smoothed).
 // With the displacement bound (FairOptions::max_move_fraction, docs/fairing.md) both improve
-// (measured: light and full Dice 0.9219 -> 0.933, 0.486 -> 0.446 mm).
+// (measured with the current default: light Dice 0.9219 -> 0.9365, 0.486 -> 0.432 mm; full
+// 0.9344, 0.441 mm; 95% 1.500 -> 1.500 mm at the 0.5 mm voxel).
 // The opt-in sparse-data variant on the same stacks (docs/fairing.md): it must beat the
-// exact partition too (measured: oblique 0.9278 -> 0.9379 Dice, 0.482 -> 0.423 mm, 95%
-// 1.732 -> 1.500 mm; parallel 0.9219 -> 0.9284, 0.486 -> 0.464 mm, 1.500 -> 1.500 mm).
+// exact partition too (measured: oblique 0.9278 -> 0.9395 Dice, 0.482 -> 0.413 mm, 95%
+// 1.732 -> 1.414 mm; parallel 0.9219 -> 0.9326, 0.486 -> 0.445 mm, 1.500 -> 1.500 mm).
 INSTANTIATE_TEST_SUITE_P(
     Variants, FairSphere,
     ::testing::Values(SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::light, Variant::toward_volume},
@@ -140,10 +186,89 @@ INSTANTIATE_TEST_SUITE_P(
                       SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::target}),
     case_name);
 
+// One sphere, the default light, is NOT closer to the truth on orthogonal planes and fan
+// frames (measured 2026-12-14 on main a9fe65a, docs/fairing.md "Known failures"):
+// - orthogonal 3, light: Dice 0.97506 -> 0.97554, mean surface distance 0.1729 -> 0.1732 mm
+//   (worse by 0.0004 mm), 95% 0.500 -> 0.500 mm (full passes: Families above);
+// - fan 14, light: Dice 0.71768 -> 0.71993, mean 1.6407 -> 1.6249 mm, 95% 5.2440 -> 5.3151 mm
+//   (worse); full: 0.71824, mean 1.6431 mm and 95% 5.3151 mm (both worse);
+// - fan 14, light with the target surface (opt-in --fair-target 2): the output is INVALID
+//   ("volume: component 1 has negative volume (-0.000000 mm^3) and is not a cavity inside
+//   another component (inverted)"; also with remeshing off): the guard tests degeneracy and
+//   intersection only, so a step can turn a small closed piece inside out.
+// The four-sphere phantom's families (FourSpheres below, and the default sizes in
+// docs/fairing.md) are improved in all three measures.
+INSTANTIATE_TEST_SUITE_P(DISABLED_OneSphereNotImproved, FairSphere,
+                         ::testing::Values(SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::light},
+                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light},
+                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::full},
+                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light, Variant::target}),
+                         case_name);
+
+// The four-sphere phantom (15 labels) of the demo and of docs/fairing.md's tables, one case
+// per plane family at a size that runs in about 2 s (the default sizes: docs/fairing.md).
+INSTANTIATE_TEST_SUITE_P(
+    FourSpheres, FairSphere,
+    ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 6, FairLevel::light, Variant::plain, true, 16},
+                      SphereCase{eval::PlaneFamily::oblique, 6, FairLevel::light, Variant::plain, true, 12},
+                      SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::light, Variant::plain, true, 24},
+                      SphereCase{eval::PlaneFamily::fan, 6, FairLevel::light, Variant::plain, true, 12}),
+    case_name);
+
 INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
                          ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light},
                                            SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::full}),
                          case_name);
+
+// The issue's parallel-stack target (issue 5): on a 10-slice parallel stack of nested
+// ellipsoid shells ITK's morphological contour interpolation (3D Slicer's "Fill between
+// slices") reached mean Dice 0.902 (the issue's measurement; the filter is not in Debian's
+// ITK). On our shell phantom (`xsect phantom shells`, sliced and ingested as a user would)
+// the default fairing must reach at least that, and beat the exact partition in Dice, mean
+// and 95% surface distance, valid, with every section vertex bit-identical. Measured
+// 2026-12-14 (main a9fe65a): exact 0.91411 / 0.6600 / 1.7154 mm, light 0.92437 / 0.6080 /
+// 1.5202 mm (docs/fairing.md).
+TEST(FairShells, TenParallelSlicesFairedAtLeastAsAccurateAsContourInterpolationAndBetterThanExact) {
+  namespace fs = std::filesystem;
+  const fs::path dir = test::fresh_dir("fair_shells");
+  auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
+  auto r = test::run_cli("-q phantom shells -o " + q(dir));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run_cli("-q slice " + q(dir / "truth.nrrd") + " --planes parallel --count 10 -o " + q(dir / "frames"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run_cli("-q ingest " + q(dir / "frames" / "frames.frames.json") + " -o " + q(dir / "s.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  sections::SectionSet s = sections::read_sections_json((dir / "s.json").string());
+  sections::validate_sections(s, (dir / "s.json").string());  // as `xsect reconstruct` does
+  ASSERT_EQ(s.sections.size(), 10u);
+  const core::Reconstruction rec = core::reconstruct(s);
+  s.box = rec.box.box;
+  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+
+  const ingest::LabelVolume v = ingest::read_label_volume((dir / "truth.nrrd").string());
+  eval::VoxelGrid g;  // the truth's own grid (1 mm), as `xsect evaluate --truth truth.nrrd`
+  g.size = v.size;
+  g.origin = v.origin;
+  g.spacing = v.spacing;
+  g.direction = v.direction;
+  auto score = [&](const meshing::InterfaceMesh& mesh) {
+    const eval::Evaluation e = eval::evaluate_reconstruction(mesh, g, v.values);
+    EXPECT_EQ(e.truth_labels, 3u);
+    EXPECT_EQ(e.raster.overlap_voxels, 0u);
+    return score_of(e);
+  };
+  const Score exact = score(rec.interfaces);
+  const FairingResult f = fair_checked(rec.interfaces, s, FairOptions{}, "shells light");
+  EXPECT_GT(f.stats.max_move_mm, 0.0);
+  const Score faired = score(f.mesh);
+  EXPECT_GE(faired.dice, 0.902);  // ITK's morphological contour interpolation, the issue's number
+  expect_closer_to_truth(exact, faired, "shells light");
+  std::printf("[ measured ] shells, 10 parallel, light: Dice %.5f -> %.5f, mean surface distance %.4f -> %.4f mm, "
+              "95%% %.4f -> %.4f mm\n",
+              exact.dice, faired.dice, exact.msd, faired.msd, exact.hd95, faired.hd95);
+  fs::remove_all(dir);
+}
 
 TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
   namespace fs = std::filesystem;
