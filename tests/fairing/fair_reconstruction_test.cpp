@@ -194,8 +194,11 @@ INSTANTIATE_TEST_SUITE_P(
 //   (worse); full: 0.71824, mean 1.6431 mm and 95% 5.3151 mm (both worse);
 // - fan 14, light with the target surface (opt-in --fair-target 2): the output is INVALID
 //   ("volume: component 1 has negative volume (-0.000000 mm^3) and is not a cavity inside
-//   another component (inverted)"; also with remeshing off): the guard tests degeneracy and
-//   intersection only, so a step can turn a small closed piece inside out.
+//   another component (inverted)"; also with remeshing off). The exact partition has a
+//   6-triangle bubble of label 0 inside label 1 (volume -7.1e-7 mm³, near (10.59, 2.86,
+//   2.81)); after fairing label 1's outer surface no longer encloses it (winding number 1 ->
+//   0) although no triangle intersects another: the guard checks each step's end state, so
+//   a surface can pass a closed piece smaller than one step.
 // The four-sphere phantom's families (FourSpheres below, and the default sizes in
 // docs/fairing.md) are improved in all three measures.
 INSTANTIATE_TEST_SUITE_P(DISABLED_OneSphereNotImproved, FairSphere,
