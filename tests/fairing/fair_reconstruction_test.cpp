@@ -30,9 +30,9 @@ namespace {
 // the exact partition's volume is not the truth's, so keeping it is the wrong criterion.
 /// plain: the default options of `xsect reconstruct` (light: displacement bound, open caps
 /// fixed, volume keeping, remeshing; until 2026-12-14 these cases ran without volume keeping).
-/// toward_volume: the opt-in variant of light for sparse data (docs/fairing.md): volume keeping with the
-/// toward-interpolant ball. (Closed caps change nothing here: these stacks have no empty
-/// section beyond the sphere, every cap is open.)
+/// toward_volume: the opt-in variant of light for sparse data (docs/fairing.md): volume
+/// keeping with the toward-interpolant ball. (Closed caps change nothing here: these stacks
+/// have no empty section beyond the sphere, every cap is open.)
 /// target: light with the target surface (FairOptions::target_sigma 2 mm, docs/fairing.md).
 enum class Variant { plain, toward_volume, target };
 
