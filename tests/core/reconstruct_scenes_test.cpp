@@ -347,20 +347,26 @@ TEST(ReconstructStress, Seeds81_185InterpolateEveryContour) {
   for (unsigned s : {81u, 185u}) stress(s, s + 1, false, true);
 }
 
-// Failing since 2026-12-14 (session 7): seed 44 (legacy generator, 4 sections, 12 vertices
-// merged by the rounding, 12 repairs). The exact mesh covers every contour; the rounding
-// repair then bends input contour edge (-0.131027, 0.558001, -1.20059)-(-0.178424,
-// 0.755918, -1.01843) of section r2 ("not covered by mesh edges (covered up to t = 0.786)")
-// while repairing a triangle flipped against its exact plane: the repair knows contour
-// vertices, not contour edges (docs/core.md, Known failures). It passed before only by the
-// order the repair met the defects in: that order is now canonical (independent of the
-// diagram's insertion order, which changed), and this scene's canonical path is the one
-// that bends the edge. Tried: refusing every edit that removes a mesh edge on an input
-// contour edge fixes this seed but leaves intersecting or flipped triangles on the
-// orthogonal phantom and seeds 108, 122, 185, whose repairs move contour edges by less
-// than the validator's tolerance. Next: refuse only edits after which the validator's
-// coverage rule (meshing::contour_tolerance) fails for a touched contour edge.
-TEST(ReconstructStress, DISABLED_Seed44RepairKeepsEveryContourEdge) { stress(44, 45, false, true); }
+// Seed 44 (legacy generator, 4 sections, 12 vertices merged by the rounding). Since
+// 2026-12-14 (session 7) the repair meets the defects in a canonical order (independent of
+// the diagram's insertion order), and on this scene that path repaired a triangle flipped
+// against its exact plane by bending input contour edge (-0.131027, 0.558001,
+// -1.20059)-(-0.178424, 0.755918, -1.01843) of section r2 ("not covered by mesh edges
+// (covered up to t = 0.786)"). The repair now refuses every edit after which a covered
+// input contour edge is no longer covered (the validator's rule, at half its precision), so
+// the output validates and interpolates every contour (test below). Still failing: the
+// rounding report keeps that 1 flipped triangle between labels 0 and 2 at (-0.16827,
+// 0.713518, -1.05746), which no allowed candidate improves; `xsect reconstruct` warns with
+// it (docs/core.md, Known failures).
+TEST(ReconstructStress, Seed44OutputValidatesAndInterpolatesEveryContour) {
+  const SectionSet s = random_scene(44, /*legacy=*/true);
+  const Reconstruction r = reconstruct(s);
+  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  EXPECT_GT(r.interfaces.triangles.size(), 0u);
+  EXPECT_LE(r.stats.rounding_defects.size(), 1u);
+}
+TEST(ReconstructStress, DISABLED_Seed44RepairLeavesNoDefect) { stress(44, 45, false, true); }
 
 // Formerly failing (legacy generator): two sections on planes through one point whose
 // normals differ by ~1e-16 (exactly different planes). The exact mesh was right: where the

@@ -57,6 +57,36 @@ TEST(Rounding, VertexOnAnEdgeAfterRoundingIsInsertedIntoIt) {
   for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
 }
 
+TEST(Rounding, ARepairWithinTheOutputPrecisionOfAContourEdgeIsAllowed) {
+  // The same sliver with ab an input contour edge: inserting c (whose doubles lie on ab)
+  // into ab keeps the edge covered at the output precision, so the repair still runs and
+  // the output covers ab by a -> c -> b. (Edits that would leave a covered contour edge
+  // uncovered are refused: stress seed 44, reconstruct_scenes_test.cpp.)
+  ExactMesh m = sliver_tetrahedron();
+  m.contour_edges = {{0, 1, 0}};
+  m.contour = {1, 1, 0, 0, 0};
+  RoundingReport rr;
+  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  EXPECT_GE(rr.repairs, 1u);
+  EXPECT_EQ(out.triangles.size(), 6u);
+  auto vertex = [&](double x, double y, double z) {
+    for (std::size_t i = 0; i < out.vertices.size(); ++i)
+      if (out.vertices[i] == Point3{x, y, z}) return int(i);
+    return -1;
+  };
+  const int a = vertex(1, 1, 0), b = vertex(3, 1, 0), c = vertex(2, 1, 0);
+  ASSERT_TRUE(a >= 0 && b >= 0 && c >= 0);
+  bool ac = false, cb = false;
+  for (const auto& t : out.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int p = t[std::size_t(k)], q = t[std::size_t((k + 1) % 3)];
+      ac = ac || (p == a && q == c) || (p == c && q == a);
+      cb = cb || (p == c && q == b) || (p == b && q == c);
+    }
+  EXPECT_TRUE(ac && cb);
+}
+
 TEST(Rounding, ValidExactMeshIsLeftAlone) {
   ExactMesh m = sliver_tetrahedron();
   m.points[2] = K::Point_3(2, 1.5, 0);  // well inside the bottom face

@@ -526,7 +526,8 @@ struct Grid {
 ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const PlaneTable& planes,
                         int threads, const Progress& progress,
                         const std::vector<std::vector<const K::Plane_3*>>& keep_planes,
-                        const std::vector<K::Point_3>& contour_vertices) {
+                        const std::vector<K::Point_3>& contour_vertices,
+                        const std::vector<std::size_t>& contour_ring_ends) {
   // 0. The vertex table: every distinct point of the regions in homogeneous integer
   //    coordinates from three planes through it: the region's plane and its two edges'
   //    planes (InterfaceRegion::edge), no rational arithmetic. One entry per lazy rep, and
@@ -687,9 +688,11 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   const std::size_t npts = pv.size();
   std::vector<int> extra;                 // vertex-table ids
   std::vector<char> is_contour(npts, 0);  // welded points that are input contour vertices
+  std::vector<int> contour_cand(contour_vertices.size());  // candidate id of each (below)
   for (std::size_t k = 0; k < contour_vertices.size(); ++k) {
     const int v = int(nregion_vertices + k);
     const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
+    contour_cand[k] = it->second;
     if (fresh)
       extra.push_back(v);
     else if (std::size_t(it->second) < npts)
@@ -734,46 +737,68 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   for (std::size_t i = 0; i < ncand; ++i)
     g.bins[(g.coord(approx[i][2], 2) * g.n[1] + g.coord(approx[i][1], 1)) * g.n[0] + g.coord(approx[i][0], 0)]
         .push_back(static_cast<int>(i));
+  // The candidates strictly inside the segment (a, b) of candidates, ordered from a to b.
+  auto inside_segment = [&](int a, int b) {
+    std::vector<int> on;
+    int i0[3], i1[3];
+    for (int ax = 0; ax < 3; ++ax) {
+      i0[ax] = g.coord(std::min(approx[a][ax], approx[b][ax]) - pad, ax);
+      i1[ax] = g.coord(std::max(approx[a][ax], approx[b][ax]) + pad, ax);
+    }
+    const double d[3] = {approx[b][0] - approx[a][0], approx[b][1] - approx[a][1], approx[b][2] - approx[a][2]};
+    const double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    for (int z = i0[2]; z <= i1[2]; ++z)
+      for (int y = i0[1]; y <= i1[1]; ++y)
+        for (int x = i0[0]; x <= i1[0]; ++x)
+          for (int p : g.bin(x, y, z)) {
+            if (p == a || p == b) continue;
+            const double w[3] = {approx[p][0] - approx[a][0], approx[p][1] - approx[a][1], approx[p][2] - approx[a][2]};
+            const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2], d[0] * w[1] - d[1] * w[0]};
+            const double c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+            if (c2 > len2 * 1e4 * pad * pad) continue;  // candidate filter only (see above)
+            if (strictly_inside_segment(*hom[std::size_t(a)], *hom[std::size_t(b)], *hom[std::size_t(p)]))
+              on.push_back(p);
+          }
+    if (on.size() > 1) {
+      // Order along a -> b: on an axis where b differs from a, by the coordinate times
+      // the direction's sign (integer cross-multiplication; the points are distinct).
+      const Homogeneous &A = *hom[std::size_t(a)], &B = *hom[std::size_t(b)];
+      int ax = 0, dir = 0;
+      for (; ax < 3; ++ax)
+        if ((dir = compare_coordinate(B, A, ax)) != 0) break;
+      std::sort(on.begin(), on.end(), [&](int p, int q) {
+        const int c = compare_coordinate(*hom[std::size_t(p)], *hom[std::size_t(q)], ax);
+        return dir > 0 ? c < 0 : c > 0;
+      });
+    }
+    return on;
+  };
   std::vector<std::vector<std::vector<int>>> chains(groups.size());
   parallel_for(groups.size(), threads, [&](std::size_t gi) {
     for (const auto& [a, b] : segs[gi]) {
-      std::vector<int> on;
-      int i0[3], i1[3];
-      for (int ax = 0; ax < 3; ++ax) {
-        i0[ax] = g.coord(std::min(approx[a][ax], approx[b][ax]) - pad, ax);
-        i1[ax] = g.coord(std::max(approx[a][ax], approx[b][ax]) + pad, ax);
-      }
-      const double d[3] = {approx[b][0] - approx[a][0], approx[b][1] - approx[a][1], approx[b][2] - approx[a][2]};
-      const double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      for (int z = i0[2]; z <= i1[2]; ++z)
-        for (int y = i0[1]; y <= i1[1]; ++y)
-          for (int x = i0[0]; x <= i1[0]; ++x)
-            for (int p : g.bin(x, y, z)) {
-              if (p == a || p == b) continue;
-              const double w[3] = {approx[p][0] - approx[a][0], approx[p][1] - approx[a][1], approx[p][2] - approx[a][2]};
-              const double c[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2], d[0] * w[1] - d[1] * w[0]};
-              const double c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-              if (c2 > len2 * 1e4 * pad * pad) continue;  // candidate filter only (see above)
-              if (strictly_inside_segment(*hom[std::size_t(a)], *hom[std::size_t(b)], *hom[std::size_t(p)]))
-                on.push_back(p);
-            }
-      if (on.size() > 1) {
-        // Order along a -> b: on an axis where b differs from a, by the coordinate times
-        // the direction's sign (integer cross-multiplication; the points are distinct).
-        const Homogeneous &A = *hom[std::size_t(a)], &B = *hom[std::size_t(b)];
-        int ax = 0, dir = 0;
-        for (; ax < 3; ++ax)
-          if ((dir = compare_coordinate(B, A, ax)) != 0) break;
-        std::sort(on.begin(), on.end(), [&](int p, int q) {
-          const int c = compare_coordinate(*hom[std::size_t(p)], *hom[std::size_t(q)], ax);
-          return dir > 0 ? c < 0 : c > 0;
-        });
-      }
       std::vector<int> ch{a};
+      const std::vector<int> on = inside_segment(a, b);
       ch.insert(ch.end(), on.begin(), on.end());
       ch.push_back(b);
       chains[gi].push_back(std::move(ch));
     }
+  });
+  // The same along every input contour edge (closed rings of contour_vertices): the mesh
+  // points on it, in order, for ExactMesh::contour_edges (the edges between them are mesh
+  // edges: the exact mesh covers every contour edge, and has no T-junctions).
+  std::vector<std::pair<std::size_t, std::size_t>> contour_segs;  // contour vertex numbers
+  for (std::size_t r = 0, start = 0; r < contour_ring_ends.size(); start = contour_ring_ends[r++])
+    for (std::size_t k = start; k < contour_ring_ends[r]; ++k)
+      contour_segs.emplace_back(k, k + 1 < contour_ring_ends[r] ? k + 1 : start);
+  std::vector<std::vector<int>> contour_chains(contour_segs.size());
+  parallel_for(contour_segs.size(), threads, [&](std::size_t i) {
+    const int a = contour_cand[contour_segs[i].first], b = contour_cand[contour_segs[i].second];
+    if (a == b) return;  // a repeated input vertex (validation allows none; nothing to keep)
+    std::vector<int>& ch = contour_chains[i];
+    ch.push_back(a);
+    const std::vector<int> on = inside_segment(a, b);
+    ch.insert(ch.end(), on.begin(), on.end());
+    ch.push_back(b);
   });
   // Contour vertices used by some chain become points (in candidate order: deterministic).
   {
@@ -792,6 +817,12 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
       for (auto& ch : cs)
         for (int& p : ch)
           if (std::size_t(p) >= npts) p = id[std::size_t(p) - npts];
+    // Contour chains: candidates that are no mesh point are no mesh vertex either.
+    for (auto& ch : contour_chains) {
+      for (int& p : ch)
+        if (std::size_t(p) >= npts) p = id[std::size_t(p) - npts];
+      ch.erase(std::remove(ch.begin(), ch.end(), -1), ch.end());
+    }
     extra.clear();
   }
   hom.resize(pv.size());
@@ -892,6 +923,9 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   em.doubles.resize(pv.size());
   parallel_for(pv.size(), threads, [&](std::size_t i) { em.doubles[i] = hom[i]->truncated(); });
   em.contour = std::move(is_contour);
+  for (std::size_t i = 0; i < contour_chains.size(); ++i)
+    for (std::size_t k = 0; k + 1 < contour_chains[i].size(); ++k)
+      em.contour_edges.push_back({contour_chains[i][k], contour_chains[i][k + 1], int(i)});
   em.groups.resize(groups.size());
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const InterfaceRegion& r0 = *groups[gi][0];
@@ -910,8 +944,10 @@ meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report,
                                     const std::vector<std::vector<const K::Plane_3*>>& keep_planes,
-                                    const std::vector<K::Point_3>& contour_vertices) {
-  const ExactMesh em = conform_exact(regions, planes, threads, progress, keep_planes, contour_vertices);
+                                    const std::vector<K::Point_3>& contour_vertices,
+                                    const std::vector<std::size_t>& contour_ring_ends) {
+  const ExactMesh em =
+      conform_exact(regions, planes, threads, progress, keep_planes, contour_vertices, contour_ring_ends);
   RoundingReport local;
   return round_exact_mesh(em, report ? *report : local, threads);
 }

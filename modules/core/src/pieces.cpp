@@ -190,6 +190,7 @@ struct Assembler {
         const FT bs = FT(q.x) - image.s_const, bt = FT(q.y) - image.t_const;
         image.contour_vertices.push_back(CGAL::ORIGIN + (bs * cvn + bt * cnu + bn * cuv) / det);
       }
+      image.contour_ring_ends.push_back(image.contour_vertices.size());
     };
     for (const auto& reg : sec.regions) {
       add_ring(reg.shape.outer);

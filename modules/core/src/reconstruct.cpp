@@ -99,12 +99,16 @@ void reconstruct_from_pieces(const std::vector<Piece>& pieces,
   for (std::size_t id = 0; id < d.prism_sections.size(); ++id)
     for (int sec : d.prism_sections[id]) keep_planes[id].push_back(&images[std::size_t(sec)].plane);
   std::vector<K::Point_3> contour_vertices;
+  std::vector<std::size_t> contour_ring_ends;
   for (std::size_t i = 0; i < images.size(); ++i)
-    if (!images[i].empty())
+    if (!images[i].empty()) {
+      const std::size_t base = contour_vertices.size();
       contour_vertices.insert(contour_vertices.end(), images[i].contour_vertices.begin(),
                               images[i].contour_vertices.end());
-  out.interfaces =
-      conform_mesh(regions, d.planes, threads, progress, &rounding, keep_planes, contour_vertices);
+      for (std::size_t e : images[i].contour_ring_ends) contour_ring_ends.push_back(base + e);
+    }
+  out.interfaces = conform_mesh(regions, d.planes, threads, progress, &rounding, keep_planes,
+                                contour_vertices, contour_ring_ends);
   // The regions (and with them most lazy points) are freed on the pool too.
   parallel_for(regions.size(), threads, [&](std::size_t i) { regions[i] = InterfaceRegion(); });
   regions = std::vector<InterfaceRegion>();

@@ -19,9 +19,15 @@
 // touch strictly drops, so the total count falls with every repair and the loop ends.
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
-// leave one without a triangle (a collapse onto it whose triangles cancel). Limitation: a flip
-// can still remove a contour *edge* (not seen in the tests); stress seed 122 keeps one
-// flipped triangle that no candidate improves (docs/core.md "Known failures").
+// leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
+// leave an input contour edge uncovered that was covered (ExactMesh::contour_edges): after
+// the edit, a walk along mesh edges through vertices on the edge must still get from one
+// end to the other, "on" and "forward" judged as the validator's interpolation check judges
+// them (meshing::kContourMatchRelative of the mesh's diagonal, halved: stricter than the
+// validator). That is a check on the output precision, not a tolerance in the geometry:
+// repairs that move a contour edge by an ulp stay allowed, bending it is refused. Stress
+// seed 122 keeps one flipped triangle that no candidate improves (docs/core.md "Known
+// failures").
 // Cost: one full-mesh defect search per pass (box intersection + exact tests, like one
 // validator pass), and per candidate a linear bounding-box scan of the triangles plus
 // exact tests on the few that meet it.
@@ -39,6 +45,7 @@
 #include <sstream>
 
 #include "internal/diagram_parallel.h"
+#include "xsect/meshing/contour_tolerance.h"
 #include "xsect/meshing/soup_defects.h"
 
 namespace xsect::core::internal {
@@ -90,6 +97,15 @@ class Repairer {
   std::vector<std::vector<int>> inc_;  // vertex -> triangles (dead entries skipped)
   std::vector<char> contour_;          // vertex is an input contour vertex: never collapsed
   std::vector<int> rank_;              // group -> its place in the canonical group order
+  // Input contour edges (by their number in ExactMesh::contour_edges): end vertices, whether
+  // the mesh covers them (only those are kept covered), and per vertex the edges it is on.
+  struct ContourEdge {
+    int a = -1, b = -1;
+    bool covered = false;
+  };
+  std::vector<ContourEdge> cedge_;
+  std::vector<std::vector<int>> on_cedge_;
+  double ctol_ = 0;
 
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
@@ -137,6 +153,29 @@ class Repairer {
       if (a.back != b.back) return a.back < b.back;
       return plane_less(a.plane, b.plane);
     });
+    // Contour edges: chains of exact points in order along each input edge.
+    on_cedge_.resize(v_.size());
+    for (const auto& [a, b, c] : em_.contour_edges) {
+      if (std::size_t(c) >= cedge_.size()) cedge_.resize(std::size_t(c) + 1);
+      ContourEdge& ce = cedge_[std::size_t(c)];
+      const int ra = rep[std::size_t(a)], rb = rep[std::size_t(b)];
+      if (ce.a < 0) ce.a = ra;
+      ce.b = rb;
+      for (int x : {ra, rb}) {
+        auto& on = on_cedge_[std::size_t(x)];
+        if (std::find(on.begin(), on.end(), c) == on.end()) on.push_back(c);
+      }
+    }
+    if (!v_.empty()) {
+      double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+      for (const Point3& p : v_) {
+        const double c[3] = {p.x, p.y, p.z};
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+      }
+      const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+      ctol_ = 0.5 * meshing::kContourMatchRelative * diag;
+    }
     rank_.assign(em_.groups.size(), 0);
     for (std::size_t r = 0; r < order.size(); ++r) rank_[std::size_t(order[r])] = int(r);
     for (int g : order) {
@@ -150,6 +189,9 @@ class Repairer {
       std::sort(tris.begin(), tris.end());
       for (const Tri& t : tris) add(t, g);
     }
+    const Edit none;
+    for (std::size_t c = 0; c < cedge_.size(); ++c)
+      if (cedge_[c].a >= 0) cedge_[c].covered = covered_after(int(c), none);
   }
 
   int add(const Tri& t, int g) {
@@ -225,7 +267,7 @@ class Repairer {
 
   /// Applies `e` when it strictly lowers the exact defect count of everything it touches.
   bool try_edit(const Edit& e) {
-    if (drops_contour_vertex(e)) return false;  // cheap: before the scan and the exact counts
+    if (drops_contour_vertex(e) || uncovers_contour_edge(e)) return false;  // before the exact counts
     std::vector<std::pair<Tri, int>> before;
     CGAL::Bbox_3 region;
     for (int k : e.killed) {
@@ -239,6 +281,15 @@ class Repairer {
           std::find(e.killed.begin(), e.killed.end(), int(i)) == e.killed.end())
         others.push_back(int(i));
     if (local_count(e.added, others) >= local_count(before, others)) return false;
+    // Vertices the edit puts on a contour edge it touches (e.g. one inserted into it) are
+    // on that edge from now on, for later checks.
+    for (int c : touched_contour_edges(e))
+      for (const auto& [t, g] : e.added)
+        for (int w : t) {
+          auto& on = on_cedge_[std::size_t(w)];
+          double tw;
+          if (std::find(on.begin(), on.end(), c) == on.end() && on_contour_edge(c, w, tw)) on.push_back(c);
+        }
     for (int k : e.killed) alive_[std::size_t(k)] = 0;
     for (const auto& [t, g] : e.added) add(t, g);
     ++rr_.repairs;
@@ -259,6 +310,67 @@ class Repairer {
           kept = kept || std::find(e.killed.begin(), e.killed.end(), j) == e.killed.end();
         if (!kept) return true;
       }
+    return false;
+  }
+
+  /// The input contour edges a vertex of a triangle killed by `e` is on.
+  std::vector<int> touched_contour_edges(const Edit& e) const {
+    std::vector<int> out;
+    for (int k : e.killed)
+      for (int x : t_[std::size_t(k)])
+        for (int c : on_cedge_[std::size_t(x)])
+          if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+    return out;
+  }
+
+  /// Whether vertex w lies on contour edge c at the check's precision; `t` its position.
+  bool on_contour_edge(int c, int w, double& t) const {
+    const Point3& P = v_[std::size_t(cedge_[std::size_t(c)].a)];
+    const Point3 d = v_[std::size_t(cedge_[std::size_t(c)].b)] - P;
+    const double len = norm(d);
+    const Point3 w0 = v_[std::size_t(w)] - P;
+    t = len > 0 ? dot(w0, d) / len : 0;
+    const Point3 off = len > 0 ? w0 - (t / len) * d : w0;
+    return norm(off) <= ctol_ && t >= -ctol_ && t <= len + ctol_;
+  }
+
+  /// Whether contour edge c is covered by mesh edges after `e` (nothing applied yet): a
+  /// walk from its first end along edges to vertices on it, never backwards by more than the
+  /// check's precision, reaches its other end (as the validator's interpolation check).
+  bool covered_after(int c, const Edit& e) const {
+    const ContourEdge& ce = cedge_[std::size_t(c)];
+    if (ce.a == ce.b) return true;
+    const Point3& Q = v_[std::size_t(ce.b)];
+    auto killed = [&](int j) { return std::find(e.killed.begin(), e.killed.end(), j) != e.killed.end(); };
+    std::vector<int> stack{ce.a};
+    std::set<int> seen{ce.a};
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      double tv;
+      on_contour_edge(c, v, tv);
+      std::vector<int> nb;
+      for (int j : alive_incident(v))
+        if (!killed(j))
+          for (int w : t_[std::size_t(j)]) nb.push_back(w);
+      for (const auto& [t, g] : e.added)
+        if (has(t, v))
+          for (int w : t) nb.push_back(w);
+      for (int w : nb) {
+        double tw;
+        if (w == v || seen.count(w) || !on_contour_edge(c, w, tw) || tw < tv - ctol_) continue;
+        if (w == ce.b || norm(v_[std::size_t(w)] - Q) <= ctol_) return true;
+        seen.insert(w);
+        stack.push_back(w);
+      }
+    }
+    return false;
+  }
+
+  /// Whether `e` leaves a covered input contour edge uncovered.
+  bool uncovers_contour_edge(const Edit& e) const {
+    for (int c : touched_contour_edges(e))
+      if (cedge_[std::size_t(c)].covered && !covered_after(c, e)) return true;
     return false;
   }
 

@@ -25,7 +25,9 @@ namespace xsect::core::internal {
 /// vertices, exact) are inserted like T-junction points into every boundary or kept segment
 /// that contains them strictly: an input vertex inside a straight contour run (dropped by
 /// the convex decomposition of the image) is still a mesh vertex; points on no segment are
-/// not added.
+/// not added. `contour_ring_ends` (optional) closes them into rings (internal/pieces.h,
+/// ExtendedImage::contour_ring_ends): the mesh edges on each input contour edge are then
+/// listed in ExactMesh::contour_edges (for the rounding's repair, which must keep them).
 /// Triangles are oriented back -> front (InterfaceMesh convention).
 /// Arithmetic: every region vertex is held in homogeneous integer coordinates from three
 /// planes through it (the region's plane and its two edges' planes: four 3x3 determinants
@@ -41,13 +43,15 @@ namespace xsect::core::internal {
 ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const PlaneTable& planes,
                         int threads, const Progress& progress,
                         const std::vector<std::vector<const K::Plane_3*>>& keep_planes = {},
-                        const std::vector<K::Point_3>& contour_vertices = {});
+                        const std::vector<K::Point_3>& contour_vertices = {},
+                        const std::vector<std::size_t>& contour_ring_ends = {});
 
 /// conform_exact, then round_exact_mesh (rounding.h).
 meshing::InterfaceMesh conform_mesh(const std::vector<InterfaceRegion>& regions,
                                     const PlaneTable& planes, int threads,
                                     const Progress& progress, RoundingReport* report = nullptr,
                                     const std::vector<std::vector<const K::Plane_3*>>& keep_planes = {},
-                                    const std::vector<K::Point_3>& contour_vertices = {});
+                                    const std::vector<K::Point_3>& contour_vertices = {},
+                                    const std::vector<std::size_t>& contour_ring_ends = {});
 
 }  // namespace xsect::core::internal

@@ -54,6 +54,9 @@ struct ExtendedImage {
   /// convex polygons drop vertices inside straight runs; conform_mesh puts these back into
   /// the mesh so each input contour vertex is a mesh vertex (docs/core.md, step 4).
   std::vector<K::Point_3> contour_vertices;
+  /// The rings of `contour_vertices`: ring i is [ends[i-1], ends[i]) (from 0), closed (its
+  /// last vertex joins its first): the input contour edges.
+  std::vector<std::size_t> contour_ring_ends;
   // grid index
   double glo[2] = {0, 0}, gcell[2] = {1, 1};
   int gn[2] = {0, 0};

@@ -29,6 +29,10 @@ struct ExactMesh {
   /// Per point: 1 if it is an input contour vertex (the repair never collapses it away).
   /// Empty = none known.
   std::vector<char> contour;
+  /// The mesh edges on input contour edges, as (point, point, input contour edge number):
+  /// consecutive along each input edge (the repair never removes or bends them). Empty =
+  /// none known.
+  std::vector<std::array<int, 3>> contour_edges;
   /// Per point (or empty): its coordinates as CGAL::to_double of the exact values gives
   /// them (truncated, mpq_get_d), when the producer knows them without the lazy exact
   /// evaluation (conform_exact computes them from homogeneous integers, no gcd).
