@@ -186,6 +186,29 @@ TEST(ReconstructScenes, ContourVertexInsideStraightRunIsAMeshVertex) {
 // oblique frame. Edges of the hole are "not covered by mesh edges": the mesh has two distinct
 // exact vertices within 1e-16 of the hole corner (1, -0.5) on the wall s = 1 (a sliver
 // triangle between them). Not diagnosed (docs/core.md, Known failures).
+// Two orthogonal sections whose contours each have an edge on the plane x = 1 (one along
+// z, one along y): on that plane the two walls are one interface group, and the two kept
+// contour edges cross at (1, 0, 0), on the line where the sections meet, a point that is no
+// vertex of either. Formerly an internal error ("boundary segments cross in the CDT"),
+// found on the frog sliced by 3 orthogonal 3 mm frames; conform now splits both edges at
+// the crossing. Symmetric and asymmetric triangles.
+TEST(ReconstructScenes, ContourEdgesOfTwoSectionsCrossingOnOnePrismPlaneAreSplit) {
+  const Box3 box{{-4, -4, -4}, {5, 4, 4}};
+  for (const auto& [a, b] : {std::pair<Ring2, Ring2>{{{1, -1}, {3, 0}, {1, 1}}, {{1, -1}, {3, 0}, {1, 1}}},
+                             std::pair<Ring2, Ring2>{{{1, -0.5}, {3.3, 0.2}, {1, 1.7}}, {{1, -1.3}, {2.6, -0.4}, {1, 0.9}}}}) {
+    Section y0 = section("y0", {0, 0, 0}, {1, 0, 0}, {0, 0, 1});
+    y0.regions.push_back({1, {a, {}}});
+    Section z0 = section("z0", {0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+    z0.regions.push_back({1, {b, {}}});
+    const SectionSet s = make_set({y0, z0}, box);
+    const Reconstruction r = reconstruct(s);
+    expect_valid(r, s, "crossing contour edges");
+    bool has_crossing = false;  // the crossing point is a mesh vertex
+    for (const auto& v : r.interfaces.vertices) has_crossing = has_crossing || (v == Point3{1, 0, 0});
+    EXPECT_TRUE(has_crossing);
+  }
+}
+
 TEST(ReconstructScenes, HoleOnObliqueFrameIsInterpolated) {
   auto z = section("z", {0.1, 0.2, 0.3}, {1, 0, 0}, {0, 0.6, 0.8});
   z.regions.push_back({1, {{{-2, -1}, {4, -1}, {4, 2}, {-2, 2}}, {{{-1, -0.5}, {-1, 0.5}, {1, 0.5}, {1, -0.5}}}}});

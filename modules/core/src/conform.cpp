@@ -468,6 +468,45 @@ std::vector<std::pair<int, int>> union_boundary(const std::vector<const Interfac
 /// Exact: p strictly inside the segment (a, b), a != b (interval rejection first: p's box
 /// outside the segment's on some axis, or the cross product (b - a) x (p - a) certainly
 /// nonzero).
+/// Orientation of three homogeneous points projected on the axes (i, j): the sign of
+/// det[p_i p_j p_w; q_i q_j q_w; r_i r_j r_w] (w > 0 for all: no sign correction).
+int orient_projected(const Homogeneous& p, const Homogeneous& q, const Homogeneous& r, int i, int j) {
+  thread_local mpz_class t, d;
+  auto minor = [&](const Homogeneous& a, const Homogeneous& b, mpz_class& out, int x, int y) {
+    // a_x b_y - a_y b_x with the w coordinate as index 3
+    const mpz_class& ax = x == 3 ? a.w : a.c[x];
+    const mpz_class& ay = y == 3 ? a.w : a.c[y];
+    const mpz_class& bx = x == 3 ? b.w : b.c[x];
+    const mpz_class& by = y == 3 ? b.w : b.c[y];
+    mpz_mul(out.get_mpz_t(), ax.get_mpz_t(), by.get_mpz_t());
+    mpz_submul(out.get_mpz_t(), ay.get_mpz_t(), bx.get_mpz_t());
+  };
+  // Expansion along the first row: p_i M(q, r; j, w) - p_j M(q, r; i, w) + p_w M(q, r; i, j).
+  d = 0;
+  minor(q, r, t, j, 3);
+  mpz_addmul(d.get_mpz_t(), p.c[i].get_mpz_t(), t.get_mpz_t());
+  minor(q, r, t, i, 3);
+  mpz_submul(d.get_mpz_t(), p.c[j].get_mpz_t(), t.get_mpz_t());
+  minor(q, r, t, i, j);
+  mpz_addmul(d.get_mpz_t(), p.w.get_mpz_t(), t.get_mpz_t());
+  return sgn(d);
+}
+
+/// Whether the coplanar segments (a, b) and (c, d) cross at one point inside both (not at
+/// an end point, not collinear), in the projection on the axes (i, j) of their plane.
+bool segments_cross(const Homogeneous& a, const Homogeneous& b, const Homogeneous& c, const Homogeneous& d, int i,
+                    int j) {
+  for (int k : {i, j}) {  // interval boxes first
+    const double lo1 = std::min(a.a[k].inf(), b.a[k].inf()), hi1 = std::max(a.a[k].sup(), b.a[k].sup());
+    const double lo2 = std::min(c.a[k].inf(), d.a[k].inf()), hi2 = std::max(c.a[k].sup(), d.a[k].sup());
+    if (hi1 < lo2 || hi2 < lo1) return false;
+  }
+  const int o1 = orient_projected(a, b, c, i, j), o2 = orient_projected(a, b, d, i, j);
+  if (o1 == 0 || o2 == 0 || o1 == o2) return false;
+  const int o3 = orient_projected(c, d, a, i, j), o4 = orient_projected(c, d, b, i, j);
+  return o3 != 0 && o4 != 0 && o3 != o4;
+}
+
 bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const Homogeneous& p) {
   for (int i = 0; i < 3; ++i) {
     const double lo = std::min(a.a[i].inf(), b.a[i].inf()), hi = std::max(a.a[i].sup(), b.a[i].sup());
@@ -657,6 +696,44 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   });
   progress("conform", 0.2);
 
+  // 2b. Crossings: a kept contour edge may cross another kept edge or the boundary of its
+  //     group at a point that is no vertex of either (two sections' contours with edges on
+  //     one prism plane, crossing on the line where the sections meet: frog, 3 orthogonal
+  //     frames). The crossing point (exact) is added like an input contour vertex: the
+  //     T-junction pass splits both segments there, so the CDT's constraints meet in a
+  //     vertex instead of crossing.
+  std::vector<K::Point_3> crossings;
+  {
+    std::vector<std::vector<K::Point_3>> found(groups.size());
+    parallel_for(groups.size(), threads, [&](std::size_t gi) {
+      if (kept[gi].empty()) return;
+      const Projection pr(groups[gi][0]->plane, planes);
+      const int i = pr.axis[0], j = pr.axis[1];
+      for (std::size_t k = 0; k < kept[gi].size(); ++k) {
+        const auto [a, b] = kept[gi][k];
+        auto test = [&](int c, int d) {
+          if (c == a || c == b || d == a || d == b) return;
+          const Homogeneous &A = hv[std::size_t(a)], &B = hv[std::size_t(b)], &C = hv[std::size_t(c)],
+                            &D = hv[std::size_t(d)];
+          if (!segments_cross(A, B, C, D, i, j)) return;
+          const auto x = CGAL::intersection(K::Line_3(vpoint[std::size_t(a)], vpoint[std::size_t(b)]),
+                                            K::Line_3(vpoint[std::size_t(c)], vpoint[std::size_t(d)]));
+          const K::Point_3* p = x ? boost::get<K::Point_3>(&*x) : nullptr;
+          XSECT_CHECK(p != nullptr, "crossing interface segments without an intersection point");
+          found[gi].push_back(*p);
+        };
+        for (std::size_t m = k + 1; m < kept[gi].size(); ++m) test(kept[gi][m].first, kept[gi][m].second);
+        for (const auto& [c, d] : bnd[gi]) test(c, d);
+      }
+    });
+    for (auto& f : found) crossings.insert(crossings.end(), f.begin(), f.end());
+  }
+  const std::size_t crossing_base = vpoint.size();  // hv ids of the crossing points
+  for (const K::Point_3& p : crossings) {
+    vpoint.push_back(p);
+    hv.emplace_back(p);
+  }
+
   // 3. Weld the segment end points on exact coordinates (ids in order of first use).
   std::map<int, int, LessXyz> index(LessXyz{&hv});
   std::vector<int> weld(vpoint.size(), -1);  // vertex-table id -> welded id (memo)
@@ -687,16 +764,29 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   // strictly inside some segment become mesh points.
   const std::size_t npts = pv.size();
   std::vector<int> extra;                 // vertex-table ids
+  std::vector<char> extra_contour;        // extra[k] is an input contour vertex (else a crossing)
   std::vector<char> is_contour(npts, 0);  // welded points that are input contour vertices
   std::vector<int> contour_cand(contour_vertices.size());  // candidate id of each (below)
   for (std::size_t k = 0; k < contour_vertices.size(); ++k) {
     const int v = int(nregion_vertices + k);
     const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
     contour_cand[k] = it->second;
-    if (fresh)
+    if (fresh) {
       extra.push_back(v);
-    else if (std::size_t(it->second) < npts)
+      extra_contour.push_back(1);
+    } else if (std::size_t(it->second) < npts) {
       is_contour[std::size_t(it->second)] = 1;
+    } else {
+      extra_contour[std::size_t(it->second) - npts] = 1;
+    }
+  }
+  for (std::size_t k = 0; k < crossings.size(); ++k) {  // (2b): candidates like contour vertices
+    const int v = int(crossing_base + k);
+    const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
+    if (fresh) {
+      extra.push_back(v);
+      extra_contour.push_back(0);
+    }
   }
   index.clear();
   bnd.clear();
@@ -811,7 +901,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
       if (id[k] == 0) {
         id[k] = static_cast<int>(pv.size());
         pv.push_back(extra[k]);
-        is_contour.push_back(1);
+        is_contour.push_back(extra_contour[k]);
       }
     for (auto& cs : chains)
       for (auto& ch : cs)
