@@ -144,4 +144,37 @@ TEST(SoupDefects, AParallelLoopGivesTheSamePairs) {
   EXPECT_EQ(serial.degenerate, parallel.degenerate);
 }
 
+
+TEST(SoupDefects, SlabsOfTheParallelSearchFindEveryPairOnce) {
+  // Enough boxes for dozens of slabs (about 1,000 boxes each): small lattice triangles along
+  // a long row in x, so that most pairs are inside one slab, plus long triangles crossing
+  // many slab boundaries and triangles repeated at the same place (equal xmin across a
+  // boundary). Compared with the serial search (one box search of all pairs).
+  xsect::test::Lcg rng{4242};
+  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
+  std::vector<Point3> pts;
+  for (int x = 0; x < 4000; ++x)
+    for (int y = 0; y < 3; ++y)
+      for (int z = 0; z < 3; ++z) pts.push_back({0.25 * x, 0.5 * y, 0.5 * z + 0.01 * (x % 3)});
+  auto at = [](int x, int y, int z) { return (x * 3 + y) * 3 + z; };
+  std::vector<Tri> tris;
+  while (tris.size() < 34000) {
+    const int x = pick(3997), span = tris.size() % 997 == 0 ? 1 + pick(std::min(2000, 3999 - x)) : 1 + pick(2);
+    const Tri t{at(x, pick(3), pick(3)), at(std::min(3999, x + span), pick(3), pick(3)), at(x + pick(2), pick(3), pick(3))};
+    if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) tris.push_back(t);
+    if (tris.size() % 50 == 0) tris.push_back(tris[tris.size() - 1 - std::size_t(pick(10))]);  // a repeat
+  }
+  std::size_t slabs = 0;
+  const xsect::meshing::ParallelLoop backwards = [&](std::size_t n, const std::function<void(std::size_t)>& body) {
+    slabs = n;
+    for (std::size_t i = n; i-- > 0;) body(i);
+  };
+  const auto serial = xsect::meshing::find_soup_defects(pts, tris);
+  const auto parallel = xsect::meshing::find_soup_defects(pts, tris, backwards);
+  EXPECT_GT(slabs, 30u);
+  EXPECT_GT(serial.intersecting.size(), 1000u);
+  EXPECT_EQ(serial.intersecting, parallel.intersecting);
+  EXPECT_EQ(serial.degenerate, parallel.degenerate);
+}
+
 }  // namespace

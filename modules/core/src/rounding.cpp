@@ -163,9 +163,14 @@ class Repairer {
     Defects d;
     std::vector<Tri> tris;
     std::vector<int> ids;
+    // The orientations on the pool (one flag per triangle; collected in order).
+    std::vector<char> positive(t_.size(), 1);
+    parallel_for(t_.size(), threads_, [&](std::size_t i) {
+      if (alive_[i]) positive[i] = sign_of(t_[i], group_[i]) == CGAL::POSITIVE;
+    });
     for (std::size_t i = 0; i < t_.size(); ++i) {
       if (!alive_[i]) continue;
-      if (sign_of(t_[i], group_[i]) != CGAL::POSITIVE) d.bad.push_back(int(i));
+      if (!positive[i]) d.bad.push_back(int(i));
       tris.push_back(t_[i]);
       ids.push_back(int(i));
     }

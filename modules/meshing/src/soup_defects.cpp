@@ -195,20 +195,48 @@ SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tr
       if (improper_intersection(s, i, j)) out.intersecting.emplace_back(i, j);
     });
   } else {
-    // The box search stays serial (its callback order is CGAL's); the exact tests, about
-    // half of the time on the core's meshes, run in blocks of candidates.
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;
-    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
-      cand.emplace_back(std::uint32_t(std::min(x.info(), y.info())), std::uint32_t(std::max(x.info(), y.info())));
+    // The box search is split too (it was ~15% of the conform stage at 100 sections, serial
+    // on one core): the boxes in order of (xmin, index) are cut into slabs of consecutive
+    // ranks; slab s searches its own boxes among themselves and against the boxes of earlier
+    // slabs that reach its smallest xmin (`lo`). A pair of intersecting closed boxes is
+    // found exactly once, in the slab of the box that comes later in that order: the
+    // earlier one starts no later and ends at or after the later one's xmin >= lo. The
+    // exact tests run inside the slab's search. The pairs are sorted, so the result does
+    // not depend on the slabs or on the threads.
+    const std::size_t nb = boxes.size();
+    std::vector<std::uint32_t> order(nb);
+    for (std::size_t k = 0; k < nb; ++k) order[k] = std::uint32_t(k);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      const double xa = boxes[a].min_coord(0), xb = boxes[b].min_coord(0);
+      return xa < xb || (xa == xb && a < b);
     });
-    constexpr std::size_t kBlock = 4096;
-    std::vector<char> hit(cand.size(), 0);
-    parallel((cand.size() + kBlock - 1) / kBlock, [&](std::size_t b) {
-      for (std::size_t k = b * kBlock, e = std::min(cand.size(), k + kBlock); k < e; ++k)
-        hit[k] = improper_intersection(s, cand[k].first, cand[k].second);
+    const std::size_t slabs = nb == 0 ? 0 : std::clamp<std::size_t>(nb / 1024, 1, 64);
+    auto slab_begin = [&](std::size_t sl) { return sl * nb / slabs; };
+    std::vector<double> lo(slabs);
+    for (std::size_t sl = 0; sl < slabs; ++sl) lo[sl] = boxes[order[slab_begin(sl)]].min_coord(0);
+    // Copies keep the boxes' ids (CGAL's ID_EXPLICIT numbers, given at construction above).
+    std::vector<std::vector<Box>> own(slabs), reach(slabs);
+    for (std::size_t sl = 0; sl < slabs; ++sl) {
+      own[sl].reserve(slab_begin(sl + 1) - slab_begin(sl));
+      for (std::size_t k = slab_begin(sl); k < slab_begin(sl + 1); ++k) {
+        const Box& b = boxes[order[k]];
+        own[sl].push_back(b);
+        for (std::size_t m = sl + 1; m < slabs && lo[m] <= b.max_coord(0); ++m) reach[m].push_back(b);
+      }
+    }
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> found(slabs);
+    parallel(slabs, [&](std::size_t sl) {
+      auto test = [&](const Box& x, const Box& y) {
+        const std::size_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
+        if (improper_intersection(s, i, j)) found[sl].emplace_back(i, j);
+      };
+      CGAL::box_self_intersection_d(own[sl].begin(), own[sl].end(), test);
+      if (!reach[sl].empty()) CGAL::box_intersection_d(own[sl].begin(), own[sl].end(), reach[sl].begin(), reach[sl].end(), test);
     });
-    for (std::size_t k = 0; k < cand.size(); ++k)
-      if (hit[k]) out.intersecting.emplace_back(cand[k].first, cand[k].second);
+    std::size_t total = 0;
+    for (const auto& f : found) total += f.size();
+    out.intersecting.reserve(total);
+    for (const auto& f : found) out.intersecting.insert(out.intersecting.end(), f.begin(), f.end());
   }
   std::sort(out.intersecting.begin(), out.intersecting.end());
   return out;

@@ -45,7 +45,8 @@ struct RoundingReport {
 
 /// Converts `m` to doubles (nearest) and repairs what the rounding broke. Triangles are
 /// oriented back -> front (InterfaceMesh convention); owner = the group's owner. `threads`:
-/// the full-mesh defect searches decide their candidate pairs on the pool (same result).
+/// the full-mesh defect searches (box search and exact tests, in slabs) and the orientation
+/// tests run on the pool (same result).
 meshing::InterfaceMesh round_exact_mesh(const ExactMesh& m, RoundingReport& report, int threads = 1);
 
 }  // namespace xsect::core::internal

@@ -27,8 +27,9 @@ struct SoupDefects {
 /// come from CGAL::box_self_intersection_d on the triangles' bounding boxes, each decided by
 /// exact predicates. O(T log T + K) for K candidate pairs.
 /// With `parallel` (a loop runner such as the core's parallel_for: it must call body(i) once
-/// for every i in [0, n), on any threads), the candidate pairs found by the (serial) box
-/// search are decided in parallel; the result is the same.
+/// for every i in [0, n), on any threads), the boxes are cut into slabs along x (by rank of
+/// xmin, at most 64 of about 1,000 boxes or more each) and each slab's box search and exact
+/// tests run as one body; the result is the same.
 /// \pre every index of `t` is a valid index of `v`.
 using ParallelLoop = std::function<void(std::size_t n, const std::function<void(std::size_t)>& body)>;
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t,
