@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <optional>
 
 #include "internal/diagram_parallel.h"
@@ -76,10 +77,23 @@ bool overlaps(const CGAL::Bbox_3& a, const CGAL::Bbox_3& b) {
 
 /// A cell face as found on its plane: enough for the pair search; its polygon is built
 /// only if it meets a face of another label on the other side (most faces do not).
+/// Trivial (no initializers): the table of all faces is allocated uninitialized and first
+/// written on the pool (a serially zeroed table was ~0.4 s of page faults at 100 sections).
 struct FaceRef {
-  CGAL::Bbox_3 bbox;
-  int cell = 0, face = 0;
-  std::int32_t label = 0;
+  double box[6];  ///< xmin, ymin, zmin, xmax, ymax, zmax
+  int cell, face;
+  std::int32_t label;
+  CGAL::Bbox_3 bbox() const { return {box[0], box[1], box[2], box[3], box[4], box[5]}; }
+};
+
+/// The faces of one side of one plane: a range of the face table.
+struct FaceSpan {
+  const FaceRef* first = nullptr;
+  std::size_t n = 0;
+  std::size_t size() const { return n; }
+  const FaceRef& operator[](std::size_t i) const { return first[i]; }
+  const FaceRef* begin() const { return first; }
+  const FaceRef* end() const { return first + n; }
 };
 
 /// The polygon of face `fi` of cell `ci`, with the plane of the neighbouring face across
@@ -151,9 +165,25 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
       l = l == kNone || l == label ? label : kMixed;
     }
   }
-  std::vector<std::array<std::vector<FaceRef>, 2>> by_plane(d.planes.size());
+  std::vector<char> is_box(d.planes.size(), 0);
+  for (const auto& b : d.box_planes) is_box[b.id] = 1;
+  // A plane (not of the box) with one label on both sides has no interface: its faces are
+  // not stored (no box, no table entry).
+  auto no_interface = [&](std::size_t id) {
+    return !is_box[id] && side_label[id][0] >= 0 && side_label[id][0] == side_label[id][1];
+  };
+  std::vector<std::array<std::size_t, 2>> base(d.planes.size());
+  std::size_t stored = 0;
+  for (std::size_t id = 0; id < d.planes.size(); ++id)
+    for (int side = 0; side < 2; ++side) {
+      base[id][side] = stored;
+      if (!no_interface(id)) stored += face_count[id][side];
+    }
+  const std::unique_ptr<FaceRef[]> table(new FaceRef[stored]);  // uninitialized (trivial type)
+  std::vector<std::array<FaceSpan, 2>> by_plane(d.planes.size());
   for (std::size_t id = 0; id < by_plane.size(); ++id)
-    for (int side = 0; side < 2; ++side) by_plane[id][side].resize(face_count[id][side]);
+    if (!no_interface(id))
+      for (int side = 0; side < 2; ++side) by_plane[id][side] = {table.get() + base[id][side], face_count[id][side]};
   face_count.clear();
   parallel_for(nc, threads, [&](std::size_t ci) {
     const ConvexPolyhedron& c = d.cells[ci].poly;
@@ -162,14 +192,15 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
     for (const auto& v : c.vertices) vbox.push_back(approx_bbox(v));
     for (std::size_t fi = 0; fi < c.faces.size(); ++fi) {
       const auto& f = c.faces[fi];
+      const std::size_t id = std::size_t(f.plane.id);
+      if (no_interface(id)) continue;
       CGAL::Bbox_3 bb = vbox[std::size_t(f.loop[0])];
       for (int v : f.loop) bb += vbox[std::size_t(v)];
-      by_plane[std::size_t(f.plane.id)][f.plane.flip ? 1 : 0][slot[first_face[ci] + fi]] = {bb, int(ci), int(fi), d.cells[ci].label};
+      FaceRef& r = table[base[id][f.plane.flip ? 1 : 0] + slot[first_face[ci] + fi]];
+      r = {{bb.xmin(), bb.ymin(), bb.zmin(), bb.xmax(), bb.ymax(), bb.zmax()}, int(ci), int(fi), d.cells[ci].label};
     }
   });
   slot.clear();
-  std::vector<char> is_box(d.planes.size(), 0);
-  for (const auto& b : d.box_planes) is_box[b.id] = 1;
 
   const std::size_t np = by_plane.size();
   std::vector<std::vector<InterfaceRegion>> out(np);
@@ -202,13 +233,13 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
       } else if (below.size() * above.size() <= 256) {
         for (std::size_t i = 0; i < below.size(); ++i)
           for (std::size_t j = 0; j < above.size(); ++j)
-            if (below[i].label != above[j].label && overlaps(below[i].bbox, above[j].bbox)) pairs.emplace_back(i, j);
+            if (below[i].label != above[j].label && overlaps(below[i].bbox(), above[j].bbox())) pairs.emplace_back(i, j);
       } else {
         // One search per label L of the side with fewer labels: its faces of label L
         // against the other side's faces of other labels. Most overlapping boxes are faces
         // of one label (4 in 5 at 40 sections), which a single search reports and drops.
         using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
-        auto labels_of = [](const std::vector<FaceRef>& fs) {
+        auto labels_of = [](const FaceSpan& fs) {
           std::vector<std::int32_t> ls;
           for (const auto& f : fs)
             if (std::find(ls.begin(), ls.end(), f.label) == ls.end()) ls.push_back(f.label);
@@ -221,9 +252,9 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
           bb.clear();
           ab.clear();
           for (std::size_t i = 0; i < below.size(); ++i)
-            if (by_below ? below[i].label == l : below[i].label != l) bb.emplace_back(below[i].bbox, i);
+            if (by_below ? below[i].label == l : below[i].label != l) bb.emplace_back(below[i].bbox(), i);
           for (std::size_t j = 0; j < above.size(); ++j)
-            if (by_below ? above[j].label != l : above[j].label == l) ab.emplace_back(above[j].bbox, j);
+            if (by_below ? above[j].label != l : above[j].label == l) ab.emplace_back(above[j].bbox(), j);
           if (bb.empty() || ab.empty()) continue;
           CGAL::box_intersection_d(bb.begin(), bb.end(), ab.begin(), ab.end(),
                                    [&](const Box& x, const Box& y) { pairs.emplace_back(x.info(), y.info()); });
