@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <set>
@@ -117,17 +118,6 @@ int compare_coordinate(const Homogeneous& p, const Homogeneous& q, int i) {
   const int c = mpz_cmp(l.get_mpz_t(), r.get_mpz_t());
   return c < 0 ? -1 : c > 0 ? 1 : 0;
 }
-
-/// Lexicographic (x, y, z) order of exact values (the order of K::Less_xyz_3).
-struct LessXyz {
-  const std::vector<Homogeneous>* h;
-  bool operator()(int p, int q) const {
-    if (p == q) return false;
-    for (int i = 0; i < 3; ++i)
-      if (const int c = compare_coordinate((*h)[std::size_t(p)], (*h)[std::size_t(q)], i)) return c < 0;
-    return false;
-  }
-};
 
 /// Exact: the point h lies on the integer plane q.
 bool on_plane(const std::array<mpz_class, 4>& q, const Homogeneous& h) {
@@ -656,46 +646,101 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   });
   progress("conform", 0.2);
 
-  // 3. Weld the segment end points on exact coordinates (ids in order of first use).
-  std::map<int, int, LessXyz> index(LessXyz{&hv});
-  std::vector<int> weld(vpoint.size(), -1);  // vertex-table id -> welded id (memo)
-  std::vector<int> pv;                       // welded id -> vertex-table id
-  std::vector<std::vector<std::pair<int, int>>> segs(groups.size());
+  // 3. Weld the segment end points on exact coordinates (ids in order of first use; then
+  //    the input contour vertices that are no end point, ids npts + k, candidates for the
+  //    T-junction pass below: only those strictly inside some segment become mesh points).
+  //    Equal points have equal truncated doubles (a function of the exact value): the used
+  //    vertices are bucketed by a hash of them, and on the pool each bucket, sorted by those
+  //    doubles and then by first use, finds for every vertex the first used vertex exactly
+  //    equal to it (exact tests only within a run of equal doubles). The ids are then given
+  //    in one serial pass in order of use, as the exact map of all vertices did serially.
   std::vector<std::size_t> n_boundary(groups.size());  // segs[gi][0 .. n) are boundary
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     n_boundary[gi] = bnd[gi].size();
     bnd[gi].insert(bnd[gi].end(), kept[gi].begin(), kept[gi].end());
   }
   kept.clear();
+  std::vector<int> first(vpoint.size(), -1);  // vertex-table id -> position of first use
+  std::vector<int> used;                      // vertex-table ids in order of first use
+  {
+    int pos = 0;
+    auto use = [&](int v) {
+      if (first[std::size_t(v)] < 0) {
+        first[std::size_t(v)] = pos;
+        used.push_back(v);
+      }
+      ++pos;
+    };
+    for (std::size_t gi = 0; gi < groups.size(); ++gi)
+      for (const auto& [a, b] : bnd[gi]) {
+        use(a);
+        use(b);
+      }
+    for (std::size_t k = 0; k < contour_vertices.size(); ++k) use(int(nregion_vertices + k));
+  }
+  std::vector<std::array<double, 3>> trunc(vpoint.size());  // of the used vertices
+  parallel_for(used.size(), threads, [&](std::size_t k) { trunc[std::size_t(used[k])] = hv[std::size_t(used[k])].truncated(); });
+  std::vector<int> rep(vpoint.size(), -1);  // used vertex -> first used vertex exactly equal
+  {
+    constexpr std::size_t kBuckets = 256;
+    auto bucket_of = [&](int v) {
+      std::uint64_t h = 0;
+      for (double x : trunc[std::size_t(v)]) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        h = (h ^ bits) * 0x9E3779B97F4A7C15ull;
+      }
+      return std::size_t(h >> 56) % kBuckets;
+    };
+    std::vector<std::vector<int>> buckets(kBuckets);
+    for (int v : used) buckets[bucket_of(v)].push_back(v);  // in order of first use
+    parallel_for(kBuckets, threads, [&](std::size_t bi) {
+      std::vector<int>& b = buckets[bi];
+      std::stable_sort(b.begin(), b.end(), [&](int p, int q) { return trunc[std::size_t(p)] < trunc[std::size_t(q)]; });
+      std::vector<int> reps;  // distinct points of the current run of equal doubles
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        if (i == 0 || trunc[std::size_t(b[i])] != trunc[std::size_t(b[i - 1])]) reps.clear();
+        const Homogeneous& p = hv[std::size_t(b[i])];
+        int r = -1;
+        for (int q : reps)
+          if (compare_coordinate(p, hv[std::size_t(q)], 0) == 0 && compare_coordinate(p, hv[std::size_t(q)], 1) == 0 &&
+              compare_coordinate(p, hv[std::size_t(q)], 2) == 0) {
+            r = q;
+            break;
+          }
+        if (r < 0) reps.push_back(r = b[i]);  // the run is in order of first use
+        rep[std::size_t(b[i])] = r;
+      }
+    });
+  }
+  std::vector<int> weld(vpoint.size(), -1);  // first used vertex of a class -> welded id
+  std::vector<int> pv;                       // welded id -> vertex-table id
+  std::vector<std::vector<std::pair<int, int>>> segs(groups.size());
   auto weld_id = [&](int v) {
-    int& w = weld[std::size_t(v)];
+    int& w = weld[std::size_t(rep[std::size_t(v)])];
     if (w < 0) {
-      const auto [it, fresh] = index.emplace(v, static_cast<int>(pv.size()));
-      if (fresh) pv.push_back(v);
-      w = it->second;
+      w = static_cast<int>(pv.size());
+      pv.push_back(rep[std::size_t(v)]);
     }
     return w;
   };
-  for (std::size_t gi = 0; gi < groups.size(); ++gi)
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    segs[gi].reserve(bnd[gi].size());
     for (const auto& [a, b] : bnd[gi]) {
       const int ia = weld_id(a);
       segs[gi].emplace_back(ia, weld_id(b));
     }
-  // Input contour vertices that are not segment end points (inside a straight run of a
-  // contour): candidates for the T-junction pass below, ids npts + k; only those that lie
-  // strictly inside some segment become mesh points.
+  }
   const std::size_t npts = pv.size();
   std::vector<int> extra;                 // vertex-table ids
   std::vector<char> is_contour(npts, 0);  // welded points that are input contour vertices
   for (std::size_t k = 0; k < contour_vertices.size(); ++k) {
-    const int v = int(nregion_vertices + k);
-    const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
-    if (fresh)
-      extra.push_back(v);
-    else if (std::size_t(it->second) < npts)
-      is_contour[std::size_t(it->second)] = 1;
+    const int v = int(nregion_vertices + k), r = rep[std::size_t(v)];
+    if (r == v)
+      extra.push_back(v);  // first of its class: no end point
+    else if (weld[std::size_t(r)] >= 0)
+      is_contour[std::size_t(weld[std::size_t(r)])] = 1;
   }
-  index.clear();
   bnd.clear();
   if (pv.empty()) {
     progress("conform", 1.0);
@@ -890,7 +935,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   em.points.reserve(pv.size());
   for (int v : pv) em.points.push_back(vpoint[std::size_t(v)]);
   em.doubles.resize(pv.size());
-  parallel_for(pv.size(), threads, [&](std::size_t i) { em.doubles[i] = hom[i]->truncated(); });
+  for (std::size_t i = 0; i < pv.size(); ++i) em.doubles[i] = trunc[std::size_t(pv[i])];
   em.contour = std::move(is_contour);
   em.groups.resize(groups.size());
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
