@@ -177,4 +177,14 @@ TEST(SoupDefects, SlabsOfTheParallelSearchFindEveryPairOnce) {
   EXPECT_EQ(serial.degenerate, parallel.degenerate);
 }
 
+
+TEST(SoupDefects, EqualCoordinateIdsAreGivenInOrderOfFirstOccurrence) {
+  const std::vector<Point3> v{{1, 2, 3}, {0, 0, 0}, {1, 2, 3}, {-0.0, 0, -0.0}, {1, 2, 4}, {0, 0, 0}, {1, 2, 3}};
+  std::vector<std::size_t> first;
+  const std::vector<std::size_t> ids = xsect::meshing::equal_coordinate_ids(v, &first);
+  EXPECT_EQ(ids, (std::vector<std::size_t>{0, 1, 0, 1, 2, 1, 0}));  // -0.0 == 0.0
+  EXPECT_EQ(first, (std::vector<std::size_t>{0, 1, 4}));
+  EXPECT_TRUE(xsect::meshing::equal_coordinate_ids({}).empty());
+}
+
 }  // namespace

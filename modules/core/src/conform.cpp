@@ -498,6 +498,57 @@ bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const H
   return sgn(r) > 0 ? mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) < 0 : mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) > 0;
 }
 
+/// The splitmix64 finalizer: every bit of x moves every bit of the result.
+std::uint64_t mix64(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+/// Open addressing with linear probing, key -> int, for the vertex table's lookups (one per
+/// region vertex: millions at 100 sections). std::unordered_map allocated and later freed a
+/// node per entry: ~0.4 s serial there, mostly cache misses. `empty` is a key never used.
+template <class Key, class Hash>
+class FlatIndex {
+ public:
+  FlatIndex(std::size_t expected, Key empty) : empty_(empty) { rehash(std::max<std::size_t>(16, 2 * expected)); }
+  /// (value, true) for a new key with `value`, or (the key's value, false).
+  std::pair<int*, bool> emplace(const Key& key, int value) {
+    if (2 * (size_ + 1) > keys_.size()) rehash(2 * keys_.size());
+    std::size_t i = Hash()(key) & mask_;
+    for (; !(keys_[i] == empty_); i = (i + 1) & mask_)
+      if (keys_[i] == key) return {&values_[i], false};
+    keys_[i] = key;
+    values_[i] = value;
+    ++size_;
+    return {&values_[i], true};
+  }
+
+ private:
+  void rehash(std::size_t want) {
+    std::size_t cap = 16;
+    while (cap < want) cap <<= 1;
+    std::vector<Key> keys(cap, empty_);
+    std::vector<int> values(cap);
+    mask_ = cap - 1;
+    for (std::size_t j = 0; j < keys_.size(); ++j)
+      if (!(keys_[j] == empty_)) {
+        std::size_t i = Hash()(keys_[j]) & mask_;
+        while (!(keys[i] == empty_)) i = (i + 1) & mask_;
+        keys[i] = keys_[j];
+        values[i] = values_[j];
+      }
+    keys_.swap(keys);
+    values_.swap(values);
+  }
+  Key empty_;
+  std::vector<Key> keys_;
+  std::vector<int> values_;
+  std::size_t mask_ = 0, size_ = 0;
+};
+
 /// Uniform grid over approximate vertex positions, for the T-junction search.
 struct Grid {
   double lo[3], cell[3];
@@ -540,14 +591,14 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   };
   struct TripleHash {
     std::size_t operator()(const std::array<int, 3>& t) const {
-      return std::hash<std::uint64_t>()((std::uint64_t(std::uint32_t(t[0])) << 42) ^
-                                        (std::uint64_t(std::uint32_t(t[1])) << 21) ^ std::uint64_t(std::uint32_t(t[2])));
+      return std::size_t(mix64((mix64(std::uint32_t(t[0])) ^ std::uint32_t(t[1])) * 0x9E3779B97F4A7C15ull ^ std::uint32_t(t[2])));
     }
   };
-  std::unordered_map<const void*, int> by_rep;
-  std::unordered_map<std::array<int, 3>, int, TripleHash> by_planes;
-  by_rep.reserve(regions.size() * 4);
-  by_planes.reserve(regions.size() * 2);
+  struct RepHash {
+    std::size_t operator()(const void* p) const { return std::size_t(mix64(std::uint64_t(reinterpret_cast<std::uintptr_t>(p)))); }
+  };
+  FlatIndex<const void*, RepHash> by_rep(regions.size() * 2, nullptr);
+  FlatIndex<std::array<int, 3>, TripleHash> by_planes(regions.size(), {-1, -1, -1});
   for (std::size_t ri = 0; ri < regions.size(); ++ri) {
     const InterfaceRegion& r = regions[ri];
     const bool with_planes = r.edge.size() == r.loop.size();
@@ -556,14 +607,14 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
       const auto [it, fresh] = by_rep.emplace(rep_of(r.loop[k]), -1);
       if (fresh) {
         const auto [jt, new_planes] =
-            with_planes ? by_planes.emplace(planes_of(r, k), int(vpoint.size())) : std::make_pair(by_planes.end(), true);
+            with_planes ? by_planes.emplace(planes_of(r, k), int(vpoint.size())) : std::pair<int*, bool>{nullptr, true};
         if (new_planes) {
           vpoint.push_back(r.loop[k]);
           vsource.push_back({int(ri), int(k)});
         }
-        it->second = with_planes ? jt->second : int(vpoint.size()) - 1;
+        *it = with_planes ? *jt : int(vpoint.size()) - 1;
       }
-      rv[ri].push_back(it->second);
+      rv[ri].push_back(*it);
     }
   }
   std::size_t nregion_vertices = vpoint.size();

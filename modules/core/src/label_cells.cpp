@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 
 #include "internal/diagram_parallel.h"
 #include "internal/label_cells.h"
@@ -200,12 +201,24 @@ void split_label_cells(Diagram& d, const std::vector<Piece>& pieces,
     replaced |= !out[ci].empty();
   }
   if (!replaced) return;
-  std::vector<DiagramCell> cells(at.back());
+  std::vector<DiagramCell> cells;
+  cells.reserve(at.back());
+  {
+    // The new storage is first touched on the pool, as raw bytes before any cell lives in
+    // it: its page faults (fresh memory, ~115 MB at 100 sections) were ~0.25 s of serial
+    // time in the default construction below, which now runs on faulted pages.
+    unsigned char* raw = reinterpret_cast<unsigned char*>(cells.data());
+    const std::size_t bytes = at.back() * sizeof(DiagramCell), chunk = std::size_t(1) << 20;
+    parallel_for((bytes + chunk - 1) / chunk, threads,
+                 [&](std::size_t b) { std::memset(raw + b * chunk, 0, std::min(chunk, bytes - b * chunk)); });
+  }
+  cells.resize(at.back());
   parallel_for(d.cells.size(), threads, [&](std::size_t ci) {
     if (out[ci].empty()) {
       cells[at[ci]] = std::move(d.cells[ci]);
     } else {
       for (std::size_t k = 0; k < out[ci].size(); ++k) cells[at[ci] + k] = std::move(out[ci][k]);
+      out[ci] = std::vector<DiagramCell>();  // freed here, on the pool
     }
   });
   d.cells = std::move(cells);

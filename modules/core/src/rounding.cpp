@@ -93,8 +93,7 @@ class Repairer {
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
   void to_doubles() {
-    std::map<std::array<double, 3>, int> by_double;
-    std::vector<int> rep(em_.points.size());
+    std::vector<Point3> all(em_.points.size());
     for (std::size_t i = 0; i < em_.points.size(); ++i) {
       const K::Point_3& p = em_.points[i];
       const std::array<double, 3> d =
@@ -102,12 +101,16 @@ class Repairer {
               ? em_.doubles[i]
               : std::array<double, 3>{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
                                       CGAL::to_double(p.z().exact())};
-      auto [it, fresh] = by_double.emplace(d, static_cast<int>(v_.size()));
-      if (fresh) {
-        v_.push_back({d[0], d[1], d[2]});
-        kp_.emplace_back(d[0], d[1], d[2]);
-      }
-      rep[i] = it->second;
+      all[i] = {d[0], d[1], d[2]};
+    }
+    std::vector<std::size_t> first;
+    const std::vector<std::size_t> ids = meshing::equal_coordinate_ids(all, &first);
+    std::vector<int> rep(ids.begin(), ids.end());
+    v_.reserve(first.size());
+    kp_.reserve(first.size());
+    for (std::size_t i : first) {
+      v_.push_back(all[i]);
+      kp_.emplace_back(all[i].x, all[i].y, all[i].z);
     }
     rr_.merged_vertices = em_.points.size() - v_.size();
     contour_.assign(v_.size(), 0);

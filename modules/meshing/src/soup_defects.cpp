@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <array>
 #include <limits>
-#include <map>
 #include <tuple>
 
 namespace xsect::meshing {
@@ -31,12 +30,10 @@ struct ExactSoup {
   ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t, bool weld) {
     std::vector<std::size_t> canon(v.size());
     if (weld) {
-      std::map<std::tuple<double, double, double>, std::size_t> ids;
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        auto [it, inserted] = ids.emplace(std::make_tuple(v[i].x, v[i].y, v[i].z), points.size());
-        if (inserted) points.emplace_back(v[i].x, v[i].y, v[i].z);
-        canon[i] = it->second;
-      }
+      std::vector<std::size_t> first;
+      canon = equal_coordinate_ids(v, &first);
+      points.reserve(first.size());
+      for (std::size_t i : first) points.emplace_back(v[i].x, v[i].y, v[i].z);
     } else {
       points.reserve(v.size());
       for (std::size_t i = 0; i < v.size(); ++i) {
@@ -174,6 +171,32 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
 }
 
 }  // namespace
+
+std::vector<std::size_t> equal_coordinate_ids(const std::vector<Point3>& v, std::vector<std::size_t>* first) {
+  const std::size_t n = v.size();
+  auto less = [&](std::size_t a, std::size_t b) {
+    return std::tie(v[a].x, v[a].y, v[a].z) < std::tie(v[b].x, v[b].y, v[b].z);
+  };
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  // By coordinates, then by index: each run of equal coordinates starts with its first vertex.
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return less(a, b) || (!less(b, a) && a < b); });
+  std::vector<std::size_t> head(n);  // vertex -> first vertex with its coordinates
+  for (std::size_t k = 0; k < n; ++k)
+    head[order[k]] = k > 0 && !less(order[k - 1], order[k]) ? head[order[k - 1]] : order[k];
+  std::vector<std::size_t> ids(n);
+  if (first) first->clear();
+  std::size_t next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (head[i] == i) {
+      ids[i] = next++;
+      if (first) first->push_back(i);
+    } else {
+      ids[i] = ids[head[i]];  // head[i] < i: already numbered
+    }
+  }
+  return ids;
+}
 
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t, const ParallelLoop& parallel) {
   // Epick, as in find_soup_defects_of: only predicates on the double coordinates (exact,

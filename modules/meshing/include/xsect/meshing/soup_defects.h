@@ -35,6 +35,13 @@ using ParallelLoop = std::function<void(std::size_t n, const std::function<void(
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t,
                               const ParallelLoop& parallel = {});
 
+/// Identifies vertices with equal coordinates (== on doubles: -0.0 equals 0.0): ids[i] is
+/// the number of distinct coordinate triples whose first occurrence comes before that of
+/// v[i]'s, so ids are given in order of first occurrence; `first` (optional) receives the
+/// index of each id's first vertex. O(n log n), one sort (a std::map per point was ~0.1 s at
+/// 130,000 points).
+std::vector<std::size_t> equal_coordinate_ids(const std::vector<Point3>& v, std::vector<std::size_t>* first = nullptr);
+
 /// Which vertices count as one in find_soup_defects_of.
 enum class VertexIdentity {
   equal_coordinates,  ///< as find_soup_defects: a soup need not be welded
