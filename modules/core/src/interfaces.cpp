@@ -251,10 +251,22 @@ std::vector<InterfaceRegion> compute_interfaces(const Diagram& d, const std::vec
         for (const std::int32_t l : by_below ? lb : la) {
           bb.clear();
           ab.clear();
-          for (std::size_t i = 0; i < below.size(); ++i)
-            if (by_below ? below[i].label == l : below[i].label != l) bb.emplace_back(below[i].bbox(), i);
-          for (std::size_t j = 0; j < above.size(); ++j)
-            if (by_below ? above[j].label != l : above[j].label == l) ab.emplace_back(above[j].bbox(), j);
+          // The faces of label l first; of the other side's faces only those whose box
+          // meets the union of their boxes can be in a pair (a label's faces on a plane
+          // are mostly one compact region: most faces of the other side are dropped here,
+          // not in the search).
+          const FaceSpan& mine = by_below ? below : above;
+          const FaceSpan& other = by_below ? above : below;
+          std::vector<Box>& mb = by_below ? bb : ab;
+          std::vector<Box>& ob = by_below ? ab : bb;
+          CGAL::Bbox_3 reach;  // empty
+          for (std::size_t i = 0; i < mine.size(); ++i)
+            if (mine[i].label == l) {
+              mb.emplace_back(mine[i].bbox(), i);
+              reach += mine[i].bbox();
+            }
+          for (std::size_t j = 0; j < other.size(); ++j)
+            if (other[j].label != l && overlaps(other[j].bbox(), reach)) ob.emplace_back(other[j].bbox(), j);
           if (bb.empty() || ab.empty()) continue;
           CGAL::box_intersection_d(bb.begin(), bb.end(), ab.begin(), ab.end(),
                                    [&](const Box& x, const Box& y) { pairs.emplace_back(x.info(), y.info()); });
