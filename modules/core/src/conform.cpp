@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <map>
 #include <set>
@@ -117,17 +118,6 @@ int compare_coordinate(const Homogeneous& p, const Homogeneous& q, int i) {
   const int c = mpz_cmp(l.get_mpz_t(), r.get_mpz_t());
   return c < 0 ? -1 : c > 0 ? 1 : 0;
 }
-
-/// Lexicographic (x, y, z) order of exact values (the order of K::Less_xyz_3).
-struct LessXyz {
-  const std::vector<Homogeneous>* h;
-  bool operator()(int p, int q) const {
-    if (p == q) return false;
-    for (int i = 0; i < 3; ++i)
-      if (const int c = compare_coordinate((*h)[std::size_t(p)], (*h)[std::size_t(q)], i)) return c < 0;
-    return false;
-  }
-};
 
 /// Exact: the point h lies on the integer plane q.
 bool on_plane(const std::array<mpz_class, 4>& q, const Homogeneous& h) {
@@ -547,6 +537,57 @@ bool strictly_inside_segment(const Homogeneous& a, const Homogeneous& b, const H
   return sgn(r) > 0 ? mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) < 0 : mpz_cmp(l.get_mpz_t(), r.get_mpz_t()) > 0;
 }
 
+/// The splitmix64 finalizer: every bit of x moves every bit of the result.
+std::uint64_t mix64(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+/// Open addressing with linear probing, key -> int, for the vertex table's lookups (one per
+/// region vertex: millions at 100 sections). std::unordered_map allocated and later freed a
+/// node per entry: ~0.4 s serial there, mostly cache misses. `empty` is a key never used.
+template <class Key, class Hash>
+class FlatIndex {
+ public:
+  FlatIndex(std::size_t expected, Key empty) : empty_(empty) { rehash(std::max<std::size_t>(16, 2 * expected)); }
+  /// (value, true) for a new key with `value`, or (the key's value, false).
+  std::pair<int*, bool> emplace(const Key& key, int value) {
+    if (2 * (size_ + 1) > keys_.size()) rehash(2 * keys_.size());
+    std::size_t i = Hash()(key) & mask_;
+    for (; !(keys_[i] == empty_); i = (i + 1) & mask_)
+      if (keys_[i] == key) return {&values_[i], false};
+    keys_[i] = key;
+    values_[i] = value;
+    ++size_;
+    return {&values_[i], true};
+  }
+
+ private:
+  void rehash(std::size_t want) {
+    std::size_t cap = 16;
+    while (cap < want) cap <<= 1;
+    std::vector<Key> keys(cap, empty_);
+    std::vector<int> values(cap);
+    mask_ = cap - 1;
+    for (std::size_t j = 0; j < keys_.size(); ++j)
+      if (!(keys_[j] == empty_)) {
+        std::size_t i = Hash()(keys_[j]) & mask_;
+        while (!(keys[i] == empty_)) i = (i + 1) & mask_;
+        keys[i] = keys_[j];
+        values[i] = values_[j];
+      }
+    keys_.swap(keys);
+    values_.swap(values);
+  }
+  Key empty_;
+  std::vector<Key> keys_;
+  std::vector<int> values_;
+  std::size_t mask_ = 0, size_ = 0;
+};
+
 /// Uniform grid over approximate vertex positions, for the T-junction search.
 struct Grid {
   double lo[3], cell[3];
@@ -590,14 +631,14 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   };
   struct TripleHash {
     std::size_t operator()(const std::array<int, 3>& t) const {
-      return std::hash<std::uint64_t>()((std::uint64_t(std::uint32_t(t[0])) << 42) ^
-                                        (std::uint64_t(std::uint32_t(t[1])) << 21) ^ std::uint64_t(std::uint32_t(t[2])));
+      return std::size_t(mix64((mix64(std::uint32_t(t[0])) ^ std::uint32_t(t[1])) * 0x9E3779B97F4A7C15ull ^ std::uint32_t(t[2])));
     }
   };
-  std::unordered_map<const void*, int> by_rep;
-  std::unordered_map<std::array<int, 3>, int, TripleHash> by_planes;
-  by_rep.reserve(regions.size() * 4);
-  by_planes.reserve(regions.size() * 2);
+  struct RepHash {
+    std::size_t operator()(const void* p) const { return std::size_t(mix64(std::uint64_t(reinterpret_cast<std::uintptr_t>(p)))); }
+  };
+  FlatIndex<const void*, RepHash> by_rep(regions.size() * 2, nullptr);
+  FlatIndex<std::array<int, 3>, TripleHash> by_planes(regions.size(), {-1, -1, -1});
   for (std::size_t ri = 0; ri < regions.size(); ++ri) {
     const InterfaceRegion& r = regions[ri];
     const bool with_planes = r.edge.size() == r.loop.size();
@@ -606,14 +647,14 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
       const auto [it, fresh] = by_rep.emplace(rep_of(r.loop[k]), -1);
       if (fresh) {
         const auto [jt, new_planes] =
-            with_planes ? by_planes.emplace(planes_of(r, k), int(vpoint.size())) : std::make_pair(by_planes.end(), true);
+            with_planes ? by_planes.emplace(planes_of(r, k), int(vpoint.size())) : std::pair<int*, bool>{nullptr, true};
         if (new_planes) {
           vpoint.push_back(r.loop[k]);
           vsource.push_back({int(ri), int(k)});
         }
-        it->second = with_planes ? jt->second : int(vpoint.size()) - 1;
+        *it = with_planes ? *jt : int(vpoint.size()) - 1;
       }
-      rv[ri].push_back(it->second);
+      rv[ri].push_back(*it);
     }
   }
   std::size_t nregion_vertices = vpoint.size();
@@ -734,61 +775,123 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
     hv.emplace_back(p);
   }
 
-  // 3. Weld the segment end points on exact coordinates (ids in order of first use).
-  std::map<int, int, LessXyz> index(LessXyz{&hv});
-  std::vector<int> weld(vpoint.size(), -1);  // vertex-table id -> welded id (memo)
-  std::vector<int> pv;                       // welded id -> vertex-table id
-  std::vector<std::vector<std::pair<int, int>>> segs(groups.size());
+  // 3. Weld the segment end points on exact coordinates (ids in order of first use; then
+  //    the input contour vertices that are no end point, ids npts + k, candidates for the
+  //    T-junction pass below: only those strictly inside some segment become mesh points).
+  //    Equal points have equal truncated doubles (a function of the exact value): the used
+  //    vertices are bucketed by a hash of them, and on the pool each bucket, sorted by those
+  //    doubles and then by first use, finds for every vertex the first used vertex exactly
+  //    equal to it (exact tests only within a run of equal doubles). The ids are then given
+  //    in one serial pass in order of use, as the exact map of all vertices did serially.
   std::vector<std::size_t> n_boundary(groups.size());  // segs[gi][0 .. n) are boundary
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     n_boundary[gi] = bnd[gi].size();
     bnd[gi].insert(bnd[gi].end(), kept[gi].begin(), kept[gi].end());
   }
   kept.clear();
+  std::vector<int> first(vpoint.size(), -1);  // vertex-table id -> position of first use
+  std::vector<int> used;                      // vertex-table ids in order of first use
+  {
+    int pos = 0;
+    auto use = [&](int v) {
+      if (first[std::size_t(v)] < 0) {
+        first[std::size_t(v)] = pos;
+        used.push_back(v);
+      }
+      ++pos;
+    };
+    for (std::size_t gi = 0; gi < groups.size(); ++gi)
+      for (const auto& [a, b] : bnd[gi]) {
+        use(a);
+        use(b);
+      }
+    for (std::size_t k = 0; k < contour_vertices.size(); ++k) use(int(nregion_vertices + k));
+    for (std::size_t k = 0; k < crossings.size(); ++k) use(int(crossing_base + k));
+  }
+  std::vector<std::array<double, 3>> trunc(vpoint.size());  // of the used vertices
+  parallel_for(used.size(), threads, [&](std::size_t k) { trunc[std::size_t(used[k])] = hv[std::size_t(used[k])].truncated(); });
+  std::vector<int> rep(vpoint.size(), -1);  // used vertex -> first used vertex exactly equal
+  {
+    constexpr std::size_t kBuckets = 256;
+    auto bucket_of = [&](int v) {
+      std::uint64_t h = 0;
+      for (double x : trunc[std::size_t(v)]) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        h = (h ^ bits) * 0x9E3779B97F4A7C15ull;
+      }
+      return std::size_t(h >> 56) % kBuckets;
+    };
+    std::vector<std::vector<int>> buckets(kBuckets);
+    for (int v : used) buckets[bucket_of(v)].push_back(v);  // in order of first use
+    parallel_for(kBuckets, threads, [&](std::size_t bi) {
+      std::vector<int>& b = buckets[bi];
+      std::stable_sort(b.begin(), b.end(), [&](int p, int q) { return trunc[std::size_t(p)] < trunc[std::size_t(q)]; });
+      std::vector<int> reps;  // distinct points of the current run of equal doubles
+      for (std::size_t i = 0; i < b.size(); ++i) {
+        if (i == 0 || trunc[std::size_t(b[i])] != trunc[std::size_t(b[i - 1])]) reps.clear();
+        const Homogeneous& p = hv[std::size_t(b[i])];
+        int r = -1;
+        for (int q : reps)
+          if (compare_coordinate(p, hv[std::size_t(q)], 0) == 0 && compare_coordinate(p, hv[std::size_t(q)], 1) == 0 &&
+              compare_coordinate(p, hv[std::size_t(q)], 2) == 0) {
+            r = q;
+            break;
+          }
+        if (r < 0) reps.push_back(r = b[i]);  // the run is in order of first use
+        rep[std::size_t(b[i])] = r;
+      }
+    });
+  }
+  std::vector<int> weld(vpoint.size(), -1);  // first used vertex of a class -> welded id
+  std::vector<int> pv;                       // welded id -> vertex-table id
+  std::vector<std::vector<std::pair<int, int>>> segs(groups.size());
   auto weld_id = [&](int v) {
-    int& w = weld[std::size_t(v)];
+    int& w = weld[std::size_t(rep[std::size_t(v)])];
     if (w < 0) {
-      const auto [it, fresh] = index.emplace(v, static_cast<int>(pv.size()));
-      if (fresh) pv.push_back(v);
-      w = it->second;
+      w = static_cast<int>(pv.size());
+      pv.push_back(rep[std::size_t(v)]);
     }
     return w;
   };
-  for (std::size_t gi = 0; gi < groups.size(); ++gi)
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    segs[gi].reserve(bnd[gi].size());
     for (const auto& [a, b] : bnd[gi]) {
       const int ia = weld_id(a);
       segs[gi].emplace_back(ia, weld_id(b));
     }
-  // Input contour vertices that are not segment end points (inside a straight run of a
-  // contour): candidates for the T-junction pass below, ids npts + k; only those that lie
-  // strictly inside some segment become mesh points.
+  }
   const std::size_t npts = pv.size();
   std::vector<int> extra;                 // vertex-table ids
   std::vector<char> extra_contour;        // extra[k] is an input contour vertex (else a crossing)
   std::vector<char> is_contour(npts, 0);  // welded points that are input contour vertices
   std::vector<int> contour_cand(contour_vertices.size());  // candidate id of each (below)
   for (std::size_t k = 0; k < contour_vertices.size(); ++k) {
-    const int v = int(nregion_vertices + k);
-    const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
-    contour_cand[k] = it->second;
-    if (fresh) {
+    const int v = int(nregion_vertices + k), r = rep[std::size_t(v)];
+    if (r == v) {  // first of its class: no end point
+      contour_cand[k] = int(npts + extra.size());
       extra.push_back(v);
       extra_contour.push_back(1);
-    } else if (std::size_t(it->second) < npts) {
-      is_contour[std::size_t(it->second)] = 1;
+    } else if (weld[std::size_t(r)] >= 0) {
+      is_contour[std::size_t(weld[std::size_t(r)])] = 1;
+      contour_cand[k] = weld[std::size_t(r)];
     } else {
-      extra_contour[std::size_t(it->second) - npts] = 1;
+      contour_cand[k] = -1;  // equal to an earlier contour vertex: resolved below
     }
+  }
+  {
+    std::unordered_map<int, int> extra_id;  // vertex-table id -> candidate id
+    for (std::size_t k = 0; k < extra.size(); ++k) extra_id.emplace(extra[k], int(npts + k));
+    for (std::size_t k = 0; k < contour_vertices.size(); ++k)
+      if (contour_cand[k] < 0) contour_cand[k] = extra_id.at(rep[nregion_vertices + k]);
   }
   for (std::size_t k = 0; k < crossings.size(); ++k) {  // (2b): candidates like contour vertices
     const int v = int(crossing_base + k);
-    const auto [it, fresh] = index.emplace(v, static_cast<int>(npts + extra.size()));
-    if (fresh) {
+    if (rep[std::size_t(v)] == v) {  // else equal to an end point or an earlier candidate
       extra.push_back(v);
       extra_contour.push_back(0);
     }
   }
-  index.clear();
   bnd.clear();
   if (pv.empty()) {
     progress("conform", 1.0);
@@ -1011,7 +1114,7 @@ ExactMesh conform_exact(const std::vector<InterfaceRegion>& regions, const Plane
   em.points.reserve(pv.size());
   for (int v : pv) em.points.push_back(vpoint[std::size_t(v)]);
   em.doubles.resize(pv.size());
-  parallel_for(pv.size(), threads, [&](std::size_t i) { em.doubles[i] = hom[i]->truncated(); });
+  for (std::size_t i = 0; i < pv.size(); ++i) em.doubles[i] = trunc[std::size_t(pv[i])];
   em.contour = std::move(is_contour);
   for (std::size_t i = 0; i < contour_chains.size(); ++i)
     for (std::size_t k = 0; k + 1 < contour_chains[i].size(); ++k)

@@ -43,6 +43,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "internal/diagram_parallel.h"
 #include "xsect/meshing/contour_tolerance.h"
@@ -114,23 +115,36 @@ class Repairer {
   // exact plane, triangles by vertex ids), so the output depends on the exact mesh only,
   // not on how the stages before numbered it (e.g. the diagram's insertion order).
   void to_doubles() {
-    std::vector<std::array<double, 3>> dbl(em_.points.size());
+    std::vector<Point3> all(em_.points.size());
     for (std::size_t i = 0; i < em_.points.size(); ++i) {
       const K::Point_3& p = em_.points[i];
-      dbl[i] = em_.doubles.size() == em_.points.size()
-                   ? em_.doubles[i]
-                   : std::array<double, 3>{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
-                                           CGAL::to_double(p.z().exact())};
+      const std::array<double, 3> d =
+          em_.doubles.size() == em_.points.size()
+              ? em_.doubles[i]
+              : std::array<double, 3>{CGAL::to_double(p.x().exact()), CGAL::to_double(p.y().exact()),
+                                      CGAL::to_double(p.z().exact())};
+      all[i] = {d[0], d[1], d[2]};
     }
-    std::map<std::array<double, 3>, int> by_double;
-    for (const auto& d : dbl) by_double.emplace(d, -1);
-    for (auto& [d, id] : by_double) {
-      id = static_cast<int>(v_.size());
-      v_.push_back({d[0], d[1], d[2]});
-      kp_.emplace_back(d[0], d[1], d[2]);
+    std::vector<std::size_t> first;
+    const std::vector<std::size_t> ids = meshing::equal_coordinate_ids(all, &first);
+    // Canonical numbering: the distinct doubles in lexicographic order.
+    std::vector<std::size_t> by_xyz(first.size());
+    for (std::size_t k = 0; k < by_xyz.size(); ++k) by_xyz[k] = k;
+    std::sort(by_xyz.begin(), by_xyz.end(), [&](std::size_t a, std::size_t b) {
+      const Point3 &p = all[first[a]], &q = all[first[b]];
+      return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z);
+    });
+    std::vector<int> rank(first.size());
+    v_.reserve(first.size());
+    kp_.reserve(first.size());
+    for (std::size_t r = 0; r < by_xyz.size(); ++r) {
+      rank[by_xyz[r]] = int(r);
+      const Point3& p = all[first[by_xyz[r]]];
+      v_.push_back(p);
+      kp_.emplace_back(p.x, p.y, p.z);
     }
     std::vector<int> rep(em_.points.size());
-    for (std::size_t i = 0; i < em_.points.size(); ++i) rep[i] = by_double.at(dbl[i]);
+    for (std::size_t i = 0; i < em_.points.size(); ++i) rep[i] = rank[ids[i]];
     rr_.merged_vertices = em_.points.size() - v_.size();
     contour_.assign(v_.size(), 0);
     for (std::size_t i = 0; i < em_.contour.size(); ++i)
@@ -235,9 +249,14 @@ class Repairer {
     Defects d;
     std::vector<Tri> tris;
     std::vector<int> ids;
+    // The orientations on the pool (one flag per triangle; collected in order).
+    std::vector<char> positive(t_.size(), 1);
+    parallel_for(t_.size(), threads_, [&](std::size_t i) {
+      if (alive_[i]) positive[i] = sign_of(t_[i], group_[i]) == CGAL::POSITIVE;
+    });
     for (std::size_t i = 0; i < t_.size(); ++i) {
       if (!alive_[i]) continue;
-      if (sign_of(t_[i], group_[i]) != CGAL::POSITIVE) d.bad.push_back(int(i));
+      if (!positive[i]) d.bad.push_back(int(i));
       tris.push_back(t_[i]);
       ids.push_back(int(i));
     }

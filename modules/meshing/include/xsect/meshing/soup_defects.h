@@ -27,12 +27,20 @@ struct SoupDefects {
 /// come from CGAL::box_self_intersection_d on the triangles' bounding boxes, each decided by
 /// exact predicates. O(T log T + K) for K candidate pairs.
 /// With `parallel` (a loop runner such as the core's parallel_for: it must call body(i) once
-/// for every i in [0, n), on any threads), the candidate pairs found by the (serial) box
-/// search are decided in parallel; the result is the same.
+/// for every i in [0, n), on any threads), the boxes are cut into slabs along x (by rank of
+/// xmin, at most 64 of about 1,000 boxes or more each) and each slab's box search and exact
+/// tests run as one body; the result is the same.
 /// \pre every index of `t` is a valid index of `v`.
 using ParallelLoop = std::function<void(std::size_t n, const std::function<void(std::size_t)>& body)>;
 SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tri>& t,
                               const ParallelLoop& parallel = {});
+
+/// Identifies vertices with equal coordinates (== on doubles: -0.0 equals 0.0): ids[i] is
+/// the number of distinct coordinate triples whose first occurrence comes before that of
+/// v[i]'s, so ids are given in order of first occurrence; `first` (optional) receives the
+/// index of each id's first vertex. O(n log n), one sort (a std::map per point was ~0.1 s at
+/// 130,000 points).
+std::vector<std::size_t> equal_coordinate_ids(const std::vector<Point3>& v, std::vector<std::size_t>* first = nullptr);
 
 /// Which vertices count as one in find_soup_defects_of.
 enum class VertexIdentity {
