@@ -544,6 +544,97 @@ TEST(BuildPieces, FanFramesWithNearlyParallelEdgesGiveSimpleExactSkeletonFaces) 
   }
 }
 
+/// The same exact pieces and images, field by field (exact coefficients, not just the same
+/// planes), in the same order.
+void expect_identical(const FrontPieces& a, const FrontPieces& b) {
+  ASSERT_EQ(a.pieces.size(), b.pieces.size());
+  for (std::size_t i = 0; i < a.pieces.size(); ++i) {
+    SCOPED_TRACE("piece " + std::to_string(i));
+    const Piece &p = a.pieces[i], &q = b.pieces[i];
+    EXPECT_EQ(p.section, q.section);
+    EXPECT_EQ(p.label, q.label);
+    ASSERT_EQ(p.bounds.size(), q.bounds.size());
+    for (std::size_t k = 0; k < p.bounds.size(); ++k)
+      EXPECT_TRUE(p.bounds[k].a() == q.bounds[k].a() && p.bounds[k].b() == q.bounds[k].b() &&
+                  p.bounds[k].c() == q.bounds[k].c() && p.bounds[k].d() == q.bounds[k].d());
+    EXPECT_TRUE(p.tau_grad == q.tau_grad && p.tau_const == q.tau_const);
+    EXPECT_EQ(p.bbox, q.bbox);
+  }
+  ASSERT_EQ(a.images.size(), b.images.size());
+  for (std::size_t i = 0; i < a.images.size(); ++i) {
+    SCOPED_TRACE("image " + std::to_string(i));
+    const ExtendedImage &x = a.images[i], &y = b.images[i];
+    EXPECT_EQ(x.section, y.section);
+    EXPECT_TRUE(x.plane == y.plane && x.s_grad == y.s_grad && x.t_grad == y.t_grad &&
+                x.s_const == y.s_const && x.t_const == y.t_const);
+    EXPECT_TRUE(x.contour_vertices == y.contour_vertices);
+    ASSERT_EQ(x.polygons.size(), y.polygons.size());
+    for (std::size_t k = 0; k < x.polygons.size(); ++k) {
+      const ImagePolygon &P = x.polygons[k], &Q = y.polygons[k];
+      EXPECT_EQ(P.label, Q.label);
+      EXPECT_TRUE(P.ring == Q.ring);
+      ASSERT_EQ(P.prism.size(), Q.prism.size());
+      for (std::size_t e = 0; e < P.prism.size(); ++e)
+        EXPECT_TRUE(P.prism[e].a() == Q.prism[e].a() && P.prism[e].b() == Q.prism[e].b() &&
+                    P.prism[e].c() == Q.prism[e].c() && P.prism[e].d() == Q.prism[e].d());
+      EXPECT_TRUE(P.lo[0] == Q.lo[0] && P.lo[1] == Q.lo[1] && P.hi[0] == Q.hi[0] && P.hi[1] == Q.hi[1]);
+    }
+    EXPECT_EQ(x.bins, y.bins);
+  }
+}
+
+TEST(BuildPieces, SectionsBuiltInParallelGiveTheSamePiecesAndImagesAsSerially) {
+  // The sections run on the pool (build_pieces): 14 partial fan frames, and 3 full planes
+  // (fewer sections than parallel_for would split), for 1, 2 and 5 threads.
+  eval::SpherePhantomOptions po;
+  for (auto family : {eval::PlaneFamily::fan, eval::PlaneFamily::orthogonal}) {
+    po.planes = family;
+    po.count = eval::default_plane_count(family);
+    po.segments = eval::default_segments(family);
+    const sections::SectionSet set = eval::make_sphere_phantom_sections(eval::default_sphere_phantom(), po);
+    const ResolvedBox box = resolve_box(set);
+    ReconstructOptions opt;
+    opt.threads = 1;
+    const FrontPieces serial = build_pieces(set, box, opt);
+    for (int threads : {2, 5}) {
+      SCOPED_TRACE(eval::to_string(family) + ", threads " + std::to_string(threads));
+      opt.threads = threads;
+      expect_identical(serial, build_pieces(set, box, opt));
+    }
+  }
+}
+
+TEST(BuildPieces, TheFirstBadSectionInInputOrderIsReportedWhateverTheThreads) {
+  // Sections 1 and 2 both have overlapping regions; section 2 has more vertices, so it is
+  // started first. The error must still name section 1.
+  auto ok = plane_z0();
+  ok.id = "ok";
+  ok.regions.push_back({1, {ngon({0, 0}, 1, 5), {}}});
+  auto bad1 = plane_z0();
+  bad1.id = "bad1";
+  bad1.origin = {0, 0, 1};
+  bad1.regions.push_back({1, {{{0, 0}, {2, 0}, {2, 2}, {0, 2}}, {}}});
+  bad1.regions.push_back({2, {{{1, 1}, {3, 1}, {3, 3}, {1, 3}}, {}}});
+  auto bad2 = plane_z0();
+  bad2.id = "bad2";
+  bad2.origin = {0, 0, 2};
+  bad2.regions.push_back({1, {ngon({0, 0}, 2, 40), {}}});
+  bad2.regions.push_back({2, {ngon({0.5, 0}, 2, 40), {}}});
+  sections::SectionSet set;
+  set.sections = {ok, bad1, bad2};
+  for (int threads : {1, 2, 3}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    ReconstructOptions opt;
+    opt.threads = threads;
+    try {
+      build_pieces(set, cube(5), opt);
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.section_id, std::optional<std::string>("bad1"));
+    }
+  }
+}
+
 TEST(BuildPieces, RejectsNonPositiveExtensionSpeed) {
   sections::SectionSet set;
   set.sections.push_back(plane_z0());

@@ -11,9 +11,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <iterator>
 #include <limits>
 
+#include "internal/diagram_parallel.h"
 #include "internal/pieces.h"
 #include "internal/pieces_2d.h"
 #include "xsect/common/errors.h"
@@ -383,10 +387,40 @@ FrontPieces build_pieces(const sections::SectionSet& s, const ResolvedBox& rb,
     }
   }
   FrontPieces fp;
-  fp.images.resize(s.sections.size());
-  Assembler as{b, out};
-  for (std::size_t i = 0; i < s.sections.size(); ++i)
-    as.add_section(int(i), s.sections[i], opt, fp.images[i]);
+  const std::size_t n = s.sections.size();
+  fp.images.resize(n);
+  // Sections are independent: each builds its own pieces and image from its own exact
+  // objects (no lazy object is shared between two sections, CGAL's skeleton and
+  // triangulations are per call), so they run on the pool and are concatenated in section
+  // order: the same pieces, in the same order, for any --threads. The heaviest sections
+  // (most vertices) are started first so that the last one to finish is a light one.
+  std::vector<std::vector<Piece>> per(n);
+  std::vector<std::exception_ptr> error(n);
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::vector<std::size_t> cost(n);
+  for (std::size_t i = 0; i < n; ++i) cost[i] = sections::count_vertices(s.sections[i]);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return cost[x] > cost[y]; });
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < n;) {
+      const std::size_t i = order[k];
+      try {
+        Assembler as{b, per[i]};
+        as.add_section(int(i), s.sections[i], opt, fp.images[i]);
+      } catch (...) {
+        error[i] = std::current_exception();
+      }
+    }
+  };
+  // parallel_for runs fewer than 8 indices serially; sections are heavy enough to share
+  // from 2 on (fan phantom, 4 frames: ~25 ms each).
+  const std::size_t threads = std::min<std::size_t>(std::size_t(std::max(opt.threads, 1)), n);
+  run_on_pool(threads > 1 ? threads - 1 : 0, [](void* w) { (*static_cast<decltype(work)*>(w))(); }, &work);
+  for (const auto& e : error)  // the first failing section in input order, whatever the threads
+    if (e) std::rethrow_exception(e);
+  for (auto& v : per) std::move(v.begin(), v.end(), std::back_inserter(out));
   fp.pieces = std::move(out);
   return fp;
 }
