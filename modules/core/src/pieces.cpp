@@ -65,7 +65,6 @@ Frame make_frame(const sections::Section& sec) {
 /// lazy expressions, the diagram's first exact use of each (interning a bound, a time
 /// difference) walked the whole expression node by node, each node under CGAL's call_once
 /// (a futex system call): fan phantom, 838 pieces, ~15% of the diagram stage.
-using EK = K::Exact_kernel;
 struct Affine3 {
   EK::Vector_3 g;
   EK::FT k;
@@ -81,20 +80,62 @@ Affine3 neg(const Affine3& L) { return {-L.g, -L.k}; }
 Affine3 sub(const Affine3& A, const Affine3& B) { return {A.g - B.g, A.k - B.k}; }
 Affine3 add(const Affine3& A, const Affine3& B) { return {A.g + B.g, A.k + B.k}; }
 
-/// The prism over the halfplane left of p -> q (the right side { f > 0 } excluded), as
-/// { L <= 0 }: lift(f, {dy, -dx, dx p_t - dy p_s}) evaluated on exact values.
-Affine3 prism_side(const Frame& f, const Point2E& p, const Point2E& q) {
-  const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
-  const EK::FT dx = Q.x() - P.x(), dy = Q.y() - P.y();
-  const EK::FT c = dx * P.y() - dy * P.x();
-  const EK::Vector_3 g = dy * CGAL::exact(f.u) - dx * CGAL::exact(f.v);
-  return {g, c - g * (CGAL::exact(f.o) - CGAL::ORIGIN)};
+/// Prism planes in integers. Bounds and image prism planes are used only as halfspaces
+/// (the plane table interns them as primitive integer vectors: PlaneTable::intern), so any
+/// positive multiple is the same plane. Computed as one in integer arithmetic from
+/// homogeneous points: as rationals (dy u - dx v, c - g·o) each of ~20 operations
+/// normalised its result by gcds (fan phantom: prism planes ~1/3 of the pieces stage).
+/// The frame: u = U/du, v = V/du, o = O/dO (the doubles, exact; du, dO powers of two).
+struct IntFrame {
+  std::array<mpz_class, 3> U, V;
+  mpz_class dO, uo, vo, dudo;  ///< dO, U·O, V·O, du·dO
+};
+IntFrame int_frame(const Frame& f) {
+  const EK::Vector_3 &u = CGAL::exact(f.u), &v = CGAL::exact(f.v);
+  const EK::Point_3& o = CGAL::exact(f.o);
+  mpz_class du = 1, dO = 1;
+  for (int i = 0; i < 3; ++i) {
+    mpz_lcm(du.get_mpz_t(), du.get_mpz_t(), u[i].get_den_mpz_t());
+    mpz_lcm(du.get_mpz_t(), du.get_mpz_t(), v[i].get_den_mpz_t());
+    mpz_lcm(dO.get_mpz_t(), dO.get_mpz_t(), o[i].get_den_mpz_t());
+  }
+  IntFrame F;
+  std::array<mpz_class, 3> O;
+  for (int i = 0; i < 3; ++i) {
+    F.U[std::size_t(i)] = u[i].get_num() * (du / u[i].get_den());
+    F.V[std::size_t(i)] = v[i].get_num() * (du / v[i].get_den());
+    O[std::size_t(i)] = o[i].get_num() * (dO / o[i].get_den());
+  }
+  F.dO = dO;
+  F.uo = F.U[0] * O[0] + F.U[1] * O[1] + F.U[2] * O[2];
+  F.vo = F.V[0] * O[0] + F.V[1] * O[1] + F.V[2] * O[2];
+  F.dudo = du * dO;
+  return F;
 }
-
-/// plane_le0(prism_side(f, p, q)): a lazy leaf. The label stage interns (evaluates exactly)
-/// one per image polygon edge; as a lazy expression each would be walked node by node.
-K::Plane_3 prism_plane(const Frame& f, const Point2E& p, const Point2E& q) {
-  return plane_le0(prism_side(f, p, q));
+/// A point (x, y) as integers (X, Y, W), W > 0, x = X/W, y = Y/W.
+struct Hom2 {
+  mpz_class x, y, w;
+};
+Hom2 homogeneous(const Point2E& p) {
+  const EK::Point_2& e = CGAL::exact(p);
+  const mpq_class &x = e.x(), &y = e.y();
+  if (x.get_den() == y.get_den()) return {x.get_num(), y.get_num(), x.get_den()};
+  return {x.get_num() * y.get_den(), y.get_num() * x.get_den(), x.get_den() * y.get_den()};
+}
+/// The prism over the halfplane left of p -> q (the right side excluded), { L <= 0 }, L a
+/// positive multiple of lift(f, {dy, -dx, dx p_t - dy p_s}): the 2D line is -(p × q) of the
+/// homogeneous points (scaled by w_p w_q > 0), lifted with the integer frame (scaled by
+/// du dO > 0), then divided by the gcd of its coefficients. A lazy leaf.
+K::Plane_3 prism_plane(const IntFrame& F, const Hom2& p, const Hom2& q) {
+  const mpz_class a = p.w * q.y - p.y * q.w, b = p.x * q.w - p.w * q.x, c = p.y * q.x - p.x * q.y;
+  std::array<mpz_class, 4> L;
+  for (std::size_t i = 0; i < 3; ++i) L[i] = F.dO * (a * F.U[i] + b * F.V[i]);
+  L[3] = c * F.dudo - a * F.uo - b * F.vo;
+  mpz_class g = 0;
+  for (const auto& x : L) mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), x.get_mpz_t());
+  XSECT_CHECK(g != 0, "degenerate prism edge");
+  for (auto& x : L) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), g.get_mpz_t());
+  return K::Plane_3::Rep(EK::Plane_3(mpq_class(L[0]), mpq_class(L[1]), mpq_class(L[2]), mpq_class(L[3])));
 }
 
 /// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
@@ -150,13 +191,13 @@ struct Assembler {
   }
 
   template <class Extra>
-  void emit(int section, sections::Label label, const std::vector<Affine3>& prism,
+  void emit(int section, sections::Label label, const std::vector<K::Plane_3>& prism,
             const Extra& extra, const Affine3& tau, const CGAL::Bbox_3& bb) {
     Piece p;
     p.section = section;
     p.label = label;
     p.bounds.reserve(prism.size() + extra.size());
-    for (const auto& L : prism) p.bounds.push_back(plane_le0(L));
+    p.bounds.insert(p.bounds.end(), prism.begin(), prism.end());
     for (const auto& L : extra) p.bounds.push_back(plane_le0(L));
     p.tau_grad = V3(V3::Rep(tau.g));  // lazy leaves holding the exact values
     p.tau_const = FT(tau.k);
@@ -199,13 +240,22 @@ struct Assembler {
       add_ring(reg.shape.outer);
       for (const auto& h : reg.shape.holes) add_ring(h);
     }
+    const IntFrame F = int_frame(f);
+    auto prism_of = [&](const Ring2E& ring) {
+      const std::size_t m = ring.size();
+      std::vector<Hom2> h;
+      h.reserve(m);
+      for (const auto& p : ring) h.push_back(homogeneous(p));
+      std::vector<K::Plane_3> prism;
+      prism.reserve(m);
+      for (std::size_t i = 0; i < m; ++i) prism.push_back(prism_plane(F, h[i], h[(i + 1) % m]));
+      return prism;
+    };
     image.polygons.reserve(labelled.size());
     for (auto& part : labelled) {
       ImagePolygon ip;
       ip.label = part.label;
-      const std::size_t m = part.ring.size();
-      for (std::size_t i = 0; i < m; ++i)
-        ip.prism.push_back(prism_plane(f, part.ring[i], part.ring[(i + 1) % m]));
+      ip.prism = prism_of(part.ring);
       for (int k = 0; k < 2; ++k) ip.lo[k] = HUGE_VAL, ip.hi[k] = -HUGE_VAL;
       for (const auto& p : part.ring) {
         const auto sx = CGAL::to_interval(p.x()), sy = CGAL::to_interval(p.y());
@@ -236,13 +286,6 @@ struct Assembler {
     const EK::Vector_3& en = CGAL::exact(f.n);
     const Affine3 H{en, -(en * (CGAL::exact(f.o) - CGAL::ORIGIN))};  // h(y)
     const FT w(opt.extension_speed);
-    auto prism_of = [&](const Ring2E& ring) {
-      std::vector<Affine3> prism;
-      const std::size_t m = ring.size();
-      prism.reserve(m);
-      for (std::size_t i = 0; i < m; ++i) prism.push_back(prism_side(f, ring[i], ring[(i + 1) % m]));
-      return prism;
-    };
     auto emit_known = [&](const Ring2E& ring) {
       const auto prism = prism_of(ring);
       emit(index, 0, prism, std::array<Affine3, 1>{neg(H)}, H, prism_bbox(f, ring, IA(0), hhi));
@@ -264,8 +307,9 @@ struct Assembler {
       return FaceTime{A, IA(amax) / IA(opt.extension_speed)};
     };
     // The wedge piece of one exterior face: { |h| <= a/w }, tau = a/w.
-    auto emit_wedge = [&](const LabelledConvex2& part, const FaceTime& t) {
-      emit(index, 0, prism_of(part.ring), std::array<Affine3, 2>{sub(H, t.A), sub(neg(H), t.A)}, t.A,
+    auto emit_wedge = [&](const LabelledConvex2& part, const std::vector<K::Plane_3>& prism,
+                          const FaceTime& t) {
+      emit(index, 0, prism, std::array<Affine3, 2>{sub(H, t.A), sub(neg(H), t.A)}, t.A,
            prism_bbox(f, part.ring, IA(-t.sup.sup()), IA(t.sup.sup())));
     };
     if (convex_max) {
@@ -286,7 +330,7 @@ struct Assembler {
       const auto prism = prism_of(D);
       emit(index, 0, prism, up, H, prism_bbox(f, D, IA(0), hhi));
       emit(index, 0, prism, down, neg(H), prism_bbox(f, D, hlo, IA(0)));
-      for (std::size_t i = 0; i < faces.size(); ++i) emit_wedge(faces[i], times[i]);
+      for (std::size_t i = 0; i < faces.size(); ++i) emit_wedge(faces[i], prism_of(faces[i].ring), times[i]);
       return;
     }
     if (!sec.known) {
@@ -300,7 +344,7 @@ struct Assembler {
       const auto prism = prism_of(part.ring);
       emit(index, 0, prism, std::array<Affine3, 1>{sub(t.A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
       emit(index, 0, prism, std::array<Affine3, 1>{add(t.A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
-      emit_wedge(part, t);
+      emit_wedge(part, prism, t);
     }
   }
 };

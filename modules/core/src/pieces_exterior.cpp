@@ -39,24 +39,35 @@ std::vector<StraightEdge> straight_edges(const std::vector<BoundaryRun>& runs) {
   return edges;
 }
 
-Affine2 offset_of_edge(const StraightEdge& e) {
-  const FT dx = e.q.x() - e.p.x(), dy = e.q.y() - e.p.y();
-  const double len = std::hypot(CGAL::to_double(dx), CGAL::to_double(dy));
+ExactAffine2 offset_of_edge(const StraightEdge& e) {
+  // The length from the lazy differences' doubles, as always (so the rounded λ, part of
+  // the exact result, does not change); the form itself on exact values.
+  const double len = std::hypot(CGAL::to_double(e.q.x() - e.p.x()), CGAL::to_double(e.q.y() - e.p.y()));
   XSECT_CHECK(len > 0, "zero-length known-region edge");
-  const FT lam(1.0 / len);  // normalised once in double, then exact (DESIGN §3)
-  return {lam * dy, -lam * dx, lam * (dx * e.p.y() - dy * e.p.x())};
+  const EK::FT lam(1.0 / len);  // normalised once in double, then exact (DESIGN §3)
+  const EK::Point_2 &p = CGAL::exact(e.p), &q = CGAL::exact(e.q);
+  const EK::FT dx = q.x() - p.x(), dy = q.y() - p.y();
+  return {lam * dy, -lam * dx, lam * (dx * p.y() - dy * p.x())};
 }
 
 std::vector<LabelledConvex2> cut_into_strips(const Ring2E& face, const StraightEdge& e,
                                              const Affine2& a) {
   std::vector<LabelledConvex2> out;
-  const FT dx = e.q.x() - e.p.x(), dy = e.q.y() - e.p.y();
+  if (e.strips.size() == 1) {  // one label along e: the face itself
+    if (!face.empty()) out.push_back({face, e.strips[0].label, a});
+    return out;
+  }
+  const EK::Point_2 &p = CGAL::exact(e.p), &q = CGAL::exact(e.q);
+  const EK::FT dx = q.x() - p.x(), dy = q.y() - p.y();
   // g_c(x) = d·(x - c): <= 0 before c along the edge direction.
-  auto along = [&](const Point2E& c) { return Affine2{dx, dy, -(dx * c.x() + dy * c.y())}; };
+  auto along = [&](const Point2E& pc) {
+    const EK::Point_2& c = CGAL::exact(pc);
+    return ExactAffine2{dx, dy, -(dx * c.x() + dy * c.y())};
+  };
   for (std::size_t k = 0; k < e.strips.size(); ++k) {
     Ring2E r = face;
     if (k > 0) {
-      const Affine2 g = along(e.strips[k].from);
+      const ExactAffine2 g = along(e.strips[k].from);
       r = clip_convex(r, {-g.a, -g.b, -g.c});
     }
     if (k + 1 < e.strips.size() && !r.empty()) r = clip_convex(r, along(e.strips[k + 1].from));
@@ -84,7 +95,7 @@ std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>
                                                  const Ring2E& domain,
                                                  std::vector<LabelledConvex2>* faces) {
   const std::size_t m = edges.size();
-  std::vector<Affine2> a(m);
+  std::vector<ExactAffine2> a(m);
   for (std::size_t i = 0; i < m; ++i) a[i] = offset_of_edge(edges[i]);
   std::vector<LabelledConvex2> out;
   for (std::size_t e = 0; e < m; ++e) {
@@ -97,8 +108,9 @@ std::vector<LabelledConvex2> extend_image_convex(const std::vector<StraightEdge>
     cut((e + m - 1) % m);
     for (std::size_t k = 2; k + 1 < m && !r.empty(); ++k) cut((e + k) % m);
     if (r.empty()) continue;
-    if (faces) faces->push_back({r, 0, a[e]});
-    auto strips = cut_into_strips(r, edges[e], a[e]);
+    const Affine2 ae = a[e].lazy();
+    if (faces) faces->push_back({r, 0, ae});
+    auto strips = cut_into_strips(r, edges[e], ae);
     out.insert(out.end(), std::make_move_iterator(strips.begin()), std::make_move_iterator(strips.end()));
   }
   return out;

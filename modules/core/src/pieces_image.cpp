@@ -116,28 +116,31 @@ Ring2E normalize_convex(const Ring2E& poly) {
   return r;
 }
 
-Ring2E clip_convex(const Ring2E& poly, const Affine2& f) {
+Ring2E clip_convex(const Ring2E& poly, const ExactAffine2& f) {
   const std::size_t n = poly.size();
   if (n < 3) return {};
-  std::vector<FT> v(n);
+  // Signs on lazy values (interval filter first), from leaf coefficients.
+  const Affine2 lf = f.lazy();
+  std::vector<CGAL::Sign> sg(n);
   bool any_out = false, any_in = false;
   for (std::size_t i = 0; i < n; ++i) {
-    v[i] = f(poly[i]);
-    const auto s = CGAL::sign(v[i]);
-    if (s == CGAL::POSITIVE) any_out = true;
-    if (s == CGAL::NEGATIVE) any_in = true;
+    sg[i] = CGAL::sign(lf(poly[i]));
+    if (sg[i] == CGAL::POSITIVE) any_out = true;
+    if (sg[i] == CGAL::NEGATIVE) any_in = true;
   }
   if (!any_out) return poly;
   if (!any_in) return {};
   Ring2E out;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t j = (i + 1) % n;
-    const auto si = CGAL::sign(v[i]), sj = CGAL::sign(v[j]);
+    const auto si = sg[i], sj = sg[j];
     if (si != CGAL::POSITIVE) out.push_back(poly[i]);
     if ((si == CGAL::NEGATIVE && sj == CGAL::POSITIVE) ||
         (si == CGAL::POSITIVE && sj == CGAL::NEGATIVE)) {
-      const FT lam = v[i] / (v[i] - v[j]);
-      out.push_back(poly[i] + lam * (poly[j] - poly[i]));
+      // The crossing p + lam (q - p), lam = f(p) / (f(p) - f(q)), on exact values: a leaf.
+      const EK::Point_2 &p = CGAL::exact(poly[i]), &q = CGAL::exact(poly[j]);
+      const EK::FT fp = f(p), lam = fp / (fp - f(q));
+      out.push_back(leaf(EK::Point_2(p.x() + lam * (q.x() - p.x()), p.y() + lam * (q.y() - p.y()))));
     }
   }
   return normalize_convex(out);

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 
@@ -36,7 +37,8 @@ Key edge_key(const std::pair<double, double>& a, const std::pair<double, double>
 }
 
 struct EdgeInfo {
-  Affine2 a;
+  ExactAffine2 ea;  ///< the offset form, for computing
+  Affine2 a;        ///< the same as lazy leaves, for the pieces
   const StraightEdge* edge = nullptr;  ///< nullptr: a frame edge (no image)
 };
 
@@ -91,12 +93,12 @@ class Builder {
     // Each round refits one more vertex, so it ends.
     for (;;) {
       Ss::Vertex_handle worst;
-      FT worst_c;
+      EK::FT worst_c;
       for (const FaceRec& rec : recs) {
         if (face_simple(polygon(rec))) continue;
         for (const auto& v : rec.vs) {
           if (v->is_contour() || refit_.count(v->id())) continue;
-          const FT c = conditioning(difference_rows(v));
+          const EK::FT c = conditioning(difference_rows(v));
           if (worst == Ss::Vertex_handle() || c < worst_c) worst = v, worst_c = c;
         }
       }
@@ -117,16 +119,19 @@ class Builder {
   /// fronts at one point has no exact common zero (the InternalError below). Axis-parallel
   /// classes get d_c = a unit axis vector and λ_c = 1, i.e. speed exactly 1. The form still
   /// vanishes exactly on the edge's line (d_c is exactly parallel to q - p).
-  Affine2 offset_form(const Point2E& p, const Point2E& q) {
-    const FT dx = q.x() - p.x(), dy = q.y() - p.y();
-    const double ddx = CGAL::to_double(dx), ddy = CGAL::to_double(dy);
+  ExactAffine2 offset_form(const Point2E& p, const Point2E& q) {
+    // The doubles from the lazy differences, as always: λ_c below is rounded from them and
+    // is part of the exact forms.
+    const double ddx = CGAL::to_double(q.x() - p.x()), ddy = CGAL::to_double(q.y() - p.y());
+    const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
+    const EK::FT dx = Q.x() - P.x(), dy = Q.y() - P.y();
     XSECT_CHECK(!CGAL::is_zero(dx) || !CGAL::is_zero(dy), "zero-length skeleton contour edge");
     const Direction* cls = nullptr;
     for (const Direction& c : classes_) {
       // cheap double filter (generous: exactly parallel directions pass it), then exact
       const double cr = ddx * c.ddy - ddy * c.ddx;
       if (std::abs(cr) > 1e-6 * std::hypot(ddx, ddy) * std::hypot(c.ddx, c.ddy)) continue;
-      if (CGAL::is_zero(dx * c.dy - dy * c.dx)) {
+      if (CGAL::is_zero(EK::FT(dx * c.dy - dy * c.dx))) {
         cls = &c;
         break;
       }
@@ -134,24 +139,25 @@ class Builder {
     if (!cls) {
       Direction c;
       if (CGAL::is_zero(dx) || CGAL::is_zero(dy)) {
-        c.dx = FT(CGAL::sign(dx)), c.dy = FT(CGAL::sign(dy)), c.lam = FT(1);
+        c.dx = int(CGAL::sign(dx)), c.dy = int(CGAL::sign(dy)), c.lam = 1;
+        c.ddx = double(CGAL::sign(dx)), c.ddy = double(CGAL::sign(dy));
       } else {
         c.dx = dx, c.dy = dy;
-        c.lam = FT(1.0 / std::hypot(ddx, ddy));  // normalised once in double (DESIGN §3)
+        c.lam = EK::FT(1.0 / std::hypot(ddx, ddy));  // normalised once in double (DESIGN §3)
+        c.ddx = ddx, c.ddy = ddy;
       }
-      c.ddx = CGAL::to_double(c.dx), c.ddy = CGAL::to_double(c.dy);
       classes_.push_back(c);
       cls = &classes_.back();
     }
     // s = +1 if q - p points along d_c, else -1
-    const FT l = CGAL::is_positive(dx * cls->dx + dy * cls->dy) ? cls->lam : -cls->lam;
+    const EK::FT l = CGAL::is_positive(EK::FT(dx * cls->dx + dy * cls->dy)) ? cls->lam : EK::FT(-cls->lam);
     // a(x) = l·(d_c.x·(y - p.y) - d_c.y·(x - p.x)): zero on the line, grows to the left of p -> q
-    return {-l * cls->dy, l * cls->dx, l * (cls->dy * p.x() - cls->dx * p.y())};
+    return {-l * cls->dy, l * cls->dx, l * (cls->dy * P.x() - cls->dx * P.y())};
   }
 
-  void add_edge(const Point2E& p, const Point2E& q, const Affine2& a, const StraightEdge* e) {
+  void add_edge(const Point2E& p, const Point2E& q, const ExactAffine2& a, const StraightEdge* e) {
     edge_index_[edge_key(dbl(p), dbl(q))] = int(edges_.size());
-    edges_.push_back({a, e});
+    edges_.push_back({a, a.lazy(), e});
     exact_[dbl(p)] = p;
     exact_[dbl(q)] = q;
   }
@@ -180,13 +186,13 @@ class Builder {
   }
 
   /// The differences a_i - a_j of the forms of v's defining edges, i < j.
-  std::vector<Affine2> difference_rows(Ss::Vertex_handle v) const {
+  std::vector<ExactAffine2> difference_rows(Ss::Vertex_handle v) const {
     const std::vector<int> def = defining_edges(v);
-    std::vector<Affine2> rows;
+    std::vector<ExactAffine2> rows;
     for (std::size_t i = 0; i < def.size(); ++i)
       for (std::size_t j = i + 1; j < def.size(); ++j) {
-        const Affine2& ai = edges_[std::size_t(def[i])].a;
-        const Affine2& aj = edges_[std::size_t(def[j])].a;
+        const ExactAffine2& ai = edges_[std::size_t(def[i])].ea;
+        const ExactAffine2& aj = edges_[std::size_t(def[j])].ea;
         rows.push_back({ai.a - aj.a, ai.b - aj.b, ai.c - aj.c});
       }
     return rows;
@@ -195,15 +201,16 @@ class Builder {
   /// How well the vertex is fixed by its forms: the largest squared sine of the angle between
   /// two bisector lines a_i - a_j = 0, exact (0 when all are parallel). A degree-3 vertex of
   /// two nearly parallel edges has all its bisectors nearly parallel.
-  static FT conditioning(const std::vector<Affine2>& rows) {
-    FT best(0);
+  static EK::FT conditioning(const std::vector<ExactAffine2>& rows) {
+    EK::FT best(0);
     for (std::size_t i = 0; i < rows.size(); ++i)
       for (std::size_t j = i + 1; j < rows.size(); ++j) {
-        const Affine2 &r1 = rows[i], &r2 = rows[j];
-        const FT n = (r1.a * r1.a + r1.b * r1.b) * (r2.a * r2.a + r2.b * r2.b);
+        const ExactAffine2 &r1 = rows[i], &r2 = rows[j];
+        const EK::FT n = (r1.a * r1.a + r1.b * r1.b) * (r2.a * r2.a + r2.b * r2.b);
         if (CGAL::is_zero(n)) continue;
-        const FT det = r1.a * r2.b - r2.a * r1.b;
-        best = std::max(best, det * det / n);
+        const EK::FT det = r1.a * r2.b - r2.a * r1.b;
+        const EK::FT c = det * det / n;
+        if (c > best) best = c;
       }
     return best;
   }
@@ -217,7 +224,6 @@ class Builder {
       XSECT_CHECK(c != exact_.end(), "skeleton contour vertex not an input vertex");
       p = c->second;
     } else {
-      const std::vector<Affine2> rows = difference_rows(v);
       const double x = v->point().x(), y = v->point().y();
       if (refit_.count(v->id())) {
         // CGAL's own point, made exact. Its defining forms agree there only up to rounding,
@@ -231,36 +237,37 @@ class Builder {
         vcache_[v->id()] = p;
         return p;
       }
+      const std::vector<ExactAffine2> rows = difference_rows(v);
       // Common zero of the differences: pick the first independent pair (collinear edges
       // give identical forms, so not only pairs with def[0]).
-      bool solved = false;
-      for (std::size_t i = 0; i < rows.size() && !solved; ++i)
-        for (std::size_t j = i + 1; j < rows.size() && !solved; ++j) {
-          const Affine2 &r1 = rows[i], &r2 = rows[j];
-          const FT det = r1.a * r2.b - r2.a * r1.b;
+      std::optional<EK::Point_2> e;
+      for (std::size_t i = 0; i < rows.size() && !e; ++i)
+        for (std::size_t j = i + 1; j < rows.size() && !e; ++j) {
+          const ExactAffine2 &r1 = rows[i], &r2 = rows[j];
+          const EK::FT det = r1.a * r2.b - r2.a * r1.b;
           if (CGAL::is_zero(det)) continue;
-          p = Point2E((r1.b * r2.c - r2.b * r1.c) / det, (r2.a * r1.c - r1.a * r2.c) / det);
-          solved = true;
+          e = EK::Point_2((r1.b * r2.c - r2.b * r1.c) / det, (r2.a * r1.c - r1.a * r2.c) / det);
         }
-      if (!solved) {
+      if (!e) {
         // All defining lines parallel: a collision of parallel fronts (e.g. collinear edges
         // merged into one front meeting an opposite front). The offsets fix the vertex only
         // up to a line, along which every defining a is equal; keep CGAL's position along it,
         // made exact and put exactly on the line.
-        p = Point2E(x, y);
-        for (const Affine2& r : rows)
+        for (const ExactAffine2& r : rows)
           if (!CGAL::is_zero(r.a) || !CGAL::is_zero(r.b)) {
-            p = on_line(r, x, y);
+            e = on_line(r, x, y);
             break;
           }
         // else all forms identical: any point keeps a continuous
+        if (!e) e = EK::Point_2(x, y);
       }
       const std::vector<int> def = defining_edges(v);
-      const FT t = edges_[std::size_t(def[0])].a(p);
-      for (int e : def)
-        XSECT_CHECK(edges_[std::size_t(e)].a(p) == t,
+      const EK::FT t = edges_[std::size_t(def[0])].ea(*e);
+      for (int d : def)
+        XSECT_CHECK(edges_[std::size_t(d)].ea(*e) == t,
                     "degenerate skeleton vertex: exact offset forms disagree (a vertex of "
                     "degree > 3 whose edges have unequal rounded speeds)");
+      p = leaf(*e);
     }
     vcache_[v->id()] = p;
     return p;
@@ -268,9 +275,10 @@ class Builder {
 
   /// The point of the line r = 0 (r not constant) at CGAL's (x, y), moved along the axis the
   /// line is least parallel to, so that it lies exactly on the line.
-  static Point2E on_line(const Affine2& r, double x, double y) {
-    if (CGAL::abs(r.b) >= CGAL::abs(r.a)) return Point2E(FT(x), -(r.a * FT(x) + r.c) / r.b);
-    return Point2E(-(r.b * FT(y) + r.c) / r.a, FT(y));
+  static EK::Point_2 on_line(const ExactAffine2& r, double x, double y) {
+    const EK::FT ex(x), ey(y);
+    if (CGAL::abs(r.b) >= CGAL::abs(r.a)) return EK::Point_2(ex, -(r.a * ex + r.c) / r.b);
+    return EK::Point_2(-(r.b * ey + r.c) / r.a, ey);
   }
 
   /// The face polygon without repeated consecutive vertices (a skeleton vertex can coincide
@@ -309,14 +317,16 @@ class Builder {
                           std::to_string(P.size()) + " vertices)");
     std::vector<PT::Polygon_2> parts;
     CGAL::approx_convex_partition_2(P.vertices_begin(), P.vertices_end(), std::back_inserter(parts), PT());
+    if (domain_sides_.empty())
+      for (std::size_t i = 0, n = domain_.size(); i < n; ++i) {
+        const EK::Point_2 &a = CGAL::exact(domain_[i]), &b = CGAL::exact(domain_[(i + 1) % n]);
+        const EK::FT dx = b.x() - a.x(), dy = b.y() - a.y();
+        domain_sides_.push_back({dy, -dx, dx * a.y() - dy * a.x()});
+      }
     for (const auto& part : parts) {
       Ring2E r(part.vertices_begin(), part.vertices_end());
       r = normalize_convex(r);
-      for (std::size_t i = 0, n = domain_.size(); i < n && !r.empty(); ++i) {
-        const Point2E &a = domain_[i], &b = domain_[(i + 1) % n];
-        const FT dx = b.x() - a.x(), dy = b.y() - a.y();
-        r = clip_convex(r, {dy, -dx, dx * a.y() - dy * a.x()});
-      }
+      for (std::size_t i = 0; i < domain_sides_.size() && !r.empty(); ++i) r = clip_convex(r, domain_sides_[i]);
       if (r.empty()) continue;
       if (faces_) faces_->push_back({r, 0, info.a});
       auto strips = cut_into_strips(r, *info.edge, info.a);
@@ -332,9 +342,10 @@ class Builder {
   std::map<Key, int> edge_index_;
   std::map<std::pair<double, double>, Point2E> exact_;
   std::map<int, Point2E> vcache_;
+  std::vector<ExactAffine2> domain_sides_;  ///< { f <= 0 } = left of each D edge
   std::set<int> refit_;  ///< skeleton vertices placed at CGAL's point
   struct Direction {
-    FT dx, dy, lam;
+    EK::FT dx, dy, lam;
     double ddx = 0, ddy = 0;
   };
   std::deque<Direction> classes_;  ///< deque: offset_form keeps a pointer while appending

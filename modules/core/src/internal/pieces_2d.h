@@ -13,11 +13,30 @@ namespace xsect::core::internal {
 using Point2E = K::Point_2;
 using Ring2E = std::vector<Point2E>;
 
+/// The exact (non-lazy, GMP rational) kernel under K. Constructions of the 2D stage are
+/// computed on its values and handed on as lazy *leaves* (leaf(), below), not as lazy
+/// expressions: with CGAL_HAS_THREADS every lazy object's first exact evaluation runs under
+/// std::call_once, and glibc's call_once ends with a futex wake-up system call, so an
+/// expression DAG costs one system call per node when it is evaluated (fan phantom: ~40,000
+/// per pieces stage, ~20% of its time, before). The exact values are the same either way.
+using EK = K::Exact_kernel;
+/// A lazy leaf holding an exact value (its interval is the tightest one around it, as that
+/// of an evaluated expression is).
+inline FT leaf(const EK::FT& x) { return FT(x); }
+inline Point2E leaf(const EK::Point_2& p) { return Point2E(Point2E::Rep(p)); }
+
 /// f(p) = a*s + b*t + c: an exact affine function of the plane.
 struct Affine2 {
   FT a = 0, b = 0, c = 0;
   FT operator()(const Point2E& p) const { return a * p.x() + b * p.y() + c; }
 };
+/// Affine2 on exact values (for computing; Affine2 leaves are made from it).
+struct ExactAffine2 {
+  EK::FT a, b, c;
+  EK::FT operator()(const EK::Point_2& p) const { return a * p.x() + b * p.y() + c; }
+  Affine2 lazy() const { return {leaf(a), leaf(b), leaf(c)}; }
+};
+inline ExactAffine2 exact_of(const Affine2& f) { return {CGAL::exact(f.a), CGAL::exact(f.b), CGAL::exact(f.c)}; }
 
 /// One convex labelled polygon of a section's extended image E_Q.
 /// `ring`: counter-clockwise, >= 3 vertices, no two consecutive edges collinear, nonzero area.
@@ -61,7 +80,8 @@ KnownImage2 label_known_region(const sections::Section& sec, const Ring2E& domai
 
 /// Clips a convex counter-clockwise polygon by { f <= 0 } (Sutherland–Hodgman, exact).
 /// Returns an empty ring when the remainder has zero area. Collinear vertices are dropped.
-Ring2E clip_convex(const Ring2E& poly, const Affine2& f);
+/// New vertices are lazy leaves computed on exact values.
+Ring2E clip_convex(const Ring2E& poly, const ExactAffine2& f);
 
 /// Drops repeated and straight (collinear) vertices of a convex ring; empty if degenerate.
 Ring2E normalize_convex(const Ring2E& poly);

@@ -25,8 +25,8 @@ std::vector<StraightEdge> straight_edges(const std::vector<BoundaryRun>& runs);
 
 /// a_e(x): the offset distance from the line of e, positive on the right (outside K):
 /// lambda * cross(x - p, q - p) with lambda = 1/|q - p| rounded once in double, then exact.
-/// Vanishes exactly on the edge line.
-Affine2 offset_of_edge(const StraightEdge& e);
+/// Vanishes exactly on the edge line. On exact values (Affine2 leaves: ExactAffine2::lazy).
+ExactAffine2 offset_of_edge(const StraightEdge& e);
 
 /// Cuts a convex face of edge e into the label strips of e (lines through the strip starts,
 /// perpendicular to e), each carrying offset `a`. Empty strips are dropped.
