@@ -16,6 +16,7 @@
 #include <exception>
 #include <iterator>
 #include <limits>
+#include <unordered_map>
 
 #include "internal/diagram_parallel.h"
 #include "internal/pieces.h"
@@ -138,6 +139,60 @@ K::Plane_3 prism_plane(const IntFrame& F, const Hom2& p, const Hom2& q) {
   return K::Plane_3::Rep(EK::Plane_3(mpq_class(L[0]), mpq_class(L[1]), mpq_class(L[2]), mpq_class(L[3])));
 }
 
+/// The prism planes of one section, each computed once per undirected edge: adjacent
+/// polygons (image parts, strips, exterior faces, known parts) share most edges (fan
+/// phantom: 4,809 polygon edges, 1,495 distinct), and the two directions of an edge give
+/// exactly opposite planes. Each direction is one lazy leaf, shared by every polygon with
+/// that edge (so it is also evaluated once downstream).
+class PrismPlanes {
+ public:
+  explicit PrismPlanes(const Frame& f) : F_(int_frame(f)) {}
+
+  std::vector<K::Plane_3> of(const Ring2E& ring) {
+    const std::size_t m = ring.size();
+    std::vector<K::Plane_3> out;
+    out.reserve(m);
+    for (std::size_t i = 0; i < m; ++i) out.push_back(side(ring[i], ring[(i + 1) % m]));
+    return out;
+  }
+
+ private:
+  struct Entry {
+    EK::Point_2 lo, hi;  ///< lo < hi lexicographically
+    K::Plane_3 up, down;  ///< prisms left of lo -> hi and of hi -> lo
+  };
+  struct KeyHash {
+    std::size_t operator()(const std::array<double, 4>& k) const {
+      std::size_t h = 0;
+      for (double d : k) h = h * 1000003u ^ std::hash<double>()(d);
+      return h;
+    }
+  };
+
+  K::Plane_3 side(const Point2E& p, const Point2E& q) {
+    const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
+    const bool up = CGAL::compare_xy(P, Q) == CGAL::SMALLER;
+    const Point2E &lo = up ? p : q, &hi = up ? q : p;
+    const EK::Point_2 &L = up ? P : Q, &H = up ? Q : P;
+    // Key: the (tight, as the exact values are known) intervals' lower ends; equality is
+    // checked on the exact points.
+    const std::array<double, 4> key{lo.approx().x().inf(), lo.approx().y().inf(), hi.approx().x().inf(),
+                                    hi.approx().y().inf()};
+    auto& bucket = index_[key];
+    for (std::size_t e : bucket)
+      if (entries_[e].lo == L && entries_[e].hi == H) return up ? entries_[e].up : entries_[e].down;
+    const Hom2 hl = homogeneous(lo), hh = homogeneous(hi);
+    Entry e{L, H, prism_plane(F_, hl, hh), prism_plane(F_, hh, hl)};
+    bucket.push_back(entries_.size());
+    entries_.push_back(std::move(e));
+    return up ? entries_.back().up : entries_.back().down;
+  }
+
+  IntFrame F_;
+  std::vector<Entry> entries_;
+  std::unordered_map<std::array<double, 4>, std::vector<std::size_t>, KeyHash> index_;
+};
+
 /// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
 /// meets the box in less than a polygon.
 Ring2E box_cross_section(const Frame& f, const Box3& b) {
@@ -240,17 +295,8 @@ struct Assembler {
       add_ring(reg.shape.outer);
       for (const auto& h : reg.shape.holes) add_ring(h);
     }
-    const IntFrame F = int_frame(f);
-    auto prism_of = [&](const Ring2E& ring) {
-      const std::size_t m = ring.size();
-      std::vector<Hom2> h;
-      h.reserve(m);
-      for (const auto& p : ring) h.push_back(homogeneous(p));
-      std::vector<K::Plane_3> prism;
-      prism.reserve(m);
-      for (std::size_t i = 0; i < m; ++i) prism.push_back(prism_plane(F, h[i], h[(i + 1) % m]));
-      return prism;
-    };
+    PrismPlanes planes(f);
+    auto prism_of = [&](const Ring2E& ring) { return planes.of(ring); };
     image.polygons.reserve(labelled.size());
     for (auto& part : labelled) {
       ImagePolygon ip;

@@ -309,7 +309,8 @@ class Builder {
     // Skeleton faces are simple (monotone along their edge); decompose into convex parts.
     using PT = CGAL::Partition_traits_2<K>;
     PT::Polygon_2 P(poly.begin(), poly.end());
-    if (P.size() < 3 || CGAL::is_zero(P.area())) return;
+    // sign(), not is_zero(): CGAL's is_zero of a lazy number always evaluates it exactly.
+    if (P.size() < 3 || CGAL::sign(P.area()) == CGAL::ZERO) return;
     if (!face_simple(poly))
       throw InternalError("internal error: section '" + section_ +
                           "': an exterior straight-skeleton face is not simple and "
