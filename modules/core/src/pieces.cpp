@@ -15,7 +15,9 @@
 #include <cmath>
 #include <exception>
 #include <iterator>
+#include <deque>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "internal/diagram_parallel.h"
@@ -113,21 +115,11 @@ IntFrame int_frame(const Frame& f) {
   F.dudo = du * dO;
   return F;
 }
-/// A point (x, y) as integers (X, Y, W), W > 0, x = X/W, y = Y/W.
-struct Hom2 {
-  mpz_class x, y, w;
-};
-Hom2 homogeneous(const Point2E& p) {
-  const EK::Point_2& e = CGAL::exact(p);
-  const mpq_class &x = e.x(), &y = e.y();
-  if (x.get_den() == y.get_den()) return {x.get_num(), y.get_num(), x.get_den()};
-  return {x.get_num() * y.get_den(), y.get_num() * x.get_den(), x.get_den() * y.get_den()};
-}
 /// The prism over the halfplane left of p -> q (the right side excluded), { L <= 0 }, L a
 /// positive multiple of lift(f, {dy, -dx, dx p_t - dy p_s}): the 2D line is -(p × q) of the
 /// homogeneous points (scaled by w_p w_q > 0), lifted with the integer frame (scaled by
-/// du dO > 0), then divided by the gcd of its coefficients. A lazy leaf.
-K::Plane_3 prism_plane(const IntFrame& F, const Hom2& p, const Hom2& q) {
+/// du dO > 0), then divided by the gcd of its coefficients.
+EK::Plane_3 prism_plane(const IntFrame& F, const Hom2& p, const Hom2& q) {
   const mpz_class a = p.w * q.y - p.y * q.w, b = p.x * q.w - p.w * q.x, c = p.y * q.x - p.x * q.y;
   std::array<mpz_class, 4> L;
   for (std::size_t i = 0; i < 3; ++i) L[i] = F.dO * (a * F.U[i] + b * F.V[i]);
@@ -136,7 +128,7 @@ K::Plane_3 prism_plane(const IntFrame& F, const Hom2& p, const Hom2& q) {
   for (const auto& x : L) mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), x.get_mpz_t());
   XSECT_CHECK(g != 0, "degenerate prism edge");
   for (auto& x : L) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), g.get_mpz_t());
-  return K::Plane_3::Rep(EK::Plane_3(mpq_class(L[0]), mpq_class(L[1]), mpq_class(L[2]), mpq_class(L[3])));
+  return EK::Plane_3(mpq_class(L[0]), mpq_class(L[1]), mpq_class(L[2]), mpq_class(L[3]));
 }
 
 /// The prism planes of one section, each computed once per undirected edge: adjacent
@@ -158,8 +150,9 @@ class PrismPlanes {
 
  private:
   struct Entry {
-    EK::Point_2 lo, hi;  ///< lo < hi lexicographically
-    K::Plane_3 up, down;  ///< prisms left of lo -> hi and of hi -> lo
+    EK::Point_2 lo, hi;     ///< lo < hi lexicographically
+    EK::Plane_3 exact_up;  ///< the prism left of lo -> hi (that of hi -> lo is its opposite)
+    std::optional<K::Plane_3> up, down;  ///< the lazy leaves, made when first asked for
   };
   struct KeyHash {
     std::size_t operator()(const std::array<double, 4>& k) const {
@@ -179,17 +172,24 @@ class PrismPlanes {
     const std::array<double, 4> key{lo.approx().x().inf(), lo.approx().y().inf(), hi.approx().x().inf(),
                                     hi.approx().y().inf()};
     auto& bucket = index_[key];
+    Entry* hit = nullptr;
     for (std::size_t e : bucket)
-      if (entries_[e].lo == L && entries_[e].hi == H) return up ? entries_[e].up : entries_[e].down;
-    const Hom2 hl = homogeneous(lo), hh = homogeneous(hi);
-    Entry e{L, H, prism_plane(F_, hl, hh), prism_plane(F_, hh, hl)};
-    bucket.push_back(entries_.size());
-    entries_.push_back(std::move(e));
-    return up ? entries_.back().up : entries_.back().down;
+      if (entries_[e].lo == L && entries_[e].hi == H) hit = &entries_[e];
+    if (!hit) {
+      bucket.push_back(entries_.size());
+      entries_.push_back({L, H, prism_plane(F_, homogeneous(L), homogeneous(H)), {}, {}});
+      hit = &entries_.back();
+    }
+    if (up) {
+      if (!hit->up) hit->up = K::Plane_3(K::Plane_3::Rep(hit->exact_up));
+      return *hit->up;
+    }
+    if (!hit->down) hit->down = K::Plane_3(K::Plane_3::Rep(hit->exact_up.opposite()));
+    return *hit->down;
   }
 
   IntFrame F_;
-  std::vector<Entry> entries_;
+  std::deque<Entry> entries_;  // deque: `hit` stays valid while appending
   std::unordered_map<std::array<double, 4>, std::vector<std::size_t>, KeyHash> index_;
 };
 

@@ -5,6 +5,7 @@
 #include <CGAL/Polygon_2_algorithms.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 
+#include <array>
 #include <map>
 #include <string>
 
@@ -130,6 +131,9 @@ Ring2E clip_convex(const Ring2E& poly, const ExactAffine2& f) {
   }
   if (!any_out) return poly;
   if (!any_in) return {};
+  // f in integers (any nonzero multiple gives the same crossings), made on the first crossing.
+  std::array<mpz_class, 3> F;
+  bool have_f = false;
   Ring2E out;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t j = (i + 1) % n;
@@ -137,10 +141,23 @@ Ring2E clip_convex(const Ring2E& poly, const ExactAffine2& f) {
     if (si != CGAL::POSITIVE) out.push_back(poly[i]);
     if ((si == CGAL::NEGATIVE && sj == CGAL::POSITIVE) ||
         (si == CGAL::POSITIVE && sj == CGAL::NEGATIVE)) {
-      // The crossing p + lam (q - p), lam = f(p) / (f(p) - f(q)), on exact values: a leaf.
-      const EK::Point_2 &p = CGAL::exact(poly[i]), &q = CGAL::exact(poly[j]);
-      const EK::FT fp = f(p), lam = fp / (fp - f(q));
-      out.push_back(leaf(EK::Point_2(p.x() + lam * (q.x() - p.x()), p.y() + lam * (q.y() - p.y()))));
+      // The crossing p + lam (q - p), lam = f(p) / (f(p) - f(q)), on exact values, as a
+      // leaf: homogeneously f(P) Q - f(Q) P for the integer points P, Q and integer f, then
+      // reduced once per coordinate (the same rational point).
+      if (!have_f) {
+        const mpq_class* c[3] = {&f.a, &f.b, &f.c};
+        mpz_class l = 1;
+        for (const mpq_class* x : c) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x->get_den_mpz_t());
+        for (std::size_t k = 0; k < 3; ++k) F[k] = c[k]->get_num() * (l / c[k]->get_den());
+        have_f = true;
+      }
+      const Hom2 P = homogeneous(CGAL::exact(poly[i])), Q = homogeneous(CGAL::exact(poly[j]));
+      const mpz_class fp = F[0] * P.x + F[1] * P.y + F[2] * P.w, fq = F[0] * Q.x + F[1] * Q.y + F[2] * Q.w;
+      mpq_class x(mpz_class(fp * Q.x - fq * P.x), mpz_class(fp * Q.w - fq * P.w));
+      mpq_class y(mpz_class(fp * Q.y - fq * P.y), x.get_den());
+      x.canonicalize();
+      y.canonicalize();
+      out.push_back(leaf(EK::Point_2(x, y)));
     }
   }
   return normalize_convex(out);

@@ -3,6 +3,7 @@
 // All coordinates are a section's exact in-plane coordinates (s, t); see pieces.cpp for how
 // they relate to world space. Everything here is exact (Epeck); no tolerance anywhere.
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "internal/pieces.h"
@@ -24,6 +25,18 @@ using EK = K::Exact_kernel;
 /// of an evaluated expression is).
 inline FT leaf(const EK::FT& x) { return FT(x); }
 inline Point2E leaf(const EK::Point_2& p) { return Point2E(Point2E::Rep(p)); }
+
+/// A point (x, y) as integers (X, Y, W), W > 0, x = X/W, y = Y/W: exact constructions as
+/// a few integer products instead of rational operations that each reduce by gcds.
+struct Hom2 {
+  mpz_class x, y, w;
+};
+inline Hom2 homogeneous(const EK::Point_2& e) {
+  static_assert(std::is_same_v<EK::FT, mpq_class>, "the exact kernel's FT is expected to be mpq_class");
+  const mpq_class &x = e.x(), &y = e.y();
+  if (x.get_den() == y.get_den()) return {x.get_num(), y.get_num(), x.get_den()};
+  return {x.get_num() * y.get_den(), y.get_num() * x.get_den(), x.get_den() * y.get_den()};
+}
 
 /// f(p) = a*s + b*t + c: an exact affine function of the plane.
 struct Affine2 {
