@@ -149,10 +149,12 @@ class PrismPlanes {
   }
 
  private:
+  static constexpr std::size_t kNone = ~std::size_t(0);
   struct Entry {
-    EK::Point_2 lo, hi;     ///< lo < hi lexicographically
+    Point2E lo, hi;        ///< lo < hi lexicographically (exact values known)
     EK::Plane_3 exact_up;  ///< the prism left of lo -> hi (that of hi -> lo is its opposite)
     std::optional<K::Plane_3> up, down;  ///< the lazy leaves, made when first asked for
+    std::size_t next = kNone;            ///< next entry with the same key
   };
   struct KeyHash {
     std::size_t operator()(const std::array<double, 4>& k) const {
@@ -171,13 +173,13 @@ class PrismPlanes {
     // checked on the exact points.
     const std::array<double, 4> key{lo.approx().x().inf(), lo.approx().y().inf(), hi.approx().x().inf(),
                                     hi.approx().y().inf()};
-    auto& bucket = index_[key];
+    const auto [it, fresh] = index_.try_emplace(key, kNone);
     Entry* hit = nullptr;
-    for (std::size_t e : bucket)
-      if (entries_[e].lo == L && entries_[e].hi == H) hit = &entries_[e];
+    for (std::size_t e = it->second; e != kNone && !hit; e = entries_[e].next)
+      if (CGAL::exact(entries_[e].lo) == L && CGAL::exact(entries_[e].hi) == H) hit = &entries_[e];
     if (!hit) {
-      bucket.push_back(entries_.size());
-      entries_.push_back({L, H, prism_plane(F_, homogeneous(L), homogeneous(H)), {}, {}});
+      entries_.push_back({lo, hi, prism_plane(F_, homogeneous(L), homogeneous(H)), {}, {}, it->second});
+      it->second = entries_.size() - 1;
       hit = &entries_.back();
     }
     if (up) {
@@ -190,7 +192,7 @@ class PrismPlanes {
 
   IntFrame F_;
   std::deque<Entry> entries_;  // deque: `hit` stays valid while appending
-  std::unordered_map<std::array<double, 4>, std::vector<std::size_t>, KeyHash> index_;
+  std::unordered_map<std::array<double, 4>, std::size_t, KeyHash> index_;  ///< key -> last entry
 };
 
 /// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
