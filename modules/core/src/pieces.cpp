@@ -11,9 +11,16 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <iterator>
+#include <deque>
 #include <limits>
+#include <optional>
+#include <unordered_map>
 
+#include "internal/diagram_parallel.h"
 #include "internal/pieces.h"
 #include "internal/pieces_2d.h"
 #include "xsect/common/errors.h"
@@ -61,7 +68,6 @@ Frame make_frame(const sections::Section& sec) {
 /// lazy expressions, the diagram's first exact use of each (interning a bound, a time
 /// difference) walked the whole expression node by node, each node under CGAL's call_once
 /// (a futex system call): fan phantom, 838 pieces, ~15% of the diagram stage.
-using EK = K::Exact_kernel;
 struct Affine3 {
   EK::Vector_3 g;
   EK::FT k;
@@ -77,21 +83,117 @@ Affine3 neg(const Affine3& L) { return {-L.g, -L.k}; }
 Affine3 sub(const Affine3& A, const Affine3& B) { return {A.g - B.g, A.k - B.k}; }
 Affine3 add(const Affine3& A, const Affine3& B) { return {A.g + B.g, A.k + B.k}; }
 
-/// The prism over the halfplane left of p -> q (the right side { f > 0 } excluded), as
-/// { L <= 0 }: lift(f, {dy, -dx, dx p_t - dy p_s}) evaluated on exact values.
-Affine3 prism_side(const Frame& f, const Point2E& p, const Point2E& q) {
-  const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
-  const EK::FT dx = Q.x() - P.x(), dy = Q.y() - P.y();
-  const EK::FT c = dx * P.y() - dy * P.x();
-  const EK::Vector_3 g = dy * CGAL::exact(f.u) - dx * CGAL::exact(f.v);
-  return {g, c - g * (CGAL::exact(f.o) - CGAL::ORIGIN)};
+/// Prism planes in integers. Bounds and image prism planes are used only as halfspaces
+/// (the plane table interns them as primitive integer vectors: PlaneTable::intern), so any
+/// positive multiple is the same plane. Computed as one in integer arithmetic from
+/// homogeneous points: as rationals (dy u - dx v, c - g·o) each of ~20 operations
+/// normalised its result by gcds (fan phantom: prism planes ~1/3 of the pieces stage).
+/// The frame: u = U/du, v = V/du, o = O/dO (the doubles, exact; du, dO powers of two).
+struct IntFrame {
+  std::array<mpz_class, 3> U, V;
+  mpz_class dO, uo, vo, dudo;  ///< dO, U·O, V·O, du·dO
+};
+IntFrame int_frame(const Frame& f) {
+  const EK::Vector_3 &u = CGAL::exact(f.u), &v = CGAL::exact(f.v);
+  const EK::Point_3& o = CGAL::exact(f.o);
+  mpz_class du = 1, dO = 1;
+  for (int i = 0; i < 3; ++i) {
+    mpz_lcm(du.get_mpz_t(), du.get_mpz_t(), u[i].get_den_mpz_t());
+    mpz_lcm(du.get_mpz_t(), du.get_mpz_t(), v[i].get_den_mpz_t());
+    mpz_lcm(dO.get_mpz_t(), dO.get_mpz_t(), o[i].get_den_mpz_t());
+  }
+  IntFrame F;
+  std::array<mpz_class, 3> O;
+  for (int i = 0; i < 3; ++i) {
+    F.U[std::size_t(i)] = u[i].get_num() * (du / u[i].get_den());
+    F.V[std::size_t(i)] = v[i].get_num() * (du / v[i].get_den());
+    O[std::size_t(i)] = o[i].get_num() * (dO / o[i].get_den());
+  }
+  F.dO = dO;
+  F.uo = F.U[0] * O[0] + F.U[1] * O[1] + F.U[2] * O[2];
+  F.vo = F.V[0] * O[0] + F.V[1] * O[1] + F.V[2] * O[2];
+  F.dudo = du * dO;
+  return F;
+}
+/// The prism over the halfplane left of p -> q (the right side excluded), { L <= 0 }, L a
+/// positive multiple of lift(f, {dy, -dx, dx p_t - dy p_s}): the 2D line is -(p × q) of the
+/// homogeneous points (scaled by w_p w_q > 0), lifted with the integer frame (scaled by
+/// du dO > 0), then divided by the gcd of its coefficients.
+EK::Plane_3 prism_plane(const IntFrame& F, const Hom2& p, const Hom2& q) {
+  const mpz_class a = p.w * q.y - p.y * q.w, b = p.x * q.w - p.w * q.x, c = p.y * q.x - p.x * q.y;
+  std::array<mpz_class, 4> L;
+  for (std::size_t i = 0; i < 3; ++i) L[i] = F.dO * (a * F.U[i] + b * F.V[i]);
+  L[3] = c * F.dudo - a * F.uo - b * F.vo;
+  mpz_class g = 0;
+  for (const auto& x : L) mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), x.get_mpz_t());
+  XSECT_CHECK(g != 0, "degenerate prism edge");
+  for (auto& x : L) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), g.get_mpz_t());
+  return EK::Plane_3(mpq_class(L[0]), mpq_class(L[1]), mpq_class(L[2]), mpq_class(L[3]));
 }
 
-/// plane_le0(prism_side(f, p, q)): a lazy leaf. The label stage interns (evaluates exactly)
-/// one per image polygon edge; as a lazy expression each would be walked node by node.
-K::Plane_3 prism_plane(const Frame& f, const Point2E& p, const Point2E& q) {
-  return plane_le0(prism_side(f, p, q));
-}
+/// The prism planes of one section, each computed once per undirected edge: adjacent
+/// polygons (image parts, strips, exterior faces, known parts) share most edges (fan
+/// phantom: 4,809 polygon edges, 1,495 distinct), and the two directions of an edge give
+/// exactly opposite planes. Each direction is one lazy leaf, shared by every polygon with
+/// that edge (so it is also evaluated once downstream).
+class PrismPlanes {
+ public:
+  explicit PrismPlanes(const Frame& f) : F_(int_frame(f)) {}
+
+  std::vector<K::Plane_3> of(const Ring2E& ring) {
+    const std::size_t m = ring.size();
+    std::vector<K::Plane_3> out;
+    out.reserve(m);
+    for (std::size_t i = 0; i < m; ++i) out.push_back(side(ring[i], ring[(i + 1) % m]));
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kNone = ~std::size_t(0);
+  struct Entry {
+    Point2E lo, hi;        ///< lo < hi lexicographically (exact values known)
+    EK::Plane_3 exact_up;  ///< the prism left of lo -> hi (that of hi -> lo is its opposite)
+    std::optional<K::Plane_3> up, down;  ///< the lazy leaves, made when first asked for
+    std::size_t next = kNone;            ///< next entry with the same key
+  };
+  struct KeyHash {
+    std::size_t operator()(const std::array<double, 4>& k) const {
+      std::size_t h = 0;
+      for (double d : k) h = h * 1000003u ^ std::hash<double>()(d);
+      return h;
+    }
+  };
+
+  K::Plane_3 side(const Point2E& p, const Point2E& q) {
+    const EK::Point_2 &P = CGAL::exact(p), &Q = CGAL::exact(q);
+    const bool up = CGAL::compare_xy(P, Q) == CGAL::SMALLER;
+    const Point2E &lo = up ? p : q, &hi = up ? q : p;
+    const EK::Point_2 &L = up ? P : Q, &H = up ? Q : P;
+    // Key: the (tight, as the exact values are known) intervals' lower ends; equality is
+    // checked on the exact points.
+    const std::array<double, 4> key{lo.approx().x().inf(), lo.approx().y().inf(), hi.approx().x().inf(),
+                                    hi.approx().y().inf()};
+    const auto [it, fresh] = index_.try_emplace(key, kNone);
+    Entry* hit = nullptr;
+    for (std::size_t e = it->second; e != kNone && !hit; e = entries_[e].next)
+      if (CGAL::exact(entries_[e].lo) == L && CGAL::exact(entries_[e].hi) == H) hit = &entries_[e];
+    if (!hit) {
+      entries_.push_back({lo, hi, prism_plane(F_, homogeneous(L), homogeneous(H)), {}, {}, it->second});
+      it->second = entries_.size() - 1;
+      hit = &entries_.back();
+    }
+    if (up) {
+      if (!hit->up) hit->up = K::Plane_3(K::Plane_3::Rep(hit->exact_up));
+      return *hit->up;
+    }
+    if (!hit->down) hit->down = K::Plane_3(K::Plane_3::Rep(hit->exact_up.opposite()));
+    return *hit->down;
+  }
+
+  IntFrame F_;
+  std::deque<Entry> entries_;  // deque: `hit` stays valid while appending
+  std::unordered_map<std::array<double, 4>, std::size_t, KeyHash> index_;  ///< key -> last entry
+};
 
 /// Box cross-section D of the plane h = 0 in (s, t), counter-clockwise; empty if the plane
 /// meets the box in less than a polygon.
@@ -146,13 +248,13 @@ struct Assembler {
   }
 
   template <class Extra>
-  void emit(int section, sections::Label label, const std::vector<Affine3>& prism,
+  void emit(int section, sections::Label label, const std::vector<K::Plane_3>& prism,
             const Extra& extra, const Affine3& tau, const CGAL::Bbox_3& bb) {
     Piece p;
     p.section = section;
     p.label = label;
     p.bounds.reserve(prism.size() + extra.size());
-    for (const auto& L : prism) p.bounds.push_back(plane_le0(L));
+    p.bounds.insert(p.bounds.end(), prism.begin(), prism.end());
     for (const auto& L : extra) p.bounds.push_back(plane_le0(L));
     p.tau_grad = V3(V3::Rep(tau.g));  // lazy leaves holding the exact values
     p.tau_const = FT(tau.k);
@@ -196,13 +298,13 @@ struct Assembler {
       add_ring(reg.shape.outer);
       for (const auto& h : reg.shape.holes) add_ring(h);
     }
+    PrismPlanes planes(f);
+    auto prism_of = [&](const Ring2E& ring) { return planes.of(ring); };
     image.polygons.reserve(labelled.size());
     for (auto& part : labelled) {
       ImagePolygon ip;
       ip.label = part.label;
-      const std::size_t m = part.ring.size();
-      for (std::size_t i = 0; i < m; ++i)
-        ip.prism.push_back(prism_plane(f, part.ring[i], part.ring[(i + 1) % m]));
+      ip.prism = prism_of(part.ring);
       for (int k = 0; k < 2; ++k) ip.lo[k] = HUGE_VAL, ip.hi[k] = -HUGE_VAL;
       for (const auto& p : part.ring) {
         const auto sx = CGAL::to_interval(p.x()), sy = CGAL::to_interval(p.y());
@@ -233,13 +335,6 @@ struct Assembler {
     const EK::Vector_3& en = CGAL::exact(f.n);
     const Affine3 H{en, -(en * (CGAL::exact(f.o) - CGAL::ORIGIN))};  // h(y)
     const FT w(opt.extension_speed);
-    auto prism_of = [&](const Ring2E& ring) {
-      std::vector<Affine3> prism;
-      const std::size_t m = ring.size();
-      prism.reserve(m);
-      for (std::size_t i = 0; i < m; ++i) prism.push_back(prism_side(f, ring[i], ring[(i + 1) % m]));
-      return prism;
-    };
     auto emit_known = [&](const Ring2E& ring) {
       const auto prism = prism_of(ring);
       emit(index, 0, prism, std::array<Affine3, 1>{neg(H)}, H, prism_bbox(f, ring, IA(0), hhi));
@@ -261,8 +356,9 @@ struct Assembler {
       return FaceTime{A, IA(amax) / IA(opt.extension_speed)};
     };
     // The wedge piece of one exterior face: { |h| <= a/w }, tau = a/w.
-    auto emit_wedge = [&](const LabelledConvex2& part, const FaceTime& t) {
-      emit(index, 0, prism_of(part.ring), std::array<Affine3, 2>{sub(H, t.A), sub(neg(H), t.A)}, t.A,
+    auto emit_wedge = [&](const LabelledConvex2& part, const std::vector<K::Plane_3>& prism,
+                          const FaceTime& t) {
+      emit(index, 0, prism, std::array<Affine3, 2>{sub(H, t.A), sub(neg(H), t.A)}, t.A,
            prism_bbox(f, part.ring, IA(-t.sup.sup()), IA(t.sup.sup())));
     };
     if (convex_max) {
@@ -283,7 +379,7 @@ struct Assembler {
       const auto prism = prism_of(D);
       emit(index, 0, prism, up, H, prism_bbox(f, D, IA(0), hhi));
       emit(index, 0, prism, down, neg(H), prism_bbox(f, D, hlo, IA(0)));
-      for (std::size_t i = 0; i < faces.size(); ++i) emit_wedge(faces[i], times[i]);
+      for (std::size_t i = 0; i < faces.size(); ++i) emit_wedge(faces[i], prism_of(faces[i].ring), times[i]);
       return;
     }
     if (!sec.known) {
@@ -297,7 +393,7 @@ struct Assembler {
       const auto prism = prism_of(part.ring);
       emit(index, 0, prism, std::array<Affine3, 1>{sub(t.A, H)}, H, prism_bbox(f, part.ring, IA(0), hhi));
       emit(index, 0, prism, std::array<Affine3, 1>{add(t.A, H)}, neg(H), prism_bbox(f, part.ring, hlo, IA(0)));
-      emit_wedge(part, t);
+      emit_wedge(part, prism, t);
     }
   }
 };
@@ -384,10 +480,40 @@ FrontPieces build_pieces(const sections::SectionSet& s, const ResolvedBox& rb,
     }
   }
   FrontPieces fp;
-  fp.images.resize(s.sections.size());
-  Assembler as{b, out};
-  for (std::size_t i = 0; i < s.sections.size(); ++i)
-    as.add_section(int(i), s.sections[i], opt, fp.images[i]);
+  const std::size_t n = s.sections.size();
+  fp.images.resize(n);
+  // Sections are independent: each builds its own pieces and image from its own exact
+  // objects (no lazy object is shared between two sections, CGAL's skeleton and
+  // triangulations are per call), so they run on the pool and are concatenated in section
+  // order: the same pieces, in the same order, for any --threads. The heaviest sections
+  // (most vertices) are started first so that the last one to finish is a light one.
+  std::vector<std::vector<Piece>> per(n);
+  std::vector<std::exception_ptr> error(n);
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::vector<std::size_t> cost(n);
+  for (std::size_t i = 0; i < n; ++i) cost[i] = sections::count_vertices(s.sections[i]);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return cost[x] > cost[y]; });
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < n;) {
+      const std::size_t i = order[k];
+      try {
+        Assembler as{b, per[i]};
+        as.add_section(int(i), s.sections[i], opt, fp.images[i]);
+      } catch (...) {
+        error[i] = std::current_exception();
+      }
+    }
+  };
+  // parallel_for runs fewer than 8 indices serially; sections are heavy enough to share
+  // from 2 on (fan phantom, 4 frames: ~25 ms each).
+  const std::size_t threads = std::min<std::size_t>(std::size_t(std::max(opt.threads, 1)), n);
+  run_on_pool(threads > 1 ? threads - 1 : 0, [](void* w) { (*static_cast<decltype(work)*>(w))(); }, &work);
+  for (const auto& e : error)  // the first failing section in input order, whatever the threads
+    if (e) std::rethrow_exception(e);
+  for (auto& v : per) std::move(v.begin(), v.end(), std::back_inserter(out));
   fp.pieces = std::move(out);
   return fp;
 }
