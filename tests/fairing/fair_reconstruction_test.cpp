@@ -192,13 +192,11 @@ INSTANTIATE_TEST_SUITE_P(
 //   (worse by 0.0004 mm), 95% 0.500 -> 0.500 mm (full passes: Families above);
 // - fan 14, light: Dice 0.71768 -> 0.71993, mean 1.6407 -> 1.6249 mm, 95% 5.2440 -> 5.3151 mm
 //   (worse); full: 0.71824, mean 1.6431 mm and 95% 5.3151 mm (both worse);
-// - fan 14, light with the target surface (opt-in --fair-target 2): the output is INVALID
-//   ("volume: component 1 has negative volume (-0.000000 mm^3) and is not a cavity inside
-//   another component (inverted)"; also with remeshing off). The exact partition has a
-//   6-triangle bubble of label 0 inside label 1 (volume -7.1e-7 mm³, near (10.59, 2.86,
-//   2.81)); after fairing label 1's outer surface no longer encloses it (winding number 1 ->
-//   0) although no triangle intersects another: the guard checks each step's end state, so
-//   a surface can pass a closed piece smaller than one step.
+// - fan 14, light with the target surface (opt-in --fair-target 2): valid since the nesting
+//   guard (FanTargetSurfaceStaysValid below; it was invalid before: label 1's outer surface
+//   passed a 6-triangle label-0 bubble of the exact partition within one step), but not
+//   closer in HD95: Dice 0.71768 -> 0.73575, mean 1.6407 -> 1.5535 mm, 95% 5.2440 -> 5.5000
+//   mm (worse; measured 2026-12-14, h/fguard).
 // The four-sphere phantom's families (FourSpheres below, and the default sizes in
 // docs/fairing.md) are improved in all three measures.
 INSTANTIATE_TEST_SUITE_P(DISABLED_OneSphereNotImproved, FairSphere,
@@ -207,6 +205,38 @@ INSTANTIATE_TEST_SUITE_P(DISABLED_OneSphereNotImproved, FairSphere,
                                            SphereCase{eval::PlaneFamily::fan, 14, FairLevel::full},
                                            SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light, Variant::target}),
                          case_name);
+
+// The nesting guard on real data (docs/fairing.md "Guard"): the exact partition of the
+// one-sphere fan (14 frames, 24 segments) has a 6-triangle bubble of label 0 inside label 1
+// (-7.1e-7 mm³, near (10.59, 2.86, 2.81)). With the target surface (opt-in --fair-target 2)
+// label 1's outer surface passed it within one step, no triangle crossing another at the
+// step's end: the validator found "volume: component 1 has negative volume (-0.000000
+// mm^3) and is not a cavity inside another component (inverted)", with and without
+// remeshing. The guard must now hold the steps that pass it, so the result validates.
+TEST(FairNesting, FanTargetSurfaceStaysValid) {
+  eval::SpherePhantom ph;
+  ph.spheres = {{{1.5, -2.0, 3.0}, 10.0}};
+  eval::SpherePhantomOptions po;
+  po.planes = eval::PlaneFamily::fan;
+  po.count = 14;
+  po.segments = 24;
+  const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
+  const core::Reconstruction rec = core::reconstruct(s0);
+  sections::SectionSet s = s0;
+  s.box = rec.box.box;
+  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+  for (bool remesh : {true, false}) {
+    FairOptions o;
+    o.target_sigma = 2;
+    o.remesh = remesh;
+    const std::string what = std::string("fan 14 light target, remesh ") + (remesh ? "on" : "off");
+    const FairingResult r = fair_checked(rec.interfaces, s, o, what);
+    EXPECT_GT(r.stats.nesting_blamed, 0u) << what;  // the guard acted (else the bubble was passed)
+    EXPECT_GT(r.stats.target_moves, 0u) << what;
+    std::printf("[ measured ] %s: nesting guard blamed %zu vertex steps, remeshing stages reverted %zu\n",
+                what.c_str(), r.stats.nesting_blamed, r.stats.remesh_reverted);
+  }
+}
 
 // The four-sphere phantom (15 labels) of the demo and of docs/fairing.md's tables, one case
 // per plane family at a size that runs in about 2 s (the default sizes: docs/fairing.md).

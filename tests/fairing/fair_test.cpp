@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "common/point_in_surface.h"
 #include "common/run_cli.h"
 #include "xsect/common/errors.h"
 #include "xsect/eval/validate_output.h"
@@ -111,6 +112,67 @@ TEST(FairInterfaceMesh, NoneIsTheIdentity) {
   EXPECT_EQ(r.mesh.label_front, m.label_front);
   EXPECT_EQ(r.mesh.label_back, m.label_back);
   EXPECT_EQ(r.stats.max_move_mm, 0.0);
+}
+
+/// A closed octahedron of `label_in` (radius r, centre c) inside label `label_out`: its
+/// triangles' normals point out of it, from label_in (back) into label_out (front).
+void add_bubble(InterfaceMesh& m, const Point3& c, double r, Label label_in, Label label_out) {
+  const auto b = static_cast<std::int32_t>(m.vertices.size());
+  for (const Point3& d : {Point3{r, 0, 0}, Point3{-r, 0, 0}, Point3{0, r, 0}, Point3{0, -r, 0}, Point3{0, 0, r},
+                          Point3{0, 0, -r}})
+    m.vertices.push_back(c + d);
+  // +x = 0, -x = 1, +y = 2, -y = 3, +z = 4, -z = 5; counter-clockwise seen from outside.
+  const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (const auto& t : f) {
+    m.triangles.push_back({b + t[0], b + t[1], b + t[2]});
+    m.label_back.push_back(label_in);
+    m.label_front.push_back(label_out);
+  }
+}
+
+// The nesting guard (docs/fairing.md "Guard"): a tiny closed label-0 bubble (an octahedron of
+// radius 0.01 mm) inside label 1 (a 4 mm voxel cube), 0.07 mm deep behind the cube's corner.
+// The first smoothing step moves the corner far past it (fairing the cube alone puts the
+// bubble's centre outside label 1): no triangle would cross another at the end of the step,
+// only the bubble would end outside the surface that enclosed it (the validator: "negative
+// volume ... not a cavity inside another component"). The guard must see it, damp or undo
+// the steps that pass it, and return a valid mesh with the bubble still inside label 1.
+TEST(FairInterfaceMesh, NestingGuardKeepsATinyBubbleInsideTheLabelAroundIt) {
+  const InterfaceMesh cube = voxel_mesh(4, 4, 4, [](int, int, int) { return Label(1); });
+  const Point3 c{0.04, 0.04, 0.04};
+  InterfaceMesh m = cube;
+  add_bubble(m, c, 0.01, 0, 1);
+  expect_valid(m, nullptr);
+  const sections::SectionSet s = no_sections({{-2, -2, -2}, {6, 6, 6}});
+  // Without the bubble, light fairing moves the corner past where the bubble is.
+  const FairingResult alone = fair_interface_mesh(cube, s);
+  ASSERT_FALSE(test::is_inside(meshing::extract_label_surface(alone.mesh, 1), c));
+  EXPECT_EQ(alone.stats.nesting_blamed, 0u);
+  for (bool remesh : {true, false}) {
+    FairOptions o;
+    o.remesh = remesh;
+    const FairingResult r = fair_interface_mesh(m, s, o);
+    expect_valid(r.mesh, nullptr);
+    EXPECT_GT(r.stats.nesting_blamed, 0u);
+    EXPECT_GT(r.stats.max_move_mm, 0.1);  // the rest of the cube is still smoothed
+    // The bubble's centre (its vertices stay within the corner's undone steps) is inside
+    // label 1's outer surface, not counting the bubble's own triangles.
+    InterfaceMesh without = r.mesh;  // the faired mesh without the bubble's triangles
+    without.triangles.clear(), without.label_back.clear(), without.label_front.clear();
+    for (std::size_t t = 0; t < r.mesh.triangles.size(); ++t)
+      if (r.mesh.triangles[t][0] < static_cast<std::int32_t>(cube.vertices.size())) {
+        without.triangles.push_back(r.mesh.triangles[t]);
+        without.label_back.push_back(r.mesh.label_back[t]);
+        without.label_front.push_back(r.mesh.label_front[t]);
+      }
+    ASSERT_EQ(without.triangles.size() + 8, r.mesh.triangles.size());
+    const meshing::LabelSurface outer = meshing::extract_label_surface(without, 1);
+    Point3 centre{0, 0, 0};
+    for (std::size_t i = cube.vertices.size(); i < r.mesh.vertices.size(); ++i)
+      centre = centre + (1.0 / 6) * r.mesh.vertices[i];
+    EXPECT_TRUE(test::is_inside(outer, centre)) << "remesh " << remesh;
+    EXPECT_LT(volume(r.mesh, 1), volume(cube, 1));
+  }
 }
 
 TEST(FairInterfaceMesh, LightSmoothsAStaircaseKeepingValidityAndVolume) {

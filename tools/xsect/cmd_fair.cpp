@@ -157,6 +157,7 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                      {"free", st.free_vertices}};
   rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
                   {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone},
+                  {"nesting_blamed", st.nesting_blamed}, {"remesh_reverted", st.remesh_reverted},
                   {"steps_bounded", st.steps_bounded}, {"target_moves", st.target_moves},
                   {"target_missing", st.target_missing}, {"thin_held", st.thin_vertices}};
   rep["volume"] = {{"max_relative_change", st.max_volume_change}};

@@ -547,6 +547,12 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         for (int k = 0; k < 3; ++k) tv[fill[m.triangles[t][k]]++] = static_cast<std::int32_t>(t);
     };
     build_adjacency();
+    // Nesting guard (detail::Nesting): the signature of every closed piece of every label's
+    // surface (its side of the rest, its orientation) must stay that of the input; a step or
+    // a remeshing stage that changes one is damped or taken back like an intersection.
+    std::optional<detail::Nesting> nest;
+    nest.emplace(m);
+    detail::Nesting::Signature sig = nest->signature(m.vertices);
 
     // Displacement bound (FairOptions::max_move_fraction) around the start position.
     const std::vector<MoveBall> ball = move_balls(m, s, cl, tstart, tv, opt);
@@ -562,12 +568,36 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     };
     auto flip_stage = [&] {
       const auto tf = std::chrono::steady_clock::now();
-      if (opt.collapse_below_deg > 0)
+      // A flip or a collapse changes the surface only inside a small tetrahedron or fan,
+      // which the intersection test sees; a closed piece inside it would change sides
+      // unseen: then the whole stage is taken back (the state before it was valid).
+      const std::vector<Tri> tris_before = m.triangles;
+      const std::vector<meshing::Label> front_before = m.label_front, back_before = m.label_back;
+      const std::vector<std::int32_t> owner_before = m.owner;
+      const FairingStats st_before = st;
         st.edges_collapsed += detail::collapse_edges(m, cl.c, side0, S, in_ball, opt.collapse_below_deg,
                                                      opt.collapse_short_fraction, opt.collapse_slack_fraction,
                                                      opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone);
       st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
                                              &st.flips_undone);
+      if (m.triangles != tris_before) {
+        detail::Nesting after(m);
+        const detail::Nesting::Signature sig_after = after.signature(m.vertices);
+        if (after.canonical(sig_after) == nest->canonical(sig)) {
+          nest.emplace(std::move(after));
+          sig = sig_after;
+        } else {
+          m.triangles = tris_before;
+          m.label_front = front_before;
+          m.label_back = back_before;
+          m.owner = owner_before;
+          st.edges_collapsed = st_before.edges_collapsed;
+          st.collapses_undone = st_before.collapses_undone;
+          st.edges_flipped = st_before.edges_flipped;
+          st.flips_undone = st_before.flips_undone;
+          ++st.remesh_reverted;
+        }
+      }
       st.seconds_remesh += seconds_since(tf);
     };
     if (opt.remesh && opt.remesh_before) {
@@ -754,7 +784,9 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         if (!(d[i].x == 0 && d[i].y == 0 && d[i].z == 0)) moving.push_back(static_cast<std::int32_t>(i));
       std::fill(scale.begin(), scale.end(), 0.0);
       for (std::int32_t i : moving) { scale[i] = 1; halvings[i] = 0; }
+      if (moving.empty()) continue;
       trial = m.vertices;
+      detail::Nesting::Signature trial_sig;
       std::vector<std::int32_t> active = moving;  // vertices whose trial position changed
       for (;;) {
         std::vector<std::int32_t> bad_vertices;
@@ -797,7 +829,49 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           for (std::int32_t t : {a, b})
             for (std::int32_t v : m.triangles[t])
               if (scale[v] > 0) bad_vertices.push_back(v);
-        if (bad_vertices.empty()) break;
+        if (bad_vertices.empty()) {
+          // No intersection: the nesting guard. A changed group was passed (or passed a
+          // piece) during the step: blame its moving vertices and those of every triangle
+          // whose swept box (old and trial corners) meets the group's swept box — a
+          // triangle that sweeps over the group's representative is one of them.
+          trial_sig = nest->signature(trial);
+          std::vector<Box3> changed;
+          auto extend = [](Box3& b, const Point3& p) {
+            b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y), std::min(b.min.z, p.z)};
+            b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y), std::max(b.max.z, p.z)};
+          };
+          for (std::size_t g = 0; g < trial_sig.size(); ++g) {
+            if (trial_sig[g] == sig[g]) continue;
+            const auto& gv = nest->group_vertices(g);
+            Box3 b{m.vertices[gv[0]], m.vertices[gv[0]]};
+            for (std::int32_t v : gv) {
+              extend(b, m.vertices[v]);
+              extend(b, trial[v]);
+              if (scale[v] > 0) bad_vertices.push_back(v);
+            }
+            changed.push_back(b);
+          }
+          if (changed.empty()) break;
+          for (const Tri& q : m.triangles) {
+            Box3 b{m.vertices[q[0]], m.vertices[q[0]]};
+            for (std::int32_t v : q) {
+              extend(b, m.vertices[v]);
+              extend(b, trial[v]);
+            }
+            for (const Box3& c : changed)
+              if (b.min.x <= c.max.x && c.min.x <= b.max.x && b.min.y <= c.max.y && c.min.y <= b.max.y &&
+                  b.min.z <= c.max.z && c.min.z <= b.max.z) {
+                for (std::int32_t v : q)
+                  if (scale[v] > 0) bad_vertices.push_back(v);
+                break;
+              }
+          }
+          if (bad_vertices.empty())  // cannot happen (something moved across): every moving vertex
+            for (std::int32_t v : moving)
+              if (scale[v] > 0) bad_vertices.push_back(v);
+          st.nesting_blamed += bad_vertices.size();
+          if (bad_vertices.empty()) break;  // nothing moves: the state is the valid previous one
+        }
         std::sort(bad_vertices.begin(), bad_vertices.end());
         bad_vertices.erase(std::unique(bad_vertices.begin(), bad_vertices.end()), bad_vertices.end());
         for (std::int32_t v : bad_vertices) {
@@ -812,6 +886,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         active = bad_vertices;
       }
       m.vertices = trial;
+      sig = std::move(trial_sig);
     }
     st.seconds_smooth = seconds_since(t0);
     st.keep_volume = opt.keep_volume;

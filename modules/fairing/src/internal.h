@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -141,6 +142,51 @@ class SmoothedIndicators {
   meshing::VoxelGrid grid_;
   std::vector<meshing::Label> labels_;
   std::vector<Field> fields_;
+};
+
+
+/// Nesting guard (nesting.cpp, docs/fairing.md "Guard"): the part of validity that a step's
+/// end state alone does not show. The guard's intersection test sees triangles that cross;
+/// a surface that passes a whole closed piece smaller than one step (a bubble, a thin
+/// shell) crosses nothing at the end, but the piece is then on the wrong side. Per label l
+/// (labels_in: not 0, as the validator), the edge-connected components of l's closed
+/// surface (the validator's components), grouped until every group has a vertex no other
+/// group of l uses (its representative, the smallest such index). A group's signature: the
+/// winding number of the rest of l's surface at the representative (exact: a +x ray with a
+/// symbolic perturbation, Epick orientation predicates; kTouching if the representative lies
+/// on it), then the exact volume sign of each of its components. If the mesh has no
+/// intersection and every group keeps its signature, every component keeps its side of
+/// every other and its orientation, so the validator's volume check keeps its verdict.
+/// Built for one triangulation (rebuild after flips and collapses). Cost per signature: O(T)
+/// interval determinants + box_intersection_d of G rays with T boxes.
+class Nesting {
+ public:
+  static constexpr std::int64_t kTouching = std::numeric_limits<std::int64_t>::min();
+  using Signature = std::vector<std::vector<std::int64_t>>;  ///< per group
+  explicit Nesting(const meshing::InterfaceMesh& m);
+  Signature signature(const std::vector<Point3>& p) const;
+  std::size_t groups() const { return groups_.size(); }
+  /// The vertices of group g's triangles.
+  const std::vector<std::int32_t>& group_vertices(std::size_t g) const { return groups_[g].vertices; }
+  /// Independent of group numbering (for comparing two triangulations): per group (label,
+  /// winding, sorted component signs), sorted.
+  std::vector<std::vector<std::int64_t>> canonical(const Signature& s) const;
+
+ private:
+  struct Group {
+    meshing::Label label;
+    std::int32_t rep;
+    std::vector<std::int32_t> components;  ///< global component indices
+    std::vector<std::int32_t> vertices;
+  };
+  struct Use {
+    std::int32_t group, component;
+    std::int8_t orientation;  ///< +1: the label is the triangle's back (its normal points out of it)
+  };
+  std::vector<meshing::Tri> triangles_;
+  std::vector<std::vector<Use>> uses_;  ///< per triangle: its (up to two) label surfaces
+  std::vector<Group> groups_;
+  std::size_t component_count_ = 0;
 };
 
 

@@ -1,0 +1,231 @@
+// xsect::fairing nesting guard (internal.h detail::Nesting, docs/fairing.md "Guard"): per
+// label, the edge-connected components of its closed surface, grouped so that each group has
+// a vertex no other group uses; per group the winding number of the rest of the label's
+// surface at that vertex and the exact volume sign of each of its components. Exact: Epick
+// predicates on the double coordinates (orientation in 2D and 3D, no construction), volume
+// signs by interval arithmetic with an exact rational fallback.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_rational.h>
+#include <CGAL/Interval_nt.h>
+#include <CGAL/box_intersection_d.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "internal.h"
+
+namespace xsect::fairing::detail {
+namespace {
+
+using K = CGAL::Epick;
+
+struct UnionFind {
+  std::vector<std::int32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::int32_t find(std::int32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  bool unite(std::int32_t a, std::int32_t b) {
+    a = find(a), b = find(b);
+    if (a == b) return false;
+    parent[std::max(a, b)] = std::min(a, b);
+    return true;
+  }
+};
+
+/// Sign of the yz-orientation of (q, a, b) for q perturbed to q + (0, e, e^2) (simulation of
+/// simplicity: the coefficients of 1, e and e^2 in turn; docs/fairing.md "Guard").
+int perturbed_orientation(const Point3& q, const Point3& a, const Point3& b) {
+  const CGAL::Orientation o = CGAL::orientation(K::Point_2(q.y, q.z), K::Point_2(a.y, a.z), K::Point_2(b.y, b.z));
+  if (o != CGAL::COLLINEAR) return o == CGAL::LEFT_TURN ? 1 : -1;
+  if (a.z != b.z) return a.z > b.z ? 1 : -1;
+  if (b.y != a.y) return b.y > a.y ? 1 : -1;
+  return 0;
+}
+
+}  // namespace
+
+Nesting::Nesting(const meshing::InterfaceMesh& m) : triangles_(m.triangles) {
+  uses_.assign(m.triangles.size(), {});
+  for (meshing::Label l : meshing::labels_in(m)) {
+    std::vector<std::int32_t> tris;  // l's surface
+    for (std::size_t t = 0; t < m.triangles.size(); ++t)
+      if (m.label_back[t] == l || m.label_front[t] == l) tris.push_back(static_cast<std::int32_t>(t));
+    std::vector<meshing::Tri> local;
+    local.reserve(tris.size());
+    for (std::int32_t t : tris) local.push_back(m.triangles[t]);
+    // Edge-connected components (as the validator's volume check takes them).
+    UnionFind cu(local.size());
+    const std::vector<EdgeUse> e = edge_uses(local);
+    for_each_edge(e, [&](std::size_t b, std::size_t en) {
+      for (std::size_t k = b + 1; k < en; ++k) cu.unite(e[b].tri, e[k].tri);
+    });
+    std::vector<std::int32_t> comp(local.size());
+    std::vector<std::int32_t> roots;
+    for (std::size_t i = 0; i < local.size(); ++i) {
+      comp[i] = cu.find(static_cast<std::int32_t>(i));
+      roots.push_back(comp[i]);
+    }
+    std::sort(roots.begin(), roots.end());
+    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+    for (auto& c : comp) c = static_cast<std::int32_t>(std::lower_bound(roots.begin(), roots.end(), c) - roots.begin());
+    const std::size_t nc = roots.size();
+    // (vertex, component) incidences.
+    std::vector<std::pair<std::int32_t, std::int32_t>> vc;
+    for (std::size_t i = 0; i < local.size(); ++i)
+      for (std::int32_t v : local[i]) vc.emplace_back(v, comp[i]);
+    std::sort(vc.begin(), vc.end());
+    vc.erase(std::unique(vc.begin(), vc.end()), vc.end());
+    // Group components until every group has a vertex that no other group uses (the
+    // representative: a point on the group, on no other part of l's surface).
+    UnionFind gu(nc);
+    std::vector<std::int32_t> rep(nc, -1);
+    for (bool again = true; again;) {
+      again = false;
+      std::fill(rep.begin(), rep.end(), -1);
+      for (std::size_t i = 0; i < vc.size();) {
+        std::size_t j = i;
+        bool priv = true;
+        const std::int32_t g = gu.find(vc[i].second);
+        while (j < vc.size() && vc[j].first == vc[i].first) priv = priv && gu.find(vc[j++].second) == g;
+        if (priv && rep[g] < 0) rep[g] = vc[i].first;  // vc is sorted: the smallest such vertex
+        i = j;
+      }
+      for (std::size_t i = 0; i < vc.size();) {
+        std::size_t j = i;
+        while (j < vc.size() && vc[j].first == vc[i].first) ++j;
+        for (std::size_t k = i; k < j; ++k)
+          if (rep[gu.find(vc[k].second)] < 0)
+            for (std::size_t q = i; q < j; ++q) again = gu.unite(vc[k].second, vc[q].second) || again;
+        i = j;
+      }
+    }
+    // Global groups and components of label l.
+    std::vector<std::int32_t> gid(nc, -1), cid(nc, -1);
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::int32_t r = gu.find(static_cast<std::int32_t>(c));
+      if (gid[r] < 0) {
+        gid[r] = static_cast<std::int32_t>(groups_.size());
+        groups_.push_back({l, rep[r], {}, {}});
+      }
+    }
+    for (std::size_t c = 0; c < nc; ++c) {
+      Group& g = groups_[gid[gu.find(static_cast<std::int32_t>(c))]];
+      cid[c] = static_cast<std::int32_t>(g.components.size());
+      g.components.push_back(static_cast<std::int32_t>(component_count_++));
+    }
+    for (std::size_t i = 0; i < local.size(); ++i) {
+      const std::int32_t g = gid[gu.find(comp[i])];
+      uses_[tris[i]].push_back({g, groups_[g].components[cid[comp[i]]],
+                                static_cast<std::int8_t>(m.label_back[tris[i]] == l ? 1 : -1)});
+    }
+    for (const auto& [v, c] : vc) groups_[gid[gu.find(c)]].vertices.push_back(v);
+  }
+  for (auto& g : groups_) {
+    std::sort(g.vertices.begin(), g.vertices.end());
+    g.vertices.erase(std::unique(g.vertices.begin(), g.vertices.end()), g.vertices.end());
+  }
+}
+
+Nesting::Signature Nesting::signature(const std::vector<Point3>& p) const {
+  Signature sig(groups_.size());
+  // Exact volume signs of the components: 6 V = sum of det(a, b, c) over the (oriented)
+  // triangles; intervals first, exact rationals where the interval contains 0.
+  std::vector<CGAL::Interval_nt_advanced> vol(component_count_, 0.0);
+  std::vector<std::int8_t> sign(component_count_, 0);
+  {
+    CGAL::Protect_FPU_rounding<true> guard;
+    using I = CGAL::Interval_nt_advanced;
+    for (std::size_t t = 0; t < triangles_.size(); ++t) {
+      if (uses_[t].empty()) continue;
+      const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
+      const I d = I(a.x) * (I(b.y) * I(c.z) - I(b.z) * I(c.y)) - I(a.y) * (I(b.x) * I(c.z) - I(b.z) * I(c.x)) +
+                  I(a.z) * (I(b.x) * I(c.y) - I(b.y) * I(c.x));
+      for (const Use& u : uses_[t]) vol[u.component] += u.orientation > 0 ? d : -d;
+    }
+    for (std::size_t c = 0; c < component_count_; ++c)
+      if (vol[c].inf() > 0) sign[c] = 1;
+      else if (vol[c].sup() < 0) sign[c] = -1;
+      else sign[c] = 2;  // undecided
+  }
+  if (std::find(sign.begin(), sign.end(), 2) != sign.end()) {
+    using Q = CGAL::Exact_rational;
+    std::vector<Q> ex(component_count_, Q(0));
+    for (std::size_t t = 0; t < triangles_.size(); ++t) {
+      bool need = false;
+      for (const Use& u : uses_[t]) need = need || sign[u.component] == 2;
+      if (!need) continue;
+      const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
+      const Q d = Q(a.x) * (Q(b.y) * Q(c.z) - Q(b.z) * Q(c.y)) - Q(a.y) * (Q(b.x) * Q(c.z) - Q(b.z) * Q(c.x)) +
+                  Q(a.z) * (Q(b.x) * Q(c.y) - Q(b.y) * Q(c.x));
+      for (const Use& u : uses_[t])
+        if (sign[u.component] == 2) ex[u.component] += u.orientation > 0 ? d : Q(-d);
+    }
+    for (std::size_t c = 0; c < component_count_; ++c)
+      if (sign[c] == 2) sign[c] = static_cast<std::int8_t>(CGAL::sign(ex[c]));
+  }
+  // Winding numbers: the ray from each group's representative q toward +x (q perturbed to
+  // q + (0, e, e^2), so the ray meets no vertex or edge); a crossing of a triangle of the
+  // group's label (not of the group) counts +1 where it leaves the label, -1 where it enters.
+  std::vector<std::int64_t> winding(groups_.size(), 0);
+  std::vector<char> touching(groups_.size(), 0);
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
+  std::vector<Box> rays, tris;
+  double xmax = -std::numeric_limits<double>::infinity();
+  for (std::size_t t = 0; t < triangles_.size(); ++t) {
+    if (uses_[t].empty()) continue;
+    const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
+    double lo[3] = {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})};
+    double hi[3] = {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})};
+    xmax = std::max(xmax, hi[0]);
+    tris.emplace_back(lo, hi, static_cast<std::int32_t>(t));
+  }
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    const Point3& q = p[groups_[g].rep];
+    double lo[3] = {q.x, q.y, q.z}, hi[3] = {std::max(q.x, xmax), q.y, q.z};
+    rays.emplace_back(lo, hi, static_cast<std::int32_t>(g));
+  }
+  CGAL::box_intersection_d(rays.begin(), rays.end(), tris.begin(), tris.end(), [&](const Box& r, const Box& tb) {
+    const std::int32_t g = r.info(), t = tb.info();
+    std::int8_t orient = 0;
+    for (const Use& u : uses_[t])
+      if (groups_[u.group].label == groups_[g].label && u.group != g) orient = u.orientation;
+    if (orient == 0) return;
+    const Point3& q = p[groups_[g].rep];
+    const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
+    const int s0 = perturbed_orientation(q, a, b);
+    if (s0 == 0 || perturbed_orientation(q, b, c) != s0 || perturbed_orientation(q, c, a) != s0) return;
+    // The perturbed q projects inside the triangle, whose normal n = (b - a) x (c - a) has
+    // sign(n.x) = s0: the ray meets it iff q lies on the side where (q - a).n has sign -s0.
+    const CGAL::Orientation o3 =
+        CGAL::orientation(K::Point_3(a.x, a.y, a.z), K::Point_3(b.x, b.y, b.z), K::Point_3(c.x, c.y, c.z),
+                          K::Point_3(q.x, q.y, q.z));
+    if (o3 == CGAL::COPLANAR) {  // q on the triangle: the guard's intersection test forbids it
+      touching[g] = 1;
+      return;
+    }
+    if ((o3 == CGAL::POSITIVE ? 1 : -1) == -s0) winding[g] += s0 * orient;
+  });
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    sig[g].push_back(touching[g] ? kTouching : winding[g]);
+    for (std::int32_t c : groups_[g].components) sig[g].push_back(sign[c]);
+  }
+  return sig;
+}
+
+std::vector<std::vector<std::int64_t>> Nesting::canonical(const Signature& s) const {
+  std::vector<std::vector<std::int64_t>> out;
+  out.reserve(s.size());
+  for (std::size_t g = 0; g < s.size(); ++g) {
+    std::vector<std::int64_t> key{groups_[g].label, s[g].empty() ? 0 : s[g][0]};
+    std::vector<std::int64_t> signs(s[g].begin() + (s[g].empty() ? 0 : 1), s[g].end());
+    std::sort(signs.begin(), signs.end());
+    key.insert(key.end(), signs.begin(), signs.end());
+    out.push_back(std::move(key));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace xsect::fairing::detail
