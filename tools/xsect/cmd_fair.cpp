@@ -164,7 +164,8 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
   rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
   rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
   rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
-                     {"smooth", st.seconds_smooth}, {"target_field", st.seconds_target}};
+                     {"smooth", st.seconds_smooth}, {"target_field", st.seconds_target},
+                     {"nesting_guard", st.seconds_nesting}};
   nlohmann::json labels = nlohmann::json::array();
   for (const sections::Label l : meshing::labels_in(r.mesh)) {
     const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));

@@ -551,8 +551,10 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     // surface (its side of the rest, its orientation) must stay that of the input; a step or
     // a remeshing stage that changes one is damped or taken back like an intersection.
     std::optional<detail::Nesting> nest;
+    const auto tn = std::chrono::steady_clock::now();
     nest.emplace(m);
     detail::Nesting::Signature sig = nest->signature(m.vertices);
+    st.seconds_nesting += seconds_since(tn);
 
     // Displacement bound (FairOptions::max_move_fraction) around the start position.
     const std::vector<MoveBall> ball = move_balls(m, s, cl, tstart, tv, opt);
@@ -581,9 +583,12 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
                                              &st.flips_undone);
       if (m.triangles != tris_before) {
+        const auto tn2 = std::chrono::steady_clock::now();
         detail::Nesting after(m);
         const detail::Nesting::Signature sig_after = after.signature(m.vertices);
-        if (after.canonical(sig_after) == nest->canonical(sig)) {
+        const bool same = after.canonical(sig_after) == nest->canonical(sig);
+        st.seconds_nesting += seconds_since(tn2);
+        if (same) {
           nest.emplace(std::move(after));
           sig = sig_after;
         } else {
@@ -834,7 +839,9 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           // piece) during the step: blame its moving vertices and those of every triangle
           // whose swept box (old and trial corners) meets the group's swept box — a
           // triangle that sweeps over the group's representative is one of them.
+          const auto tn3 = std::chrono::steady_clock::now();
           trial_sig = nest->signature(trial);
+          st.seconds_nesting += seconds_since(tn3);
           std::vector<Box3> changed;
           auto extend = [](Box3& b, const Point3& p) {
             b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y), std::min(b.min.z, p.z)};

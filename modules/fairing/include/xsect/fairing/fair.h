@@ -218,6 +218,7 @@ struct FairingStats {
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
   MinAngleStats angles_before, angles_after;          ///< mesh quality
   double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0, seconds_target = 0;
+  double seconds_nesting = 0;  ///< the nesting guard (included in the remesh and smooth seconds)
 };
 
 struct FairingResult {
