@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #if __has_include("xsect/core/reconstruct.h")
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -69,6 +71,38 @@ Score score_of(const eval::Evaluation& e) {
   return {e.mean_dice, n ? msd / double(n) : 0.0, n ? hd95 / double(n) : 0.0};
 }
 
+/// Per label (labels_in) and edge-connected component of its surface, the sign of the
+/// component's volume (doubles: the tests' components are far from flat), as a sorted list
+/// of (label, sign). Fairing must keep it: a cavity (negative) that turned positive was turned
+/// inside out, which `xsect validate` does not see (it tests negative components only).
+std::vector<std::pair<int, int>> component_volume_signs(const meshing::InterfaceMesh& m) {
+  std::vector<std::pair<int, int>> out;
+  for (const meshing::Label l : meshing::labels_in(m)) {
+    const meshing::LabelSurface s = meshing::extract_label_surface(m, l);
+    std::vector<std::size_t> parent(s.triangles.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+    auto find = [&](std::size_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> first;  // undirected edge -> a triangle
+    for (std::size_t t = 0; t < s.triangles.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t a = s.triangles[t][k], b = s.triangles[t][(k + 1) % 3];
+        const auto [it, fresh] = first.try_emplace({std::min(a, b), std::max(a, b)}, t);
+        if (!fresh) parent[find(t)] = find(it->second);
+      }
+    std::map<std::size_t, double> vol;
+    for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+      const auto& q = s.triangles[t];
+      vol[find(t)] += dot(s.vertices[q[0]], cross(s.vertices[q[1]], s.vertices[q[2]]));
+    }
+    for (const auto& [c, v] : vol) out.emplace_back(l, v > 0 ? 1 : v < 0 ? -1 : 0);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 /// Fairs the exact partition `m` of sections `s` (box filled in) with `o` and requires what
 /// fairing guarantees (docs/fairing.md, "Degeneracies and guarantees"): the validator passes
 /// with the sections (closed, oriented, no self-intersection, no overlap, every contour
@@ -80,6 +114,7 @@ FairingResult fair_checked(const meshing::InterfaceMesh& m, const sections::Sect
   const FairingResult r = fair_interface_mesh(m, s, o);
   const eval::ValidationResult v = eval::validate_interface_mesh(r.mesh, &s);
   for (const auto& i : v.issues) ADD_FAILURE() << what << ": " << i.check << ": " << i.message;
+  EXPECT_EQ(component_volume_signs(r.mesh), component_volume_signs(m)) << what << ": a component turned inside out";
   std::size_t fixed = 0;
   for (std::size_t i = 0; i < m.vertices.size(); ++i)
     if (c[i].on_section) {
