@@ -519,7 +519,19 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     if (opt.level == FairLevel::full) {
       const auto t0 = std::chrono::steady_clock::now();
       progress("fair-remesh", 0);
+      // The nesting guard (detail::Nesting) over the splits: their rounded midpoints are
+      // checked for intersections; a closed piece they passed would not be seen (then all
+      // splits are dropped: the input was valid).
+      const InterfaceMesh unsplit = m;
+      const detail::Nesting n0(m);
+      const auto c0 = n0.canonical(n0.signature(m.vertices));
       st.edges_split = split_long_edges(m, s, opt);
+      const detail::Nesting n1(m);
+      if (st.edges_split > 0 && n1.canonical(n1.signature(m.vertices)) != c0) {
+        m = unsplit;
+        st.edges_split = 0;
+        ++st.remesh_reverted;
+      }
       st.seconds_remesh = seconds_since(t0);
     }
     auto t0 = std::chrono::steady_clock::now();

@@ -204,7 +204,7 @@ struct FairingStats {
   std::size_t steps_halved = 0;   ///< vertex steps halved by the validity guard
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
   std::size_t nesting_blamed = 0;  ///< vertex steps halved or undone because a closed piece changed sides (nesting guard)
-  std::size_t remesh_reverted = 0; ///< remeshing stages taken back whole by the nesting guard
+  std::size_t remesh_reverted = 0; ///< remeshing stages (or full's splits) taken back whole by the nesting guard
   double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
   std::size_t steps_bounded = 0;  ///< vertex steps shortened by the displacement bound
   bool keep_volume = false;       ///< volume correction used
