@@ -157,13 +157,15 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                      {"free", st.free_vertices}};
   rep["moves"] = {{"max_mm", st.max_move_mm}, {"mean_mm", st.mean_move_mm},
                   {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone},
+                  {"nesting_blamed", st.nesting_blamed}, {"remesh_reverted", st.remesh_reverted},
                   {"steps_bounded", st.steps_bounded}, {"target_moves", st.target_moves},
                   {"target_missing", st.target_missing}, {"thin_held", st.thin_vertices}};
   rep["volume"] = {{"max_relative_change", st.max_volume_change}};
   rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
   rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
   rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
-                     {"smooth", st.seconds_smooth}, {"target_field", st.seconds_target}};
+                     {"smooth", st.seconds_smooth}, {"target_field", st.seconds_target},
+                     {"nesting_guard", st.seconds_nesting}};
   nlohmann::json labels = nlohmann::json::array();
   for (const sections::Label l : meshing::labels_in(r.mesh)) {
     const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));

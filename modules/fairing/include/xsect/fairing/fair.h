@@ -203,6 +203,8 @@ struct FairingStats {
   std::size_t collapses_undone = 0;  ///< collapses taken back by the validity guard
   std::size_t steps_halved = 0;   ///< vertex steps halved by the validity guard
   std::size_t steps_undone = 0;   ///< vertex steps undone (after max_halvings)
+  std::size_t nesting_blamed = 0;  ///< vertex steps halved or undone because a closed piece changed sides (nesting guard)
+  std::size_t remesh_reverted = 0; ///< remeshing stages (or full's splits) taken back whole by the nesting guard
   double max_move_fraction = 0, curvature_allowance = 0, cap_move_fraction = 0;  ///< bound used
   std::size_t steps_bounded = 0;  ///< vertex steps shortened by the displacement bound
   bool keep_volume = false;       ///< volume correction used
@@ -216,6 +218,7 @@ struct FairingStats {
   double roughness_before = 0, roughness_after = 0;  ///< see roughness()
   MinAngleStats angles_before, angles_after;          ///< mesh quality
   double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0, seconds_target = 0;
+  double seconds_nesting = 0;  ///< the nesting guard (included in the remesh and smooth seconds)
 };
 
 struct FairingResult {
