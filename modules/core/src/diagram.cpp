@@ -194,6 +194,27 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   // evaluation and an ordered search; fan phantom: 17% of the run before this cache).
   std::unordered_map<std::uint64_t, Difference> section_diffs;
   int diffs_section = std::numeric_limits<int>::min();
+  // Each piece's arrival time in integers, tau = (n·(y, 1)) / l with l > 0 (the lcm of its
+  // exact rationals' denominators), computed on first use (serial, like difference()).
+  struct TimeInt {
+    std::array<mpz_class, 4> n;
+    mpz_class l;
+    bool set = false;
+  };
+  std::vector<TimeInt> time_ints(np);
+  auto time_int = [&](int p) -> const TimeInt& {
+    TimeInt& t = time_ints[std::size_t(p)];
+    if (!t.set) {
+      const auto& gr = CGAL::exact(pieces[std::size_t(p)].tau_grad);
+      const auto& c0 = CGAL::exact(pieces[std::size_t(p)].tau_const);
+      const K::Exact_kernel::FT q[4] = {gr.x(), gr.y(), gr.z(), c0};
+      t.l = 1;
+      for (const auto& x : q) mpz_lcm(t.l.get_mpz_t(), t.l.get_mpz_t(), x.get_den_mpz_t());
+      for (std::size_t i = 0; i < 4; ++i) t.n[i] = q[i].get_num() * (t.l / q[i].get_den());
+      t.set = true;
+    }
+    return t;
+  };
   auto difference = [&](int f, int g) -> const Difference& {
     Difference& r = diff_of[std::size_t(g)];
     if (diff_piece[std::size_t(g)] == f) return r;
@@ -204,18 +225,22 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     }
     const std::uint64_t key = std::uint64_t(f) * np + std::uint64_t(g);
     if (auto it = section_diffs.find(key); it != section_diffs.end()) return r = it->second;
-    // On the exact values (build_pieces makes the times lazy leaves): a lazy difference
-    // would be evaluated node by node by intern(), each node under CGAL's call_once.
-    const auto grad = CGAL::exact(pieces[f].tau_grad) - CGAL::exact(pieces[g].tau_grad);
-    const auto c = CGAL::exact(pieces[f].tau_const) - CGAL::exact(pieces[g].tau_const);
+    // tau_f - tau_g = (n_f·(y, 1) L_g - n_g·(y, 1) L_f) / (L_f L_g) with the integer times
+    // below: an integer plane of the same sign, no rational arithmetic (no gcds).
+    const TimeInt &F = time_int(f), &G = time_int(g);
+    std::array<mpz_class, 4> h;
+    for (std::size_t i = 0; i < 4; ++i) {
+      mpz_mul(h[i].get_mpz_t(), F.n[i].get_mpz_t(), G.l.get_mpz_t());
+      mpz_submul(h[i].get_mpz_t(), G.n[i].get_mpz_t(), F.l.get_mpz_t());
+    }
     r = Difference{};
     // f = g + c: f wins everywhere if c < 0, nowhere if c > 0; on an exact tie (c = 0) the
     // piece first in input order wins (DESIGN §2), whatever the insertion order.
-    if (grad == CGAL::NULL_VECTOR)
-      r.kind = CGAL::is_negative(c) || (CGAL::is_zero(c) && f < g) ? Difference::everywhere : Difference::nowhere;
+    if (sgn(h[0]) == 0 && sgn(h[1]) == 0 && sgn(h[2]) == 0)
+      r.kind = sgn(h[3]) < 0 || (sgn(h[3]) == 0 && f < g) ? Difference::everywhere : Difference::nowhere;
     else {
       r.kind = Difference::plane;
-      r.h = d.planes.intern(K::Exact_kernel::Plane_3(grad.x(), grad.y(), grad.z(), c));
+      r.h = d.planes.intern_integers(std::move(h));
     }
     section_diffs.emplace(key, r);
     return r;

@@ -28,34 +28,34 @@ std::array<mpz_class, 4> integer_coefficients(const K::Exact_kernel::Plane_3& e)
 }
 
 OrientedPlane PlaneTable::intern(const K::Exact_kernel::Plane_3& e) {
+  // (The integer vector is a positive multiple of e's coefficients: the same plane, the
+  // same orientation.)
+  return intern_integers(integer_coefficients(e));
+}
+
+OrientedPlane PlaneTable::intern_integers(std::array<mpz_class, 4> key) {
   using EK = K::Exact_kernel;
   static_assert(std::is_same_v<EFT, mpq_class>, "the exact kernel's FT is expected to be mpq_class");
-  const EFT c[4] = {e.a(), e.b(), e.c(), e.d()};
-  int lead = -1;
-  for (int i = 0; i < 3 && lead < 0; ++i)
-    if (!CGAL::is_zero(c[i])) lead = i;
-  XSECT_CHECK(lead >= 0, "degenerate plane (zero normal)");
   // Canonical form: the primitive integer coefficient vector with a positive leading
   // coefficient. Integer coefficients spare later exact work (three-plane vertices, side
   // tests) much of the rational normalisation (gcds) of the exact fallbacks.
+  int lead = -1;
+  for (int i = 0; i < 3 && lead < 0; ++i)
+    if (sgn(key[std::size_t(i)]) != 0) lead = i;
+  XSECT_CHECK(lead >= 0, "degenerate plane (zero normal)");
+  const bool flip = sgn(key[std::size_t(lead)]) < 0;
   mpz_class g = 0;
-  std::array<EFT, 4> key;
-  const std::array<mpz_class, 4> n = integer_coefficients(e);
-  for (int i = 0; i < 4; ++i) {
-    mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), n[std::size_t(i)].get_mpz_t());
-    key[std::size_t(i)] = n[std::size_t(i)];
-  }
-  if (CGAL::is_negative(c[lead])) g = -g;
-  for (EFT& x : key) x = EFT(mpz_class(x.get_num() / g));
-  const bool flip = CGAL::is_negative(c[lead]);
+  for (const mpz_class& x : key) mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), x.get_mpz_t());
+  if (flip) g = -g;
+  for (mpz_class& x : key) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), g.get_mpz_t());
   auto it = index_.find(key);
   if (it != index_.end()) return {it->second, flip};
   const int id = static_cast<int>(planes_.size());
   // Lazy leaves from the exact values (K::Plane_3::Rep = Lazy: one node, exact known).
-  const EK::Plane_3 canon(key[0], key[1], key[2], key[3]);
+  const EK::Plane_3 canon{EFT(key[0]), EFT(key[1]), EFT(key[2]), EFT(key[3])};
   planes_.emplace_back(K::Plane_3::Rep(canon));
   opposite_.emplace_back(K::Plane_3::Rep(canon.opposite()));
-  integers_.push_back({key[0].get_num(), key[1].get_num(), key[2].get_num(), key[3].get_num()});
+  integers_.push_back(key);
   index_.emplace(std::move(key), id);
   return {id, flip};
 }

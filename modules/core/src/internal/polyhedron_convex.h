@@ -10,8 +10,10 @@
 #include <gmpxx.h>
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <optional>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -40,6 +42,9 @@ class PlaneTable {
   OrientedPlane intern(const K::Plane_3& p) { return intern(CGAL::exact(p)); }
   /// The same for an exact plane (no lazy expression to evaluate).
   OrientedPlane intern(const K::Exact_kernel::Plane_3& e);
+  /// The same for integer coefficients (a, b, c, d) (any scale, not all of a, b, c zero):
+  /// no rational arithmetic at all.
+  OrientedPlane intern_integers(std::array<mpz_class, 4> coefficients);
   const K::Plane_3& canonical(int id) const { return planes_[id]; }
   /// The canonical coefficients (a, b, c, d) as the primitive integers they are.
   const std::array<mpz_class, 4>& integer(int id) const { return integers_[std::size_t(id)]; }
@@ -53,7 +58,20 @@ class PlaneTable {
   using EFT = K::Exact_kernel::FT;
   std::vector<K::Plane_3> planes_, opposite_;
   std::vector<std::array<mpz_class, 4>> integers_;
-  std::map<std::array<EFT, 4>, int> index_;  // lexicographic on exact rationals
+  /// Hash of a canonical (primitive integer) coefficient vector: its low limbs and sizes.
+  struct IntegerHash {
+    std::size_t operator()(const std::array<mpz_class, 4>& k) const {
+      std::size_t h = 0x9E3779B97F4A7C15ull;
+      for (const mpz_class& x : k) {
+        const std::size_t low = mpz_size(x.get_mpz_t()) ? std::size_t(mpz_getlimbn(x.get_mpz_t(), 0)) : 0;
+        h = (h ^ (low + std::size_t(std::int64_t(x.get_mpz_t()->_mp_size)) * 0x100000001B3ull)) * 0x9E3779B97F4A7C15ull;
+      }
+      return h ^ (h >> 29);
+    }
+  };
+  // Canonical integer coefficients -> id (a hash map: an ordered map compared rationals
+  // lexicographically, O(log n) exact comparisons per intern on the diagram's serial path).
+  std::unordered_map<std::array<mpz_class, 4>, int, IntegerHash> index_;
 };
 
 struct PolyFace {
