@@ -356,6 +356,17 @@ void stress(unsigned from, unsigned to, bool skip_known = true, bool legacy = fa
   for (unsigned f : failed) std::cout << "[stress] failing seed " << f << "\n";
 }
 
+/// A legacy-generator scene whose output the validator accepts while the rounding report
+/// keeps at most `defects` known defects (seeds 44 and 122 below).
+void validates_with_known_defects(unsigned seed, std::size_t defects) {
+  const SectionSet s = random_scene(seed, /*legacy=*/true);
+  const Reconstruction r = reconstruct(s);
+  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
+  for (const auto& i : v.issues) ADD_FAILURE() << "seed " << seed << ": " << i.check << " " << i.where << ": " << i.message;
+  EXPECT_GT(r.interfaces.triangles.size(), 0u);
+  EXPECT_LE(r.stats.rounding_defects.size(), defects) << "seed " << seed;
+}
+
 // Formerly failing after rounding (degenerate/flipped triangles across a group boundary;
 // self-intersections): repaired on the doubles now. Kept as regression tests (on the
 // scenes they were found on: the legacy generator).
@@ -381,14 +392,7 @@ TEST(ReconstructStress, Seeds81_185InterpolateEveryContour) {
 // rounding report keeps that 1 flipped triangle between labels 0 and 2 at (-0.16827,
 // 0.713518, -1.05746), which no allowed candidate improves; `xsect reconstruct` warns with
 // it (docs/core.md, Known failures).
-TEST(ReconstructStress, Seed44OutputValidatesAndInterpolatesEveryContour) {
-  const SectionSet s = random_scene(44, /*legacy=*/true);
-  const Reconstruction r = reconstruct(s);
-  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
-  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
-  EXPECT_GT(r.interfaces.triangles.size(), 0u);
-  EXPECT_LE(r.stats.rounding_defects.size(), 1u);
-}
+TEST(ReconstructStress, Seed44OutputValidatesAndInterpolatesEveryContour) { validates_with_known_defects(44, 1); }
 TEST(ReconstructStress, DISABLED_Seed44RepairLeavesNoDefect) { stress(44, 45, false, true); }
 
 // Formerly failing (legacy generator): two sections on planes through one point whose
@@ -414,13 +418,7 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
 // which the doubles flatten); each of the ~10 candidate repairs raises the local defect
 // count (1 -> 4..41). The validator passes; `xsect reconstruct` warns with the defect. Reproduce: XSECT_STRESS_DUMP=DIR with
 // --gtest_also_run_disabled_tests writes DIR/seed_122.json.
-TEST(ReconstructStress, Seed122OutputValidatesAndKeepsEveryContourVertex) {
-  const SectionSet s = random_scene(122, /*legacy=*/true);
-  const Reconstruction r = reconstruct(s);
-  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &s);
-  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
-  EXPECT_GT(r.interfaces.triangles.size(), 0u);
-}
+TEST(ReconstructStress, Seed122OutputValidatesAndKeepsEveryContourVertex) { validates_with_known_defects(122, 1); }
 TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
 
 // Formerly "failing" (legacy generator), now refused as input: each scene has two sections
