@@ -206,11 +206,8 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     TimeInt& t = time_ints[std::size_t(p)];
     if (!t.set) {
       const auto& gr = CGAL::exact(pieces[std::size_t(p)].tau_grad);
-      const auto& c0 = CGAL::exact(pieces[std::size_t(p)].tau_const);
-      const K::Exact_kernel::FT q[4] = {gr.x(), gr.y(), gr.z(), c0};
-      t.l = 1;
-      for (const auto& x : q) mpz_lcm(t.l.get_mpz_t(), t.l.get_mpz_t(), x.get_den_mpz_t());
-      for (std::size_t i = 0; i < 4; ++i) t.n[i] = q[i].get_num() * (t.l / q[i].get_den());
+      t.n = integer_coefficients(
+          std::array<K::Exact_kernel::FT, 4>{gr.x(), gr.y(), gr.z(), CGAL::exact(pieces[std::size_t(p)].tau_const)}, &t.l);
       t.set = true;
     }
     return t;
@@ -405,9 +402,6 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     }
   };
 
-  // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
-  // has grown by half since the last merge, so the peak cell count drops too: same-owner
-  // neighbours with a convex union become one cell (insertion splits cells, never joins).
   // The insertion order (internal/insertion_order.h): the box faces after the first, then
   // each section's pieces in index order, the sections in `section_order`.
   if (section_order.empty()) section_order = section_insertion_order(pieces, images);
@@ -428,6 +422,9 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     }
     XSECT_CHECK(by_section.empty(), "section order: " + std::to_string(by_section.size()) + " sections not listed");
   }
+  // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
+  // has grown by half since the last merge, so the peak cell count drops too: same-owner
+  // neighbours with a convex union become one cell (insertion splits cells, never joins).
   std::size_t merged_count = d.cells.size();
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t pi = order[k];

@@ -18,13 +18,17 @@
 
 namespace xsect::core::internal {
 
-std::array<mpz_class, 4> integer_coefficients(const K::Exact_kernel::Plane_3& e) {
-  const K::Exact_kernel::FT c[4] = {e.a(), e.b(), e.c(), e.d()};
+std::array<mpz_class, 4> integer_coefficients(const std::array<K::Exact_kernel::FT, 4>& q, mpz_class* scale) {
   mpz_class l = 1;
-  for (const auto& x : c) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
+  for (const auto& x : q) mpz_lcm(l.get_mpz_t(), l.get_mpz_t(), x.get_den_mpz_t());
   std::array<mpz_class, 4> out;
-  for (int i = 0; i < 4; ++i) out[std::size_t(i)] = c[i].get_num() * (l / c[i].get_den());
+  for (std::size_t i = 0; i < 4; ++i) out[i] = q[i].get_num() * (l / q[i].get_den());
+  if (scale) *scale = std::move(l);
   return out;
+}
+
+std::array<mpz_class, 4> integer_coefficients(const K::Exact_kernel::Plane_3& e) {
+  return integer_coefficients(std::array<K::Exact_kernel::FT, 4>{e.a(), e.b(), e.c(), e.d()});
 }
 
 OrientedPlane PlaneTable::intern(const K::Exact_kernel::Plane_3& e) {

@@ -306,8 +306,7 @@ class Repairer {
       for (const auto& [t, g] : e.added)
         for (int w : t) {
           auto& on = on_cedge_[std::size_t(w)];
-          double tw;
-          if (std::find(on.begin(), on.end(), c) == on.end() && on_contour_edge(c, w, tw)) on.push_back(c);
+          if (std::find(on.begin(), on.end(), c) == on.end() && on_contour_edge(c, w)) on.push_back(c);
         }
     for (int k : e.killed) alive_[std::size_t(k)] = 0;
     for (const auto& [t, g] : e.added) add(t, g);
@@ -342,48 +341,37 @@ class Repairer {
     return out;
   }
 
-  /// Whether vertex w lies on contour edge c at the check's precision; `t` its position.
-  bool on_contour_edge(int c, int w, double& t) const {
+  /// Whether vertex w lies on contour edge c at the check's precision (as the walk judges
+  /// "on the segment").
+  bool on_contour_edge(int c, int w) const {
     const Point3& P = v_[std::size_t(cedge_[std::size_t(c)].a)];
     const Point3 d = v_[std::size_t(cedge_[std::size_t(c)].b)] - P;
     const double len = norm(d);
     const Point3 w0 = v_[std::size_t(w)] - P;
-    t = len > 0 ? dot(w0, d) / len : 0;
+    const double t = len > 0 ? dot(w0, d) / len : 0;
     const Point3 off = len > 0 ? w0 - (t / len) * d : w0;
     return norm(off) <= ctol_ && t >= -ctol_ && t <= len + ctol_;
   }
 
-  /// Whether contour edge c is covered by mesh edges after `e` (nothing applied yet): a
-  /// walk from its first end along edges to vertices on it, never backwards by more than the
-  /// check's precision, reaches its other end (as the validator's interpolation check).
+  /// Whether contour edge c is covered by mesh edges after `e` (nothing applied yet): the
+  /// validator's walk (meshing::walk_contour_edge) from its first end, at this check's
+  /// precision, on the triangles the edit leaves and adds.
   bool covered_after(int c, const Edit& e) const {
     const ContourEdge& ce = cedge_[std::size_t(c)];
     if (ce.a == ce.b) return true;
-    const Point3& Q = v_[std::size_t(ce.b)];
     auto killed = [&](int j) { return std::find(e.killed.begin(), e.killed.end(), j) != e.killed.end(); };
-    std::vector<int> stack{ce.a};
-    std::set<int> seen{ce.a};
-    while (!stack.empty()) {
-      const int v = stack.back();
-      stack.pop_back();
-      double tv;
-      on_contour_edge(c, v, tv);
-      std::vector<int> nb;
-      for (int j : alive_incident(v))
-        if (!killed(j))
-          for (int w : t_[std::size_t(j)]) nb.push_back(w);
-      for (const auto& [t, g] : e.added)
-        if (has(t, v))
-          for (int w : t) nb.push_back(w);
-      for (int w : nb) {
-        double tw;
-        if (w == v || seen.count(w) || !on_contour_edge(c, w, tw) || tw < tv - ctol_) continue;
-        if (w == ce.b || norm(v_[std::size_t(w)] - Q) <= ctol_) return true;
-        seen.insert(w);
-        stack.push_back(w);
-      }
-    }
-    return false;
+    return meshing::walk_contour_edge(
+               v_[std::size_t(ce.a)], v_[std::size_t(ce.b)], ctol_, {ce.a}, ce.b,
+               [&](std::int32_t v) { return v_[std::size_t(v)]; },
+               [&](std::int32_t v, std::vector<std::int32_t>& out) {
+                 for (int j : alive_incident(v))
+                   if (!killed(j))
+                     for (int w : t_[std::size_t(j)]) out.push_back(w);
+                 for (const auto& [t, g] : e.added)
+                   if (has(t, v))
+                     for (int w : t) out.push_back(w);
+               })
+        .covered;
   }
 
   /// Whether `e` leaves a covered input contour edge uncovered.

@@ -181,40 +181,15 @@ void check_interpolation(const meshing::InterfaceMesh& m, const sections::Sectio
                      std::to_string(tol) + " mm)");
         continue;
       }
-      // Search over mesh vertices on the segment, moving forward along mesh edges.
-      const Point3 d = Q - P;
-      const double len = norm(d);
-      const Point3 dir = (1.0 / len) * d;
-      auto param = [&](std::int32_t v, double& t) {
-        const Point3 w = m.vertices[v] - P;
-        t = dot(w, dir);
-        return norm(w - t * dir) <= tol && t >= -tol && t <= len + tol;
-      };
-      // Start at every mesh vertex at P (see the end test below).
-      std::vector<std::int32_t> stack = grid.all(P);
-      std::set<std::int32_t> seen(stack.begin(), stack.end());
-      double reached = 0;
-      bool covered = vp == vq;
-      while (!stack.empty() && !covered) {
-        const std::int32_t v = stack.back();
-        stack.pop_back();
-        double tv;
-        param(v, tv);
-        for (std::int32_t w : adj[v]) {
-          double tw;
-          // "Further along" at the output precision: distinct exact vertices on the contour
-          // closer together than it (e.g. where two planes 1e-16 apart cross the contour)
-          // can round to the same or swapped positions along the segment.
-          if (seen.count(w) || !param(w, tw) || tw < tv - tol) continue;
-          // Any mesh vertex at Q counts (within tol), and the walk starts at every vertex
-          // at P: exact vertices closer together than the output precision stay distinct
-          // mesh vertices, and `vp`, `vq` are just the nearest of them.
-          if (w == vq || norm(m.vertices[w] - Q) <= tol) { covered = true; break; }
-          seen.insert(w);
-          reached = std::max(reached, tw);
-          stack.push_back(w);
-        }
-      }
+      // Search over mesh vertices on the segment, moving forward along mesh edges, from
+      // every mesh vertex at P (`vp`, `vq` are just the nearest of the vertices there).
+      const meshing::ContourWalk walk = meshing::walk_contour_edge(
+          P, Q, tol, grid.all(P), vq, [&](std::int32_t v) { return m.vertices[std::size_t(v)]; },
+          [&](std::int32_t v, std::vector<std::int32_t>& out) {
+            out.insert(out.end(), adj[std::size_t(v)].begin(), adj[std::size_t(v)].end());
+          });
+      const bool covered = vp == vq || walk.covered;
+      const double len = norm(Q - P), reached = walk.reached;
       if (!covered) {
         const auto other_label = *std::find_if(other.begin(), other.end(),
                                                [&](sections::Label l) { return l != e.label; });

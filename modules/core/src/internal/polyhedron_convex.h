@@ -101,6 +101,9 @@ std::pair<bool, bool> vertex_sides(const std::vector<K::Point_3>& points,
 /// Integer coefficients (a, b, c, d) of an exact plane: its rationals times the lcm of their
 /// denominators (same plane, same orientation; not reduced by their gcd).
 std::array<mpz_class, 4> integer_coefficients(const K::Exact_kernel::Plane_3& e);
+/// The same for four rationals q: q_i times l (the lcm of their denominators, > 0), as
+/// integers; `scale` (optional) receives l.
+std::array<mpz_class, 4> integer_coefficients(const std::array<K::Exact_kernel::FT, 4>& q, mpz_class* scale = nullptr);
 
 /// Homogeneous integer coordinates (x, y, z, w) of the intersection of the planes `def`,
 /// point = (x/w, y/w, z/w): the cofactors of a free fourth row in det[p; q; r; s] (so the
