@@ -231,7 +231,8 @@ std::size_t for_blocks(std::size_t n, int threads, F&& body) {
 /// the unchecked cells and of the checked cells that touch one, a sweep per face group.
 /// The per-cell work and the sweeps run on `threads` threads (fixed blocks; the entries
 /// are sorted before use, so the pairs do not depend on `threads`).
-std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const CGAL::Bbox_3& domain,
+std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells,
+                                  const std::vector<std::size_t>& unchecked, const CGAL::Bbox_3& domain,
                                   int threads) {
   // Only groups (plane, owner, label, face size) holding a face of an unchecked cell can
   // give a new pair: index those alone. Keys are hashed to 64 bits: a collision only adds
@@ -244,14 +245,12 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   // the pool's threads write only into distinct elements).
   // (Bound to references here: a thread_local named inside a lambda run by a pool thread
   // would be that thread's own instance.)
-  thread_local std::vector<std::size_t> tl_unchecked;
   thread_local std::vector<std::uint64_t> tl_okey;
   thread_local KeyFilter tl_live_cell, tl_wanted, tl_found;
   thread_local TouchGrid tl_grid;
   thread_local std::vector<FaceEntry> tl_e;
   thread_local std::vector<std::vector<std::pair<int, int>>> tl_block_faces;
   thread_local std::vector<std::vector<Pair>> tl_block_pairs;
-  auto& unchecked = tl_unchecked;
   auto& okey = tl_okey;
   auto &live_cell = tl_live_cell, &wanted = tl_wanted, &found = tl_found;
   auto& grid = tl_grid;
@@ -259,18 +258,13 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
   auto& block_faces = tl_block_faces;
   auto& block_pairs = tl_block_pairs;
   std::size_t nfaces = 0;
-  unchecked.clear();
-  for (std::size_t ci = 0; ci < cells.size(); ++ci)
-    if (!cells[ci].merge_checked) {
-      unchecked.push_back(ci);
-      nfaces += cells[ci].poly.faces.size();
-    }
+  for (std::size_t ci : unchecked) nfaces += cells[ci].poly.faces.size();
   if (unchecked.empty()) return {};
   // With one thread the blocks run in order on the caller: plain key-filter writes and the
   // entries built at once (the same entries, sorted below).
   const bool par = threads > 1;
   e.clear();
-  okey.assign(cells.size(), 0);
+  if (okey.size() < cells.size()) okey.resize(cells.size());  // (set below before every read)
   live_cell.reset(unchecked.size());
   wanted.reset(nfaces);
   found.reset(nfaces);
@@ -339,11 +333,11 @@ std::vector<Pair> candidate_pairs(const std::vector<DiagramCell>& cells, const C
     std::vector<std::pair<int, int>>& out = block_faces[b];
     out.clear();
     for (std::size_t ci = lo; ci < hi; ++ci) {
-      if (!cells[ci].merge_checked || !grid.touches(cells[ci].poly.bbox)) continue;
+      // (Dead cells, merge_cells' holes, have no faces and an empty box: skipped.)
+      if (!cells[ci].merge_checked || cells[ci].poly.faces.empty() || !grid.touches(cells[ci].poly.bbox)) continue;
       const ConvexPolyhedron& p = cells[ci].poly;
-      bool on_wanted_plane = false;
-      for (const PolyFace& f : p.faces) on_wanted_plane |= plane_wanted(f.plane.id);
-      if (!on_wanted_plane) continue;
+      // The owner key first: it rejects ~40% of these cells, the plane bitmap almost none
+      // (100 oblique sections); the lowest owner with the label alone rejects 3%.
       okey[ci] = owner_key(cells[ci]);
       if (!live_cell.has(cell_key(ci))) continue;
       for (std::size_t fi = 0; fi < p.faces.size(); ++fi) {
@@ -640,13 +634,29 @@ ConvexPolyhedron merge_union(const ConvexPolyhedron& a, int fa, const ConvexPoly
   return cur;
 }
 
+void remove_dead_cells(std::vector<DiagramCell>& cells) {
+  std::size_t w = 0;
+  for (std::size_t ci = 0; ci < cells.size(); ++ci)
+    if (!cells[ci].poly.faces.empty()) {
+      if (w != ci) cells[w] = std::move(cells[ci]);
+      ++w;
+    }
+  cells.resize(w);
+}
+
 MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
                        const PlaneTable& t, int threads, int max_passes,
-                       std::size_t min_merges) {
+                       std::size_t min_merges, std::size_t* dead) {
   MergeStats st;
-  while (st.passes < std::size_t(max_passes)) {
+  // The cells not checked yet: found once; after a pass they are the merged cells (all
+  // others are checked then).
+  std::vector<std::size_t> unchecked;
+  for (std::size_t ci = 0; ci < cells.size(); ++ci)
+    if (!cells[ci].merge_checked) unchecked.push_back(ci);
+  std::size_t removed = 0;  // dead cells made by this call
+  while (st.passes < std::size_t(max_passes) && !unchecked.empty()) {
     ++st.passes;
-    const std::vector<Pair> pairs = candidate_pairs(cells, box.bbox, threads);
+    const std::vector<Pair> pairs = candidate_pairs(cells, unchecked, box.bbox, threads);
     st.candidates += pairs.size();
     std::vector<char> ok(pairs.size(), 0);
     parallel_for(pairs.size(), threads, [&](std::size_t k) {
@@ -661,31 +671,40 @@ MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& 
       used[std::size_t(q.a)] = used[std::size_t(q.b)] = 1;
       chosen.push_back(q);
     }
-    for (auto& c : cells) c.merge_checked = true;
+    for (std::size_t ci : unchecked) cells[ci].merge_checked = true;
+    unchecked.clear();
     if (chosen.empty()) break;
-    std::vector<ConvexPolyhedron> merged(chosen.size());
+    // Each cell is in at most one chosen pair: a's polyhedron is replaced by the union and
+    // b's released on the pool (b's slot stays as a dead cell: no faces, checked).
     parallel_for(chosen.size(), threads, [&](std::size_t k) {
       const Pair& q = chosen[k];
-      merged[k] = merge_union(cells[std::size_t(q.a)].poly, q.fa, cells[std::size_t(q.b)].poly, q.fb, box, t);
+      ConvexPolyhedron u = merge_union(cells[std::size_t(q.a)].poly, q.fa, cells[std::size_t(q.b)].poly, q.fb, box, t);
+      cells[std::size_t(q.a)].poly = std::move(u);
+      cells[std::size_t(q.b)].poly = ConvexPolyhedron();
     });
-    std::vector<char> gone(cells.size(), 0);
-    for (std::size_t k = 0; k < chosen.size(); ++k) {
-      DiagramCell& a = cells[std::size_t(chosen[k].a)];
-      a.poly = std::move(merged[k]);
+    for (const Pair& q : chosen) {  // a ascending: the next pass's unchecked cells in order
+      DiagramCell& a = cells[std::size_t(q.a)];
+      DiagramCell& b = cells[std::size_t(q.b)];
       a.merge_checked = false;
       // Same owners; a label known on both parts stays known, else it is not known.
-      if (a.uniform != cells[std::size_t(chosen[k].b)].uniform) a.uniform = -1;
-      gone[std::size_t(chosen[k].b)] = 1;
+      if (a.uniform != b.uniform) a.uniform = -1;
+      b = DiagramCell();
+      b.merge_checked = true;
+      unchecked.push_back(std::size_t(q.a));
     }
-    std::size_t w = 0;
-    for (std::size_t ci = 0; ci < cells.size(); ++ci)
-      if (!gone[ci]) {
-        if (w != ci) cells[w] = std::move(cells[ci]);
-        ++w;
-      }
-    cells.resize(w);
+    removed += chosen.size();
     st.merges += chosen.size();
     if (chosen.size() < min_merges) break;  // the rest stays unchecked for a later call
+  }
+  // The merged cells are left unchecked for a later call when the passes stopped early.
+  if (dead) {
+    *dead += removed;
+    if (3 * *dead > cells.size()) {
+      remove_dead_cells(cells);
+      *dead = 0;
+    }
+  } else if (removed) {
+    remove_dead_cells(cells);
   }
   return st;
 }

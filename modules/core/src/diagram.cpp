@@ -188,6 +188,7 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   const std::size_t np = pieces.size();
   std::vector<Difference> diff_of(np);
   std::vector<int> diff_piece(np, -1);
+  std::uint64_t insertion_stamp = 0;  // per insertion, for the parallel owner lists below
   // The pieces of one owner (below) are inserted interleaved with those of the section's
   // other owners, so diff_of is refilled per piece: the differences of the section's
   // owners are kept here, keyed f * np + g, until the next section (interning is an exact
@@ -347,17 +348,34 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       }
     } else {
       std::vector<std::vector<std::pair<std::size_t, KnownInside>>> pre(nb);
+      // Per block, the owners of its passing cells whose difference is not interned yet, in
+      // the order the one-pass loop meets them (each once per block): interning them block
+      // after block interns the same planes in the same order as that loop, and the serial
+      // part no longer walks every passing cell (100 oblique sections: ~10% of the diagram).
+      std::vector<std::vector<int>> new_owners(nb);
+      ++insertion_stamp;
       parallel_for(nb, threads, [&](std::size_t b) {
         CGAL::Protect_FPU_rounding<true> guard;
+        thread_local std::vector<std::uint64_t> seen;  // owner -> stamp of the block that listed it
+        if (seen.size() < np) seen.resize(np, 0);
+        const std::uint64_t stamp = insertion_stamp * (nb + 1) + b + 1;
+        auto note = [&](int g) {
+          if (diff_piece[std::size_t(g)] == ip.index || seen[std::size_t(g)] == stamp) return;
+          seen[std::size_t(g)] = stamp;
+          new_owners[b].push_back(g);
+        };
         for (std::size_t ci = b * kBlock, e = std::min(d.cells.size(), (b + 1) * kBlock); ci < e; ++ci) {
           KnownInside in = 0;
-          if (omega_filter(d.cells[ci].poly.bbox, in)) pre[b].emplace_back(ci, in);
+          if (!omega_filter(d.cells[ci].poly.bbox, in)) continue;
+          pre[b].emplace_back(ci, in);
+          note(d.cells[ci].owner);
+          for (int g : d.cells[ci].co_owners) note(g);
         }
       });
       {
         CGAL::Protect_FPU_rounding<true> guard;  // (as in the one-pass loop)
-        for (const auto& blk : pre)
-          for (const auto& [ci, in] : blk) intern_owners(d.cells[ci]);
+        for (const auto& blk : new_owners)
+          for (int g : blk) difference(ip.index, g);
       }
       std::vector<std::size_t> starts(nb + 1, 0);
       for (std::size_t b = 0; b < nb; ++b) starts[b + 1] = starts[b] + pre[b].size();
@@ -380,26 +398,27 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     }
     if (candidates.empty()) return;
 
+    // Each candidate is a distinct cell and insert_into reads no other: its slot is updated
+    // on the pool (a join adds the owner, a replace moves the first part in, releasing the
+    // old polyhedron there); only the appended parts wait for the serial loop below.
     std::vector<Insertion> out(candidates.size());
     parallel_for(candidates.size(), threads, [&](std::size_t k) {
-      out[k] = insert_into(d.cells[candidates[k]], ip, diff_of, known[k], d.planes,
+      DiagramCell& c = d.cells[candidates[k]];
+      out[k] = insert_into(c, ip, diff_of, known[k], d.planes,
                            [&](const ConvexPolyhedron& p) { return uniform_piece_label(p, piece, images); });
+      if (out[k].kind == Insertion::join) add_owner(c, ip.index);
+      else if (out[k].kind == Insertion::replace) c = std::move(out[k].parts[0]);
     });
 
-    // In place: a changed cell's first part takes its slot, the others are appended (in
-    // candidate order: deterministic, independent of `threads`). No copy of the cells.
-    for (std::size_t k = 0; k < candidates.size(); ++k) {
-      DiagramCell& c = d.cells[candidates[k]];
-      if (out[k].kind == Insertion::join) {
-        // The geometry is unchanged, so a merge check against the old neighbours still
-        // holds; new cells of the same owners are unchecked and will be tried.
-        add_owner(c, ip.index);
-      } else if (out[k].kind == Insertion::replace) {
+    // A changed cell's first part took its slot (above); the others are appended in
+    // candidate order (deterministic, independent of `threads`). No copy of the cells. (A
+    // join leaves the geometry unchanged, so a merge check against the old neighbours still
+    // holds; new cells of the same owners are unchecked and will be tried.)
+    for (std::size_t k = 0; k < candidates.size(); ++k)
+      if (out[k].kind == Insertion::replace) {
         std::vector<DiagramCell>& parts = out[k].parts;
-        c = std::move(parts[0]);
         for (std::size_t j = 1; j < parts.size(); ++j) d.cells.push_back(std::move(parts[j]));
       }
-    }
   };
 
   // The insertion order (internal/insertion_order.h): the box faces after the first, then
@@ -425,6 +444,10 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   // Merging (internal/cell_merge.h) after every section's pieces, and whenever the count
   // has grown by half since the last merge, so the peak cell count drops too: same-owner
   // neighbours with a convex union become one cell (insertion splits cells, never joins).
+  // Cells merged away stay in `cells` as dead cells (no faces, an empty box: every filter
+  // above rejects them) until they are a third of it (merge_cells): moving the live cells
+  // down after every pass was a serial pass over all of them (100 oblique sections: ~1 s).
+  std::size_t dead = 0;
   std::size_t merged_count = d.cells.size();
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t pi = order[k];
@@ -432,15 +455,16 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
     insert_piece(pi);
     const bool last = k + 1 == order.size();
     const bool section_done = last || pieces[order[k + 1]].section != pieces[pi].section;
-    if (section_done || 2 * d.cells.size() > 3 * merged_count) {
+    if (section_done || 2 * (d.cells.size() - dead) > 3 * merged_count) {
       // Passes that merge less than 1% of the cells are left to the next call (each pass
       // scans every cell's faces); the last call runs to the end.
       const MergeStats ms = merge_cells(d.cells, box_poly, d.planes, threads, 16,
-                                        last ? 1 : std::max<std::size_t>(1, d.cells.size() / 100));
+                                        last ? 1 : std::max<std::size_t>(1, (d.cells.size() - dead) / 100), &dead);
       d.merges += ms.merges;
-      merged_count = d.cells.size();
+      merged_count = d.cells.size() - dead;
     }
   }
+  remove_dead_cells(d.cells);
   progress("diagram", 1.0);
   return d;
 }

@@ -48,11 +48,20 @@ struct MergeStats {
 /// in a fixed order, so the result depends on the cells and their order only (not on
 /// interval approximations, nor on `threads`). The order of the other cells is kept; a
 /// merged cell takes the place of the first of its two cells.
+/// The second cell of a merged pair becomes a *dead* cell (no faces, empty box, checked)
+/// in its slot; the dead cells are removed (remove_dead_cells) before returning, or, when
+/// `dead` is given, counted in *dead and removed only once they reach a third of `cells`
+/// (then *dead is reset): a caller that merges often (build_diagram) moves the cells once
+/// per growth of the holes instead of once per call. Every other stage and every function
+/// taking cells expects no dead cells (build_diagram removes them before returning).
 /// Cost per pass: O(C·F log) for the index (its per-cell keys, face entries and sweeps
 /// parallel on `threads`), the exact tests on candidates (parallel), one merge_union per
 /// merge (parallel).
 MergeStats merge_cells(std::vector<DiagramCell>& cells, const ConvexPolyhedron& box,
                        const PlaneTable& t, int threads, int max_passes = 16,
-                       std::size_t min_merges = 1);
+                       std::size_t min_merges = 1, std::size_t* dead = nullptr);
+
+/// Removes the dead cells (no faces: see merge_cells), keeping the order of the others.
+void remove_dead_cells(std::vector<DiagramCell>& cells);
 
 }  // namespace xsect::core::internal
