@@ -242,6 +242,25 @@ TEST(ReconstructScenes, SpherePhantomParallelStackIsValid) { phantom_case(eval::
 // cos/sin): rounding made slivers there, repaired on the doubles (docs/core.md, rounding).
 TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesAreValid) { phantom_case(eval::PlaneFamily::orthogonal, 3, 16); }
 TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval::PlaneFamily::oblique, 4, 12); }
+// Orthogonal planes with 9 or 13 segments per circle (found by a sweep of the CLI over plane
+// families and sizes, 2026-12-14): two circle polygons cross next to a third's vertex, so the
+// input has contour edges ~5e-15 mm long. The mesh was right, but the validator's coverage
+// walk took the mesh vertices at both ends of such an edge as starts and never followed the
+// mesh edge between them ("not covered (covered up to t = 0)"; meshing::walk_contour_edge,
+// tests/meshing/contour_walk_test.cpp).
+TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesWithContourEdgesShorterThanTheOutputPrecisionAreValid) {
+  for (int segments : {9, 13}) phantom_case(eval::PlaneFamily::orthogonal, 3, segments);
+}
+// Known failure (same sweep): with 10 or 14 segments the rounding leaves two (10) or one (14)
+// pairs of intersecting triangles where the three planes' contour vertices on their common
+// lines differ by ~1e-14 mm (10: "triangles intersect after rounding: between labels 15 and
+// 13 at (9.91792, -19.9179, 51.295) and between labels 13 and 12"; 14: labels 0|8 and 12|8
+// at (10 - 2.5e-14, -20, 72.4643)); no single repair edit lowers the local defect count
+// there. `xsect reconstruct` warns with the defects and `xsect validate` rejects the output
+// (docs/core.md, Known failures). Segments 8, 9 and 11-33 are valid.
+TEST(ReconstructScenes, DISABLED_SpherePhantomOrthogonalPlanesWith10And14SegmentsAreValid) {
+  for (int segments : {10, 14}) phantom_case(eval::PlaneFamily::orthogonal, 3, segments);
+}
 // Formerly: a non-simple exterior skeleton face (pieces), then contour edges covered only
 // part of the way (fixed by merging kept contour edges into maximal runs, conform).
 TEST(ReconstructScenes, SpherePhantomFanFramesAreValid) { phantom_case(eval::PlaneFamily::fan, 4, 12); }

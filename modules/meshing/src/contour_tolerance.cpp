@@ -53,13 +53,16 @@ ContourWalk walk_contour_edge(const Point3& P, const Point3& Q, double tol, std:
       // "Further along" at the output precision: distinct exact vertices on the contour
       // closer together than it (e.g. where two planes 1e-16 apart cross the contour) can
       // round to the same or swapped positions along the segment.
-      if (w == v || seen.count(w) || !param(w, tw) || tw < tv - tol) continue;
+      if (w == v || !param(w, tw) || tw < tv - tol) continue;
       // Any vertex at Q counts (within tol): exact vertices closer together than the output
-      // precision stay distinct mesh vertices, and `end` is just one of them.
+      // precision stay distinct mesh vertices, and `end` is just one of them. Tested before
+      // `seen`: on an edge shorter than tol the vertices at Q are starts too (they lie
+      // within tol of P), and the mesh edge from P's vertex to Q's covers it.
       if (w == end || norm(position(w) - Q) <= tol) {
         out.covered = true;
         return out;
       }
+      if (seen.count(w)) continue;
       seen.insert(w);
       out.reached = std::max(out.reached, tw);
       stack.push_back(w);

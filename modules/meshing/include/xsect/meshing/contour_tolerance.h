@@ -25,7 +25,8 @@ struct ContourWalk {
 /// The interpolation check's coverage walk for one contour edge P -> Q: from the vertices
 /// `starts` (at P), along mesh edges (`neighbours(v, out)` appends v's neighbours) to
 /// vertices within `tol` of the segment, never backwards by more than `tol`, until a vertex
-/// `end` or one within `tol` of Q. `position(v)` gives a vertex's coordinates. Shared by the
+/// `end` or one within `tol` of Q (also when it is one of `starts`: an edge shorter than
+/// `tol` is covered by a mesh edge between its ends). `position(v)` gives a vertex's coordinates. Shared by the
 /// validator (eval) and the rounding's repair (core), so both judge coverage identically.
 /// Cost: O(edges visited), each vertex once.
 ContourWalk walk_contour_edge(const Point3& P, const Point3& Q, double tol, std::vector<std::int32_t> starts,
