@@ -10,29 +10,15 @@
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
-#include <numeric>
 
 #include "internal.h"
+#include "xsect/common/union_find.h"
+#include "xsect/meshing/triangle_components.h"
 
 namespace xsect::fairing::detail {
 namespace {
 
 using K = CGAL::Epick;
-
-struct UnionFind {
-  std::vector<std::int32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  std::int32_t find(std::int32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  bool unite(std::int32_t a, std::int32_t b) {
-    a = find(a), b = find(b);
-    if (a == b) return false;
-    parent[std::max(a, b)] = std::min(a, b);
-    return true;
-  }
-};
 
 /// Sign of the yz-orientation of (q, a, b) for q perturbed to q + (0, e, e^2) (simulation of
 /// simplicity: the coefficients of 1, e and e^2 in turn; docs/fairing.md "Guard").
@@ -55,22 +41,10 @@ Nesting::Nesting(const meshing::InterfaceMesh& m) : triangles_(m.triangles) {
     std::vector<meshing::Tri> local;
     local.reserve(tris.size());
     for (std::int32_t t : tris) local.push_back(m.triangles[t]);
-    // Edge-connected components (as the validator's volume check takes them).
-    UnionFind cu(local.size());
-    const std::vector<EdgeUse> e = edge_uses(local);
-    for_each_edge(e, [&](std::size_t b, std::size_t en) {
-      for (std::size_t k = b + 1; k < en; ++k) cu.unite(e[b].tri, e[k].tri);
-    });
-    std::vector<std::int32_t> comp(local.size());
-    std::vector<std::int32_t> roots;
-    for (std::size_t i = 0; i < local.size(); ++i) {
-      comp[i] = cu.find(static_cast<std::int32_t>(i));
-      roots.push_back(comp[i]);
-    }
-    std::sort(roots.begin(), roots.end());
-    roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
-    for (auto& c : comp) c = static_cast<std::int32_t>(std::lower_bound(roots.begin(), roots.end(), c) - roots.begin());
-    const std::size_t nc = roots.size();
+    // Edge-connected components (as the validator and report.json take them).
+    const meshing::TriangleComponents cc = meshing::triangle_components(local);
+    const std::vector<std::int32_t>& comp = cc.of;
+    const std::size_t nc = cc.count;
     // (vertex, component) incidences.
     std::vector<std::pair<std::int32_t, std::int32_t>> vc;
     for (std::size_t i = 0; i < local.size(); ++i)

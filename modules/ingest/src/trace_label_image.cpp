@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <numeric>
 #include <unordered_map>
 
 #include "xsect/common/errors.h"
+#include "xsect/common/union_find.h"
 
 namespace xsect::ingest {
 namespace {
@@ -40,20 +40,6 @@ bool segments_meet(const P& a, const P& b, const P& c, const P& d) {
   return (o1 == 0 && on_segment(a, b, c)) || (o2 == 0 && on_segment(a, b, d)) ||
          (o3 == 0 && on_segment(c, d, a)) || (o4 == 0 && on_segment(c, d, b));
 }
-
-/// Union-find with path halving.
-struct Dsu {
-  std::vector<std::int32_t> p;
-  explicit Dsu(std::size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  std::int32_t find(std::int32_t x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  void unite(std::int32_t a, std::int32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) p[std::max(a, b)] = std::min(a, b);  // root = smallest index (raster order)
-  }
-};
 
 enum Dir { kN = 0, kE = 1, kS = 2, kW = 3 };
 constexpr int kDx[4] = {0, 1, 0, -1};
@@ -138,7 +124,7 @@ int bridge_pair(Kind k, int s) {
 /// Components of equal values: 4-neighbours plus bridged diagonals. Padded indices.
 std::vector<std::int32_t> components(const Graph& g, bool known_only, std::size_t* nbridges) {
   const int PW = g.W + 2, PH = g.H + 2;
-  Dsu d(std::size_t(PW) * PH);
+  UnionFind d(std::size_t(PW) * PH);
   auto same = [&](std::size_t a, std::size_t b) {
     return known_only ? (g.val[a] != kUnknown && g.val[b] != kUnknown) : g.val[a] == g.val[b];
   };
@@ -161,7 +147,7 @@ std::vector<std::int32_t> components(const Graph& g, bool known_only, std::size_
       }
     }
   if (nbridges) *nbridges = nb;
-  std::vector<std::int32_t> comp(d.p.size());
+  std::vector<std::int32_t> comp(d.size());
   for (std::size_t i = 0; i < comp.size(); ++i) comp[i] = d.find(std::int32_t(i));
   return comp;
 }
