@@ -114,6 +114,72 @@ TEST(ValidateInterfaceMesh, RejectsAnInvertedSeparateComponentButNotACavity) {
   EXPECT_TRUE(has_check(r, "volume")) << dump(r);
 }
 
+bool has_issue(const ValidationResult& r, const std::string& check, const std::string& where,
+               const std::string& text) {
+  for (const auto& i : r.issues)
+    if (i.check == check && i.where == where && i.message.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(ValidateInterfaceMesh, RejectsAComponentNestedInsideAnotherOfTheSameLabel) {
+  Builder b;  // two positive boxes of label 1, one inside the other: [1,2]^3 covered twice
+  b.box({0, 0, 0}, {3, 3, 3}, 1, 0);
+  b.box({1, 1, 1}, {2, 2, 2}, 1, 0);
+  const ValidationResult r = validate_interface_mesh(b.m);
+  EXPECT_TRUE(has_issue(r, "volume", "label 1", "component 1 (1.000000 mm^3) lies inside another part of the label"))
+      << dump(r);
+  EXPECT_TRUE(has_issue(r, "volume", "label 1", "covered 2 times")) << dump(r);
+  EXPECT_FALSE(has_check(r, "self_intersection")) << dump(r);  // no triangles meet
+  const ValidationResult alone = validate_label_surface(meshing::extract_label_surface(b.m, 1));
+  EXPECT_TRUE(has_issue(alone, "volume", "label 1", "component 1 (1.000000 mm^3) lies inside")) << dump(alone);
+}
+
+TEST(ValidateInterfaceMesh, AcceptsASolidWithACavityAndAnIslandInTheCavity) {
+  Builder b;  // label 1: box [0,5]^3, air cavity [1,4]^3, and inside it a label-1 island [2,3]^3
+  b.box({0, 0, 0}, {5, 5, 5}, 1, 0);
+  b.box({1, 1, 1}, {4, 4, 4}, 0, 1);
+  const ValidationResult cavity = validate_interface_mesh(b.m);
+  EXPECT_TRUE(cavity.ok()) << dump(cavity);
+  b.box({2, 2, 2}, {3, 3, 3}, 1, 0);
+  const ValidationResult island = validate_interface_mesh(b.m);
+  EXPECT_TRUE(island.ok()) << dump(island);
+  const ValidationResult alone = validate_label_surface(meshing::extract_label_surface(b.m, 1));
+  EXPECT_TRUE(alone.ok()) << dump(alone);
+  b.box({2.25, 2.25, 2.25}, {2.75, 2.75, 2.75}, 1, 0);  // a fourth level inside the island: twice
+  const ValidationResult twice = validate_interface_mesh(b.m);
+  EXPECT_TRUE(has_issue(twice, "volume", "label 1", "component 3 (0.125000 mm^3) lies inside")) << dump(twice);
+}
+
+TEST(ValidateInterfaceMesh, RejectsACavityWallInsideNoSolidWithAClearMessage) {
+  Builder b;  // a box of label 1 and, apart from it, an inverted one (a cavity in nothing)
+  b.box({0, 0, 0}, {3, 3, 3}, 1, 0);
+  b.box({5, 5, 5}, {6, 6, 6}, 0, 1);
+  const ValidationResult r = validate_interface_mesh(b.m);
+  EXPECT_TRUE(has_issue(r, "volume", "label 1",
+                        "component 1 has negative volume (-1.000000 mm^3) and is not a cavity inside another component"))
+      << dump(r);
+  const ValidationResult alone = validate_label_surface(meshing::extract_label_surface(b.m, 1));
+  EXPECT_TRUE(has_issue(alone, "volume", "label 1", "component 1 has negative volume")) << dump(alone);
+}
+
+TEST(ValidateInterfaceMesh, RejectsALabelFloatingInsideAnotherWhoseSidesSayBackground) {
+  Builder good;  // label 1 in a cavity of label 2: the island's faces say 1|2... here 1|0 in air
+  good.box({0, 0, 0}, {5, 5, 5}, 2, 0);
+  good.box({1, 1, 1}, {4, 4, 4}, 0, 2);
+  good.box({2, 2, 2}, {3, 3, 3}, 1, 0);
+  const ValidationResult ok = validate_interface_mesh(good.m);
+  EXPECT_TRUE(ok.ok()) << dump(ok);
+  Builder bad;  // no cavity: the label-1 box floats inside label 2, its faces claiming 0 outside
+  bad.box({0, 0, 0}, {5, 5, 5}, 2, 0);
+  bad.box({2, 2, 2}, {3, 3, 3}, 1, 0);
+  const ValidationResult r = validate_interface_mesh(bad.m);
+  EXPECT_TRUE(has_check(r, "overlap")) << dump(r);
+  EXPECT_TRUE(has_issue(r, "overlap", "triangle 12 (labels 1|0)", "lies inside label 2 (winding number 1")) << dump(r);
+  // Each label alone is a valid surface: only the interface mesh knows they overlap.
+  EXPECT_TRUE(validate_label_surface(meshing::extract_label_surface(bad.m, 1)).ok());
+  EXPECT_TRUE(validate_label_surface(meshing::extract_label_surface(bad.m, 2)).ok());
+}
+
 TEST(ValidateInterfaceMesh, RejectsTwoInterpenetratingLabelsAsOverlap) {
   Builder b;
   b.box({0, 0, 0}, {2, 2, 2}, 1, 0);

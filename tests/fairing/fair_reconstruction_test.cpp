@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -18,6 +17,7 @@
 #include "xsect/eval/sphere_phantom.h"
 #include "xsect/eval/validate_output.h"
 #include "xsect/fairing/fair.h"
+#include "xsect/meshing/triangle_components.h"
 #include "xsect/ingest/label_image_io.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
@@ -74,30 +74,19 @@ Score score_of(const eval::Evaluation& e) {
 /// Per label (labels_in) and edge-connected component of its surface, the sign of the
 /// component's volume (doubles: the tests' components are far from flat), as a sorted list
 /// of (label, sign). Fairing must keep it: a cavity (negative) that turned positive was turned
-/// inside out, which `xsect validate` does not see (it tests negative components only).
+/// inside out (`xsect validate` sees that too since its winding rule, docs/output.md; this
+/// also catches a flip the rule would accept, e.g. of an island and its cavity together).
 std::vector<std::pair<int, int>> component_volume_signs(const meshing::InterfaceMesh& m) {
   std::vector<std::pair<int, int>> out;
   for (const meshing::Label l : meshing::labels_in(m)) {
     const meshing::LabelSurface s = meshing::extract_label_surface(m, l);
-    std::vector<std::size_t> parent(s.triangles.size());
-    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
-    auto find = [&](std::size_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> first;  // undirected edge -> a triangle
-    for (std::size_t t = 0; t < s.triangles.size(); ++t)
-      for (int k = 0; k < 3; ++k) {
-        const std::int32_t a = s.triangles[t][k], b = s.triangles[t][(k + 1) % 3];
-        const auto [it, fresh] = first.try_emplace({std::min(a, b), std::max(a, b)}, t);
-        if (!fresh) parent[find(t)] = find(it->second);
-      }
-    std::map<std::size_t, double> vol;
+    const meshing::TriangleComponents c = meshing::triangle_components(s.triangles);
+    std::vector<double> vol(c.count, 0.0);
     for (std::size_t t = 0; t < s.triangles.size(); ++t) {
       const auto& q = s.triangles[t];
-      vol[find(t)] += dot(s.vertices[q[0]], cross(s.vertices[q[1]], s.vertices[q[2]]));
+      vol[std::size_t(c.of[t])] += dot(s.vertices[q[0]], cross(s.vertices[q[1]], s.vertices[q[2]]));
     }
-    for (const auto& [c, v] : vol) out.emplace_back(l, v > 0 ? 1 : v < 0 ? -1 : 0);
+    for (const double v : vol) out.emplace_back(l, v > 0 ? 1 : v < 0 ? -1 : 0);
   }
   std::sort(out.begin(), out.end());
   return out;

@@ -1,11 +1,12 @@
 #pragma once
 /// Private to xsect::eval: the pieces of output validation, one file each.
-///  - validate_topology.cpp: closed / oriented edge counts and edge-connected components
-///    (combinatorial, on vertex indices; no geometry).
+///  - validate_topology.cpp: closed / oriented edge counts (combinatorial, on vertex
+///    indices; no geometry).
 ///  - validate_interpolation.cpp: input contour edges covered by mesh edges (doubles with
 ///    the documented tolerance, docs/output.md).
 ///  - validate_output.cpp: exact geometry (CGAL Epeck): degenerate triangles, intersecting
-///    triangle pairs, volume signs; and the public entry points.
+///    triangle pairs, volume sign, the winding rule (nesting within a label, overlap between
+///    labels; meshing::winding_in_front); and the public entry points.
 #include <string>
 #include <vector>
 
@@ -42,11 +43,6 @@ class IssueSink {
 /// O(T log T).
 bool check_closed_oriented(const meshing::LabelSurface& s, const std::string& where,
                            IssueSink& sink);
-
-/// Edge-connected component id per triangle (triangles sharing an undirected edge are
-/// connected, also at non-manifold edges); returns the number of components.
-std::size_t triangle_components(const std::vector<meshing::Tri>& tris,
-                                std::vector<std::size_t>& comp);
 
 /// Every input contour edge between two different labels inside its section's known
 /// region is covered by mesh edges (DESIGN.md §1 (1)). O(E·deg) after an O(V) hash.

@@ -16,6 +16,8 @@
 #include "xsect/common/errors.h"
 #include "xsect/io/mesh_io.h"
 #include "xsect/meshing/soup_defects.h"
+#include "xsect/meshing/triangle_components.h"
+#include "xsect/meshing/winding.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
@@ -30,63 +32,104 @@ using meshing::LabelSurface;
 using meshing::Tri;
 using detail::IssueSink;
 
-/// Generalised winding number of q w.r.t. the triangles of `s` in component != skip.
-double winding_number(const LabelSurface& s, const std::vector<std::size_t>& comp, std::size_t skip,
-                      const Point3& q) {
-  double total = 0;
-  for (std::size_t i = 0; i < s.triangles.size(); ++i) {
-    if (comp[i] == skip) continue;
-    const Point3 a = s.vertices[s.triangles[i][0]] - q, b = s.vertices[s.triangles[i][1]] - q,
-                 c = s.vertices[s.triangles[i][2]] - q;
-    const double la = norm(a), lb = norm(b), lc = norm(c);
-    const double num = dot(a, cross(b, c));
-    const double den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-    total += 2 * std::atan2(num, den);
-  }
-  return total / (4 * M_PI);
-}
-
-/// Volume check of a closed, oriented surface: the total enclosed volume is positive, and
-/// every component of negative volume is a cavity wall inside another component (generalised
-/// winding number of a point on it, in doubles, >= 1/2). Zero-volume (flat) components are
-/// left to the degenerate and intersection checks.
-void check_volume(const LabelSurface& s, const std::string& where, IssueSink& sink) {
-  std::vector<std::size_t> comp;
-  const std::size_t nc = detail::triangle_components(s.triangles, comp);
-  std::vector<K::FT> vol6(nc, K::FT(0));
+/// Total volume of a closed, oriented surface: positive (exact). Returns whether it is.
+bool check_total_volume(const LabelSurface& s, const std::string& where, IssueSink& sink) {
   K::FT total(0);
   auto vec = [&](std::int32_t i) {
     const Point3& p = s.vertices[std::size_t(i)];
     return K::Vector_3(p.x, p.y, p.z);
   };
-  for (std::size_t i = 0; i < s.triangles.size(); ++i) {
-    const Tri& t = s.triangles[i];
-    const K::FT v = CGAL::determinant(vec(t[0]), vec(t[1]), vec(t[2]));
-    vol6[comp[i]] += v;
-    total += v;
-  }
-  if (CGAL::sign(total) != CGAL::POSITIVE) {
-    sink.add("volume", where, where,
-             std::string("enclosed volume is ") + (CGAL::sign(total) == CGAL::ZERO ? "zero" : "negative") +
-                 " (" + std::to_string(CGAL::to_double(total) / 6) + " mm^3): surface inverted or empty");
-    return;
-  }
-  for (std::size_t c = 0; c < nc; ++c) {
-    if (CGAL::sign(vol6[c]) != CGAL::NEGATIVE) continue;  // zero: flat, see degenerate / intersections
-    std::size_t t = 0;
-    while (comp[t] != c) ++t;
-    const Tri& tri = s.triangles[t];
-    const Point3 q = (1.0 / 3.0) * (s.vertices[tri[0]] + s.vertices[tri[1]] + s.vertices[tri[2]]);
-    if (winding_number(s, comp, c, q) < 0.5)
-      sink.add("volume", where, where,
-               "component " + std::to_string(c) + " has negative volume (" +
-                   std::to_string(CGAL::to_double(vol6[c]) / 6) +
-                   " mm^3) and is not a cavity inside another component (inverted)");
-  }
+  for (const Tri& t : s.triangles) total += CGAL::determinant(vec(t[0]), vec(t[1]), vec(t[2]));
+  if (CGAL::sign(total) == CGAL::POSITIVE) return true;
+  sink.add("volume", where, where,
+           std::string("enclosed volume is ") + (CGAL::sign(total) == CGAL::ZERO ? "zero" : "negative") + " (" +
+               std::to_string(CGAL::to_double(total) / 6) + " mm^3): surface inverted or empty");
+  return false;
 }
 
 std::string labels_of(const InterfaceMesh& m, std::size_t t) {
   return std::to_string(m.label_back[t]) + "|" + std::to_string(m.label_front[t]);
+}
+
+/// The winding rule (docs/output.md "Volume and overlap"): just in front of every triangle t,
+/// the winding number of the surface of every label M in `labels` is 1 for M = label_front[t]
+/// and 0 for every other M. (Behind t it follows: crossing t changes only the windings of
+/// label_back[t] and label_front[t], by one each.) Within one label this is "0 or 1 everywhere
+/// off the surface, 1 behind and 0 in front of each of its triangles": a component of
+/// positive volume inside another one (covered twice) and a cavity wall inside no solid both
+/// break it; between labels, a part of one label inside another without their triangles
+/// intersecting. The winding numbers are constant on the side of a sheet (triangles joined
+/// across edges of exactly two triangles: the front sides of the two are one region near the
+/// edge), so one sample triangle per sheet of the whole mesh decides all its triangles; the
+/// count is exact (meshing::winding_in_front).
+/// \pre no degenerate or intersecting triangles (then no sample point lies on another
+/// triangle); every label in `labels` has a closed, oriented surface.
+/// `where`: the issues' place for a label surface checked alone (default "label <id>").
+void check_winding(const InterfaceMesh& m, const std::vector<Label>& labels, IssueSink& sink,
+                   const std::string& where_alone = {}) {
+  const meshing::TriangleComponents sheets =
+      meshing::triangle_components(m.triangles, [](const meshing::EdgeTriangles& e) { return e.size() == 2; });
+  std::vector<std::size_t> sample(sheets.count, m.triangles.size());
+  for (std::size_t t = m.triangles.size(); t-- > 0;) sample[std::size_t(sheets.of[t])] = t;
+  for (Label l : labels) {
+    const LabelSurface s = meshing::extract_label_surface(m, l);
+    std::vector<std::int32_t> local(m.triangles.size(), -1);  // index in s (same order)
+    for (std::size_t t = 0, k = 0; t < m.triangles.size(); ++t)
+      if ((m.label_back[t] == l) != (m.label_front[t] == l)) local[t] = static_cast<std::int32_t>(k++);
+    std::vector<meshing::WindingQuery> q;
+    q.reserve(sample.size());
+    for (std::size_t t : sample) {
+      const Tri& tri = m.triangles[t];
+      q.push_back({m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]], local[t]});
+    }
+    const std::vector<std::int64_t> w = meshing::winding_in_front(s.vertices, s.triangles, q);
+    const std::string where = where_alone.empty() ? "label " + std::to_string(l) : where_alone;
+    meshing::TriangleComponents comps;  // of s, for the messages
+    std::vector<double> vol;
+    for (std::size_t j = 0; j < sample.size(); ++j) {
+      const std::size_t t = sample[j];
+      const std::int64_t expected = m.label_front[t] == l ? 1 : 0;
+      if (w[j] == expected) continue;
+      const std::string tri = "triangle " + std::to_string(t) + " (labels " + labels_of(m, t) + ")";
+      if (w[j] == meshing::kWindingUndecided) {  // excluded by the precondition
+        sink.add("volume", where, where, "winding number at " + tri + " undecided (its centroid is on the surface)");
+        continue;
+      }
+      if (local[t] < 0) {
+        sink.add("overlap", "mesh", tri,
+                 "lies inside label " + std::to_string(l) + " (winding number " + std::to_string(w[j]) +
+                     " of its surface there, not 0) without intersecting it: the labels overlap");
+        continue;
+      }
+      if (comps.of.empty()) {
+        comps = meshing::triangle_components(s.triangles);
+        vol.assign(comps.count, 0.0);
+        for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+          const Tri& u = s.triangles[i];
+          vol[std::size_t(comps.of[i])] += dot(s.vertices[u[0]], cross(s.vertices[u[1]], s.vertices[u[2]])) / 6;
+        }
+      }
+      // Windings on the two sides of t as a triangle of l's surface (normal out of l).
+      const std::int64_t out = m.label_back[t] == l ? w[j] : w[j] - 1, in = out + 1;
+      const std::size_t c = std::size_t(comps.of[std::size_t(local[t])]);
+      const std::string comp = "component " + std::to_string(c);
+      const std::string v = std::to_string(vol[c]) + " mm^3";
+      if (out >= 1)
+        sink.add("volume", where, where,
+                 comp + " (" + v + ") lies inside another part of the label: the label's winding number is " +
+                     std::to_string(in) + " behind its " + tri + ", a region covered " + std::to_string(in) +
+                     " times");
+      else if (out == -1 && vol[c] < 0)
+        sink.add("volume", where, where,
+                 comp + " has negative volume (" + v +
+                     ") and is not a cavity inside another component (inverted): the label's winding number is -1 "
+                     "in front of its " + tri);
+      else
+        sink.add("volume", where, where,
+                 comp + " (" + v + "): the label's winding number is " + std::to_string(out) + " in front of its " +
+                     tri + " and " + std::to_string(in) + " behind it, not 0 and 1 (inverted)");
+    }
+  }
 }
 
 void check_surface(const LabelSurface& s, const std::string& where, IssueSink& sink) {
@@ -98,7 +141,18 @@ void check_surface(const LabelSurface& s, const std::string& where, IssueSink& s
   for (const auto& [i, j] : d.intersecting)
     sink.add("self_intersection", where, where,
              "triangles " + std::to_string(i) + " and " + std::to_string(j) + " intersect");
-  if (closed) check_volume(s, where, sink);
+  if (!closed || !check_total_volume(s, where, sink)) return;
+  // The winding rule needs a sample point on no other triangle: skipped when the surface has
+  // degenerate or intersecting triangles (already reported).
+  if (!d.intersecting.empty() || std::find(d.degenerate.begin(), d.degenerate.end(), 1) != d.degenerate.end())
+    return;
+  InterfaceMesh alone;  // the surface as an interface mesh: its label behind, 0 in front
+  const Label l = s.label != 0 ? s.label : 1;
+  alone.vertices = s.vertices;
+  alone.triangles = s.triangles;
+  alone.label_back.assign(s.triangles.size(), l);
+  alone.label_front.assign(s.triangles.size(), 0);
+  check_winding(alone, {l}, sink, where);
 }
 
 }  // namespace
@@ -162,12 +216,18 @@ ValidationResult validate_interface_mesh(const InterfaceMesh& m, const sections:
       sink.add("overlap", "mesh", tris, "intersect other than in a shared vertex or edge");
   }
 
-  // Per label: closed, oriented, volume (intersections were covered above).
+  // Per label: closed, oriented, total volume (intersections were covered above); then the
+  // winding rule on the labels that pass, unless some triangles are degenerate or intersect
+  // (already reported; a sample point could lie on another triangle).
+  std::vector<Label> closed;
   for (Label l : meshing::labels_in(m)) {
     const LabelSurface s = meshing::extract_label_surface(m, l);
     const std::string where = "label " + std::to_string(l);
-    if (detail::check_closed_oriented(s, where, sink)) check_volume(s, where, sink);
+    if (detail::check_closed_oriented(s, where, sink) && check_total_volume(s, where, sink)) closed.push_back(l);
   }
+  if (defects.intersecting.empty() &&
+      std::find(defects.degenerate.begin(), defects.degenerate.end(), 1) == defects.degenerate.end())
+    check_winding(m, closed, sink);
   if (secs) detail::check_interpolation(m, *secs, sink);
   sink.flush();
   return r;

@@ -1,6 +1,5 @@
-// xsect::eval combinatorial checks: closed, oriented, components; the issue sink.
+// xsect::eval combinatorial checks: closed, oriented; the issue sink.
 #include <algorithm>
-#include <numeric>
 #include <unordered_map>
 
 #include "validate_internal.h"
@@ -57,32 +56,6 @@ bool check_closed_oriented(const meshing::LabelSurface& s, const std::string& wh
     }
   }
   return closed && oriented;
-}
-
-std::size_t triangle_components(const std::vector<meshing::Tri>& tris,
-                                std::vector<std::size_t>& comp) {
-  std::vector<std::size_t> parent(tris.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](std::size_t i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
-  std::unordered_map<std::uint64_t, std::size_t> first;
-  first.reserve(3 * tris.size());
-  for (std::size_t i = 0; i < tris.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = static_cast<std::uint32_t>(tris[i][k]), b = static_cast<std::uint32_t>(tris[i][(k + 1) % 3]);
-      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-      auto [it, inserted] = first.emplace(key, i);
-      if (!inserted) parent[find(i)] = find(it->second);
-    }
-  comp.assign(tris.size(), 0);
-  std::unordered_map<std::size_t, std::size_t> ids;
-  for (std::size_t i = 0; i < tris.size(); ++i) {
-    auto [it, inserted] = ids.emplace(find(i), ids.size());
-    comp[i] = it->second;
-  }
-  return ids.size();
 }
 
 }  // namespace xsect::eval::detail
