@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "io/test_meshes.h"
 
 using namespace xsect;
@@ -132,6 +134,26 @@ TEST(ValidateInterfaceMesh, RejectsAComponentNestedInsideAnotherOfTheSameLabel) 
   EXPECT_FALSE(has_check(r, "self_intersection")) << dump(r);  // no triangles meet
   const ValidationResult alone = validate_label_surface(meshing::extract_label_surface(b.m, 1));
   EXPECT_TRUE(has_issue(alone, "volume", "label 1", "component 1 (1.000000 mm^3) lies inside")) << dump(alone);
+}
+
+TEST(ValidateInterfaceMesh, RejectsAPartNestedInsideItsOwnComponentAcrossASharedEdge) {
+  // One edge-connected component covering a region twice: box [0,2]^3 of label 1 and, inside
+  // it, a label-1 tetrahedron on the box's edge x = y = 0 (4 triangles on that edge). No
+  // other component exists to be inside of: a per-component test cannot see it.
+  Builder b;
+  b.box({0, 0, 0}, {2, 2, 2}, 1, 0);
+  const std::array<Point3, 4> v = {Point3{0, 0, 0}, Point3{0, 0, 2}, Point3{1, 0.5, 1}, Point3{0.5, 1, 1}};
+  for (int k = 0; k < 4; ++k) {  // face opposite v[k], oriented out (v[k] behind it)
+    Point3 p = v[(k + 1) % 4], q = v[(k + 2) % 4], r = v[(k + 3) % 4];
+    if (dot(cross(q - p, r - p), v[k] - p) > 0) std::swap(q, r);
+    b.tri(p, q, r, 1, 0);
+  }
+  const ValidationResult r = validate_interface_mesh(b.m);
+  EXPECT_TRUE(has_issue(r, "volume", "label 1", "component 0 (8.250000 mm^3) lies inside another part of the label"))
+      << dump(r);
+  EXPECT_FALSE(has_check(r, "self_intersection")) << dump(r);
+  EXPECT_FALSE(has_check(r, "closed") || has_check(r, "oriented")) << dump(r);
+  EXPECT_FALSE(validate_label_surface(meshing::extract_label_surface(b.m, 1)).ok());
 }
 
 TEST(ValidateInterfaceMesh, AcceptsASolidWithACavityAndAnIslandInTheCavity) {
