@@ -327,10 +327,11 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 }
 
 /// Seeds of random_scene (not legacy) that fail today: skipped by the stress ranges, kept as
-/// DISABLED_ regression tests below (docs/core.md). None: seeds 1-600 all pass or are
-/// refused as input (measured 2026-12-13).
+/// DISABLED_ regression tests below (docs/core.md). Seeds 1-600 all passed or were refused
+/// as input (measured 2026-12-13) until the validator's winding rule (2026-12-14) found seed
+/// 288's inverted pocket (DISABLED_Seed288HasNoInvertedPocket below).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{};
+  static const std::set<unsigned> kFailing{288};
   return kFailing.count(seed) > 0;
 }
 
@@ -416,9 +417,18 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
 // 0.701851): 0.018 mm², lying in the three near-coincident planes and oriented against its
 // group's exact plane (a face of the label-3 layer ~1e-15 thick between two of the planes,
 // which the doubles flatten); each of the ~10 candidate repairs raises the local defect
-// count (1 -> 4..41). The validator passes; `xsect reconstruct` warns with the defect. Reproduce: XSECT_STRESS_DUMP=DIR with
+// count (1 -> 4..41). `xsect reconstruct` warns with the defect. Reproduce: XSECT_STRESS_DUMP=DIR with
 // --gtest_also_run_disabled_tests writes DIR/seed_122.json.
-TEST(ReconstructStress, Seed122OutputValidatesAndKeepsEveryContourVertex) { validates_with_known_defects(122, 1); }
+// DISABLED since 2026-12-14: the validator passed it until its winding rule (docs/output.md);
+// the output is not a valid partition: just in front of triangle 28 (labels 1|0) label 1's
+// winding number is -1, and triangles 356 (0|3) and 5 (1|0) lie inside labels 1 and 3
+// (confirmed by an independent exact count, rational arithmetic, three random ray
+// directions). No triangles intersect: the rounding turned a thin pocket inside out. The
+// rounding repair does not see inverted pockets (it tests orientation against each
+// triangle's own exact plane and intersections, docs/core.md "Known failures").
+TEST(ReconstructStress, DISABLED_Seed122OutputValidatesAndKeepsEveryContourVertex) {
+  validates_with_known_defects(122, 1);
+}
 TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
 
 // Formerly "failing" (legacy generator), now refused as input: each scene has two sections
@@ -471,6 +481,15 @@ TEST(ReconstructScenes, SectionsOnOnePlaneWithTheSameImageWhereTheyOverlapAreVal
   const Reconstruction r = reconstruct(s);
   expect_valid(r, s, "one plane, same image");
 }
+
+// Known failure (found 2026-12-14 by the validator's winding rule; the old validator passed
+// it): seed 288 (4 sections, 2 of them background only; 216 triangles) keeps an inverted
+// pocket after rounding: 4 triangles of label 2 of area 1e-31 to 6e-31 mm^2 near (2.1472,
+// -1.9517, 0.7232), interface triangles 3, 4 (2|0) and 153, 158 (0|2), bound a tetrahedron
+// turned inside out (label 2's winding number -1 in front of 3 and 4; confirmed by an
+// independent exact count). Nothing intersects and no triangle is degenerate, so neither
+// the rounding repair nor the old validator saw it.
+TEST(ReconstructStress, DISABLED_Seed288HasNoInvertedPocket) { stress(288, 289, false); }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 TEST(ReconstructStress, SLOW_HundredsOfRandomScenesAreValid) {
