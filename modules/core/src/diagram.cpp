@@ -404,20 +404,18 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
 
   // The insertion order (internal/insertion_order.h): the box faces after the first, then
   // each section's pieces in index order, the sections in `section_order`.
-  if (section_order.empty()) section_order = section_insertion_order(pieces, images);
+  PiecesBySection by_section = pieces_by_section(pieces);
+  if (section_order.empty()) section_order = section_insertion_order(pieces, by_section, images);
   std::vector<std::size_t> order;
   order.reserve(np);
   {
-    std::map<int, std::vector<std::size_t>> by_section;
     for (std::size_t pi = 1; pi < np; ++pi)
-      if (pieces[pi].section < 0)
-        order.push_back(pi);
-      else
-        by_section[pieces[pi].section].push_back(pi);
+      if (pieces[pi].section < 0) order.push_back(pi);
     for (int s : section_order) {
       const auto it = by_section.find(s);
       XSECT_CHECK(it != by_section.end(), "section order: section " + std::to_string(s) + " has no pieces or is listed twice");
-      order.insert(order.end(), it->second.begin(), it->second.end());
+      for (std::size_t pi : it->second)
+        if (pi != 0) order.push_back(pi);  // piece 0 (a box face in production) is the start cell
       by_section.erase(it);
     }
     XSECT_CHECK(by_section.empty(), "section order: " + std::to_string(by_section.size()) + " sections not listed");

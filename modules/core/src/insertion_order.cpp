@@ -27,11 +27,15 @@ double mean_plane_distance(const SectionSample& from, const SectionSample& to) {
 
 }  // namespace
 
-std::vector<int> section_insertion_order(const std::vector<Piece>& pieces,
-                                         const std::vector<ExtendedImage>& images) {
-  std::map<int, std::vector<std::size_t>> by_section;  // ascending section index
+PiecesBySection pieces_by_section(const std::vector<Piece>& pieces) {
+  PiecesBySection by_section;
   for (std::size_t i = 0; i < pieces.size(); ++i)
     if (pieces[i].section >= 0) by_section[pieces[i].section].push_back(i);
+  return by_section;
+}
+
+std::vector<int> section_insertion_order(const std::vector<Piece>& pieces, const PiecesBySection& by_section,
+                                         const std::vector<ExtendedImage>& images) {
   std::vector<int> seq;
   for (const auto& [s, ids] : by_section) seq.push_back(s);
   for (int s : seq)

@@ -3,6 +3,8 @@
 // (docs/core-performance.md, "Insertion order"). Any order gives the same diagram as a
 // point set (build_diagram breaks exact ties by piece index, not by insertion order); the
 // order only changes how much work the incremental construction does.
+#include <cstddef>
+#include <map>
 #include <vector>
 
 #include "internal/pieces.h"
@@ -24,7 +26,17 @@ namespace xsect::core::internal {
 /// is the bisection of the sweep; on crossing planes it is close to any other order.
 /// Without an image for every section (hand-made pieces in tests) the input order is kept.
 /// Cost: O(S log S) distances of O(64) each for S sections.
-std::vector<int> section_insertion_order(const std::vector<Piece>& pieces,
+/// The pieces of every section (index >= 0), in ascending piece index, by ascending section
+/// index; box faces (negative index) are left out. Computed once by build_diagram for both
+/// the order and its insertion loop. O(P log S).
+using PiecesBySection = std::map<int, std::vector<std::size_t>>;
+PiecesBySection pieces_by_section(const std::vector<Piece>& pieces);
+
+std::vector<int> section_insertion_order(const std::vector<Piece>& pieces, const PiecesBySection& by_section,
                                          const std::vector<ExtendedImage>& images);
+inline std::vector<int> section_insertion_order(const std::vector<Piece>& pieces,
+                                                const std::vector<ExtendedImage>& images) {
+  return section_insertion_order(pieces, pieces_by_section(pieces), images);
+}
 
 }  // namespace xsect::core::internal
