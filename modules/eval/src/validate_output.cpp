@@ -76,13 +76,30 @@ void check_winding(const InterfaceMesh& m, const std::vector<Label>& labels, Iss
     std::vector<std::int32_t> local(m.triangles.size(), -1);  // index in s (same order)
     for (std::size_t t = 0, k = 0; t < m.triangles.size(); ++t)
       if ((m.label_back[t] == l) != (m.label_front[t] == l)) local[t] = static_cast<std::int32_t>(k++);
-    std::vector<meshing::WindingQuery> q;
-    q.reserve(sample.size());
-    for (std::size_t t : sample) {
-      const Tri& tri = m.triangles[t];
-      q.push_back({m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]], local[t]});
+    // Samples whose triangle lies apart from l's bounding box are outside l's closed
+    // surface (winding 0, and they do not border l): not queried.
+    Point3 lo = s.vertices.empty() ? Point3{} : s.vertices[0], hi = lo;
+    for (const Point3& p : s.vertices) {
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
-    const std::vector<std::int64_t> w = meshing::winding_in_front(s.vertices, s.triangles, q);
+    auto apart = [&](const Tri& tri) {
+      const Point3 &a = m.vertices[tri[0]], &b = m.vertices[tri[1]], &c = m.vertices[tri[2]];
+      return std::max({a.x, b.x, c.x}) < lo.x || std::min({a.x, b.x, c.x}) > hi.x ||
+             std::max({a.y, b.y, c.y}) < lo.y || std::min({a.y, b.y, c.y}) > hi.y ||
+             std::max({a.z, b.z, c.z}) < lo.z || std::min({a.z, b.z, c.z}) > hi.z;
+    };
+    std::vector<meshing::WindingQuery> q;
+    std::vector<std::size_t> asked;  // index into sample per query
+    for (std::size_t j = 0; j < sample.size(); ++j) {
+      const Tri& tri = m.triangles[sample[j]];
+      if (local[sample[j]] < 0 && apart(tri)) continue;
+      q.push_back({m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]], local[sample[j]]});
+      asked.push_back(j);
+    }
+    const std::vector<std::int64_t> wq = meshing::winding_in_front(s.vertices, s.triangles, q);
+    std::vector<std::int64_t> w(sample.size(), 0);
+    for (std::size_t k = 0; k < asked.size(); ++k) w[asked[k]] = wq[k];
     const std::string where = where_alone.empty() ? "label " + std::to_string(l) : where_alone;
     meshing::TriangleComponents comps;  // of s, for the messages
     std::vector<double> vol;

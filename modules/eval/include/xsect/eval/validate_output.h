@@ -1,9 +1,12 @@
 #pragma once
 /// xsect::eval validation of reconstructions (DESIGN.md §5), the checks behind
 /// `xsect validate`. Exact predicates (CGAL) inside.
-///  - per label: closed (every edge used exactly twice), consistently oriented, no
-///    self-intersection, positive volume;
-///  - between labels: the interface mesh has no intersecting non-adjacent triangles;
+///  - per label: closed (every edge used an even number of times), consistently oriented,
+///    no self-intersection, positive volume, winding number 0 or 1 everywhere (exact: no
+///    part nested inside another part of the label, no cavity wall outside every solid);
+///  - between labels: the interface mesh has no intersecting non-adjacent triangles and no
+///    triangle lies inside a label it does not border (docs/output.md "Volume and the
+///    winding rule");
 ///  - with sections: every input contour edge inside a known region lies on the mesh.
 #include <string>
 #include <vector>
