@@ -51,101 +51,65 @@ std::string labels_of(const InterfaceMesh& m, std::size_t t) {
   return std::to_string(m.label_back[t]) + "|" + std::to_string(m.label_front[t]);
 }
 
-/// The winding rule (docs/output.md "Volume and overlap"): just in front of every triangle t,
-/// the winding number of the surface of every label M in `labels` is 1 for M = label_front[t]
-/// and 0 for every other M. (Behind t it follows: crossing t changes only the windings of
-/// label_back[t] and label_front[t], by one each.) Within one label this is "0 or 1 everywhere
-/// off the surface, 1 behind and 0 in front of each of its triangles": a component of
-/// positive volume inside another one (covered twice) and a cavity wall inside no solid both
-/// break it; between labels, a part of one label inside another without their triangles
-/// intersecting. The winding numbers are constant on the side of a sheet (triangles joined
-/// across edges of exactly two triangles: the front sides of the two are one region near the
-/// edge), so one sample triangle per sheet of the whole mesh decides all its triangles; the
-/// count is exact (meshing::winding_in_front).
-/// \pre no degenerate or intersecting triangles (then no sample point lies on another
-/// triangle); every label in `labels` has a closed, oriented surface.
+/// The winding rule (meshing::winding_violations, docs/output.md "Volume and the winding
+/// rule") as issues: within one label ("volume": a part nested inside another part of the
+/// label, covered twice; a cavity wall inside no solid), between labels ("overlap": a
+/// triangle inside a label it does not border, without any triangle intersecting).
+/// \pre no degenerate or intersecting triangles; every label in `labels` has a closed,
+/// oriented surface.
 /// `where`: the issues' place for a label surface checked alone (default "label <id>").
 void check_winding(const InterfaceMesh& m, const std::vector<Label>& labels, IssueSink& sink,
                    const std::string& where_alone = {}) {
-  const meshing::TriangleComponents sheets =
-      meshing::triangle_components(m.triangles, [](const meshing::EdgeTriangles& e) { return e.size() == 2; });
-  std::vector<std::size_t> sample(sheets.count, m.triangles.size());
-  for (std::size_t t = m.triangles.size(); t-- > 0;) sample[std::size_t(sheets.of[t])] = t;
-  for (Label l : labels) {
-    const LabelSurface s = meshing::extract_label_surface(m, l);
-    std::vector<std::int32_t> local(m.triangles.size(), -1);  // index in s (same order)
-    for (std::size_t t = 0, k = 0; t < m.triangles.size(); ++t)
-      if ((m.label_back[t] == l) != (m.label_front[t] == l)) local[t] = static_cast<std::int32_t>(k++);
-    // Samples whose triangle lies apart from l's bounding box are outside l's closed
-    // surface (winding 0, and they do not border l): not queried.
-    Point3 lo = s.vertices.empty() ? Point3{} : s.vertices[0], hi = lo;
-    for (const Point3& p : s.vertices) {
-      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  Label l = 0;  // the label of the current surface `s`, for the messages
+  LabelSurface s;
+  std::vector<std::int32_t> local;  // interface triangle -> index in s
+  meshing::TriangleComponents comps;
+  std::vector<double> vol;
+  for (const meshing::WindingViolation& bad : meshing::winding_violations(m, labels)) {
+    const std::size_t t = bad.triangle;
+    const std::string where = where_alone.empty() ? "label " + std::to_string(bad.label) : where_alone;
+    const std::string tri = "triangle " + std::to_string(t) + " (labels " + labels_of(m, t) + ")";
+    if (bad.winding == meshing::kWindingUndecided) {  // excluded by the precondition
+      sink.add("volume", where, where, "winding number at " + tri + " undecided (its centroid is on the surface)");
+      continue;
     }
-    auto apart = [&](const Tri& tri) {
-      const Point3 &a = m.vertices[tri[0]], &b = m.vertices[tri[1]], &c = m.vertices[tri[2]];
-      return std::max({a.x, b.x, c.x}) < lo.x || std::min({a.x, b.x, c.x}) > hi.x ||
-             std::max({a.y, b.y, c.y}) < lo.y || std::min({a.y, b.y, c.y}) > hi.y ||
-             std::max({a.z, b.z, c.z}) < lo.z || std::min({a.z, b.z, c.z}) > hi.z;
-    };
-    std::vector<meshing::WindingQuery> q;
-    std::vector<std::size_t> asked;  // index into sample per query
-    for (std::size_t j = 0; j < sample.size(); ++j) {
-      const Tri& tri = m.triangles[sample[j]];
-      if (local[sample[j]] < 0 && apart(tri)) continue;
-      q.push_back({m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]], local[sample[j]]});
-      asked.push_back(j);
+    if (m.label_back[t] != bad.label && m.label_front[t] != bad.label) {
+      sink.add("overlap", "mesh", tri,
+               "lies inside label " + std::to_string(bad.label) + " (winding number " + std::to_string(bad.winding) +
+                   " of its surface there, not 0) without intersecting it: the labels overlap");
+      continue;
     }
-    const std::vector<std::int64_t> wq = meshing::winding_in_front(s.vertices, s.triangles, q);
-    std::vector<std::int64_t> w(sample.size(), 0);
-    for (std::size_t k = 0; k < asked.size(); ++k) w[asked[k]] = wq[k];
-    const std::string where = where_alone.empty() ? "label " + std::to_string(l) : where_alone;
-    meshing::TriangleComponents comps;  // of s, for the messages
-    std::vector<double> vol;
-    for (std::size_t j = 0; j < sample.size(); ++j) {
-      const std::size_t t = sample[j];
-      const std::int64_t expected = m.label_front[t] == l ? 1 : 0;
-      if (w[j] == expected) continue;
-      const std::string tri = "triangle " + std::to_string(t) + " (labels " + labels_of(m, t) + ")";
-      if (w[j] == meshing::kWindingUndecided) {  // excluded by the precondition
-        sink.add("volume", where, where, "winding number at " + tri + " undecided (its centroid is on the surface)");
-        continue;
+    if (comps.of.empty() || l != bad.label) {  // components and volumes of the label, for the message
+      l = bad.label;
+      s = meshing::extract_label_surface(m, l);
+      local.assign(m.triangles.size(), -1);
+      for (std::size_t u = 0, k = 0; u < m.triangles.size(); ++u)
+        if ((m.label_back[u] == l) != (m.label_front[u] == l)) local[u] = static_cast<std::int32_t>(k++);
+      comps = meshing::triangle_components(s.triangles);
+      vol.assign(comps.count, 0.0);
+      for (std::size_t i = 0; i < s.triangles.size(); ++i) {
+        const Tri& u = s.triangles[i];
+        vol[std::size_t(comps.of[i])] += dot(s.vertices[u[0]], cross(s.vertices[u[1]], s.vertices[u[2]])) / 6;
       }
-      if (local[t] < 0) {
-        sink.add("overlap", "mesh", tri,
-                 "lies inside label " + std::to_string(l) + " (winding number " + std::to_string(w[j]) +
-                     " of its surface there, not 0) without intersecting it: the labels overlap");
-        continue;
-      }
-      if (comps.of.empty()) {
-        comps = meshing::triangle_components(s.triangles);
-        vol.assign(comps.count, 0.0);
-        for (std::size_t i = 0; i < s.triangles.size(); ++i) {
-          const Tri& u = s.triangles[i];
-          vol[std::size_t(comps.of[i])] += dot(s.vertices[u[0]], cross(s.vertices[u[1]], s.vertices[u[2]])) / 6;
-        }
-      }
-      // Windings on the two sides of t as a triangle of l's surface (normal out of l).
-      const std::int64_t out = m.label_back[t] == l ? w[j] : w[j] - 1, in = out + 1;
-      const std::size_t c = std::size_t(comps.of[std::size_t(local[t])]);
-      const std::string comp = "component " + std::to_string(c);
-      const std::string v = std::to_string(vol[c]) + " mm^3";
-      if (out >= 1)
-        sink.add("volume", where, where,
-                 comp + " (" + v + ") lies inside another part of the label: the label's winding number is " +
-                     std::to_string(in) + " behind its " + tri + ", a region covered " + std::to_string(in) +
-                     " times");
-      else if (out == -1 && vol[c] < 0)
-        sink.add("volume", where, where,
-                 comp + " has negative volume (" + v +
-                     ") and is not a cavity inside another component (inverted): the label's winding number is -1 "
-                     "in front of its " + tri);
-      else
-        sink.add("volume", where, where,
-                 comp + " (" + v + "): the label's winding number is " + std::to_string(out) + " in front of its " +
-                     tri + " and " + std::to_string(in) + " behind it, not 0 and 1 (inverted)");
     }
+    // Windings on the two sides of t as a triangle of l's surface (normal out of l).
+    const std::int64_t out = m.label_back[t] == l ? bad.winding : bad.winding - 1, in = out + 1;
+    const std::size_t c = std::size_t(comps.of[std::size_t(local[t])]);
+    const std::string comp = "component " + std::to_string(c);
+    const std::string v = std::to_string(vol[c]) + " mm^3";
+    if (out >= 1)
+      sink.add("volume", where, where,
+               comp + " (" + v + ") lies inside another part of the label: the label's winding number is " +
+                   std::to_string(in) + " behind its " + tri + ", a region covered " + std::to_string(in) + " times");
+    else if (out == -1 && vol[c] < 0)
+      sink.add("volume", where, where,
+               comp + " has negative volume (" + v +
+                   ") and is not a cavity inside another component (inverted): the label's winding number is -1 "
+                   "in front of its " + tri);
+    else
+      sink.add("volume", where, where,
+               comp + " (" + v + "): the label's winding number is " + std::to_string(out) + " in front of its " +
+                   tri + " and " + std::to_string(in) + " behind it, not 0 and 1 (inverted)");
   }
 }
 

@@ -10,6 +10,8 @@
 #include <array>
 #include <cmath>
 
+#include "xsect/meshing/triangle_components.h"
+
 namespace xsect::meshing {
 
 namespace {
@@ -108,6 +110,45 @@ std::vector<std::int64_t> winding_in_front(const std::vector<Point3>& v, const s
                              if ((o3 == CGAL::POSITIVE ? 1 : -1) == -r.dir * s0) w[i] += r.dir * s0;  // +1 leaving
                            });
   return w;
+}
+
+std::vector<WindingViolation> winding_violations(const InterfaceMesh& m, const std::vector<Label>& labels) {
+  std::vector<WindingViolation> out;
+  const TriangleComponents sheets =
+      triangle_components(m.triangles, [](const EdgeTriangles& e) { return e.size() == 2; });
+  std::vector<std::size_t> sample(sheets.count, m.triangles.size());
+  for (std::size_t t = m.triangles.size(); t-- > 0;) sample[std::size_t(sheets.of[t])] = t;
+  for (Label l : labels) {
+    const LabelSurface s = extract_label_surface(m, l);
+    std::vector<std::int32_t> local(m.triangles.size(), -1);  // index in s (same order)
+    for (std::size_t t = 0, k = 0; t < m.triangles.size(); ++t)
+      if ((m.label_back[t] == l) != (m.label_front[t] == l)) local[t] = static_cast<std::int32_t>(k++);
+    Point3 lo = s.vertices.empty() ? Point3{} : s.vertices[0], hi = lo;
+    for (const Point3& p : s.vertices) {
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    auto apart = [&](const Tri& tri) {
+      const Point3 &a = m.vertices[tri[0]], &b = m.vertices[tri[1]], &c = m.vertices[tri[2]];
+      return std::max({a.x, b.x, c.x}) < lo.x || std::min({a.x, b.x, c.x}) > hi.x ||
+             std::max({a.y, b.y, c.y}) < lo.y || std::min({a.y, b.y, c.y}) > hi.y ||
+             std::max({a.z, b.z, c.z}) < lo.z || std::min({a.z, b.z, c.z}) > hi.z;
+    };
+    std::vector<WindingQuery> q;
+    std::vector<std::size_t> asked;  // the sample triangle per query
+    for (std::size_t t : sample) {
+      const Tri& tri = m.triangles[t];
+      if (local[t] < 0 && apart(tri)) continue;
+      q.push_back({m.vertices[tri[0]], m.vertices[tri[1]], m.vertices[tri[2]], local[t]});
+      asked.push_back(t);
+    }
+    const std::vector<std::int64_t> w = winding_in_front(s.vertices, s.triangles, q);
+    for (std::size_t k = 0; k < asked.size(); ++k) {
+      const std::int64_t expected = m.label_front[asked[k]] == l ? 1 : 0;
+      if (w[k] != expected) out.push_back({asked[k], l, w[k], expected});
+    }
+  }
+  return out;
 }
 
 }  // namespace xsect::meshing

@@ -2,6 +2,7 @@
 /// xsect::meshing — exact winding numbers of a closed oriented triangle set, counted along
 /// rays (the validator's nesting and overlap rule, docs/output.md). CGAL (Epeck) stays in
 /// the .cpp.
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -37,5 +38,26 @@ inline constexpr std::int64_t kWindingUndecided = std::numeric_limits<std::int64
 /// detects it and meaningless otherwise (e.g. a centroid on an edge parallel to the ray).
 std::vector<std::int64_t> winding_in_front(const std::vector<Point3>& v, const std::vector<Tri>& tris,
                                            const std::vector<WindingQuery>& queries);
+
+/// A break of the winding rule: just in front of interface triangle `triangle`, the winding
+/// number of label `label`'s surface is `winding` (kWindingUndecided: could not be decided),
+/// not `expected` (1 when `label` is the triangle's front label, else 0).
+struct WindingViolation {
+  std::size_t triangle = 0;
+  Label label = 0;
+  std::int64_t winding = 0, expected = 0;
+};
+
+/// The winding rule of a labelled interface mesh (docs/output.md "Volume and the winding
+/// rule"): just in front of every triangle t, the winding number of the surface of every
+/// label M in `labels` is 1 for M = label_front[t] and 0 for every other M. Checked on one
+/// sample triangle per sheet (triangles joined across edges of exactly two triangles, whose
+/// sides are one region each, so the sample decides the sheet), by winding_in_front; a
+/// sample apart from M's bounding box is outside M (0) and not queried. Violations in order
+/// of label (as given), then sheet (by first triangle).
+/// \pre no degenerate or intersecting triangles (no sample point lies on another triangle);
+/// every label in `labels` has a closed, oriented surface.
+/// Cost: O(T log T) for the sheets, plus per label O((T_M + S) log(T_M + S) + K).
+std::vector<WindingViolation> winding_violations(const InterfaceMesh& m, const std::vector<Label>& labels);
 
 }  // namespace xsect::meshing
