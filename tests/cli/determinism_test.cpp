@@ -27,15 +27,10 @@ std::set<std::string> files_of(const fs::path& dir) {
 
 }  // namespace
 
-// DISABLED since 2026-12-14: its outputs on the fan 3 phantom (`phantom spheres --planes fan
-// --count 3 --segments 8`) fail the validator's winding rule (docs/output.md), the exact
-// partition (--fair none) as well as the light-faired one: interface triangles 519 (9|5)
-// and 797 (5|9), 0.73 mm^2 each and nearly coincident, with slivers 520 and 796 (~1e-15
-// mm^2), bound a pocket near (23.59, -10.52, 29.20) turned inside out by the rounding
-// (label 5's winding number -1, label 9's 2 there; confirmed by an independent exact
-// count). Not a determinism failure: re-enable when the core removes inverted pockets
-// (docs/core.md "Known failures"); the byte comparisons passed on 2026-12-14.
-TEST(Determinism, DISABLED_SameBytesAcrossWorkingDirectoriesPathSpellingsAndThreads) {
+// The fan 3 phantom's outputs (exact and light-faired) failed the validator's winding rule
+// (2026-12-14) until the rounding repair removed inverted pockets (docs/core.md "Known
+// failures": triangles 519 and 797 of the exact partition bounded a pocket turned inside out).
+TEST(Determinism, SameBytesAcrossWorkingDirectoriesPathSpellingsAndThreads) {
   const fs::path dir = xsect::test::fresh_dir("determinism");
   // Oblique planes and a partial fan: before the fix, the convex decomposition of the
   // section images followed the heap addresses of CGAL's triangulation faces, and the

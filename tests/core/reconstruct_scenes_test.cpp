@@ -328,10 +328,10 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 
 /// Seeds of random_scene (not legacy) that fail today: skipped by the stress ranges, kept as
 /// DISABLED_ regression tests below (docs/core.md). Seeds 1-600 all passed or were refused
-/// as input (measured 2026-12-13) until the validator's winding rule (2026-12-14) found seed
-/// 288's inverted pocket (DISABLED_Seed288HasNoInvertedPocket below).
+/// as input (measured 2026-12-13; seed 288 failed the validator's winding rule of 2026-12-14
+/// until the rounding repair removed inverted pockets: Seed288InvertedPocketIsRepaired).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{288};
+  static const std::set<unsigned> kFailing{};
   return kFailing.count(seed) > 0;
 }
 
@@ -424,8 +424,9 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
 // winding number is -1, and triangles 356 (0|3) and 5 (1|0) lie inside labels 1 and 3
 // (confirmed by an independent exact count, rational arithmetic, three random ray
 // directions). No triangles intersect: the rounding turned a thin pocket inside out. The
-// rounding repair does not see inverted pockets (it tests orientation against each
-// triangle's own exact plane and intersections, docs/core.md "Known failures").
+// rounding repair looks for inverted pockets since 2026-12-14 but no candidate edit lowers
+// their count here; it reports them with the flipped triangle (4 defects; docs/core.md
+// "Known failures").
 TEST(ReconstructStress, DISABLED_Seed122OutputValidatesAndKeepsEveryContourVertex) {
   validates_with_known_defects(122, 1);
 }
@@ -482,14 +483,14 @@ TEST(ReconstructScenes, SectionsOnOnePlaneWithTheSameImageWhereTheyOverlapAreVal
   expect_valid(r, s, "one plane, same image");
 }
 
-// Known failure (found 2026-12-14 by the validator's winding rule; the old validator passed
-// it): seed 288 (4 sections, 2 of them background only; 216 triangles) keeps an inverted
-// pocket after rounding: 4 triangles of label 2 of area 1e-31 to 6e-31 mm^2 near (2.1472,
-// -1.9517, 0.7232), interface triangles 3, 4 (2|0) and 153, 158 (0|2), bound a tetrahedron
-// turned inside out (label 2's winding number -1 in front of 3 and 4; confirmed by an
-// independent exact count). Nothing intersects and no triangle is degenerate, so neither
-// the rounding repair nor the old validator saw it.
-TEST(ReconstructStress, DISABLED_Seed288HasNoInvertedPocket) { stress(288, 289, false); }
+// Formerly failing (found 2026-12-14 by the validator's winding rule; the old validator
+// passed it): seed 288 (4 sections, 2 of them background only; 216 triangles) kept an
+// inverted pocket after rounding: 4 triangles of label 2 of area 1e-31 to 6e-31 mm^2 near
+// (2.1472, -1.9517, 0.7232), interface triangles 3, 4 (2|0) and 153, 158 (0|2), bounded a
+// tetrahedron turned inside out (label 2's winding number -1 in front of 3 and 4; confirmed
+// by an independent exact count). Nothing intersected and no triangle was degenerate, so
+// the rounding repair did not see it; it now repairs such pockets (212 triangles).
+TEST(ReconstructStress, Seed288InvertedPocketIsRepaired) { stress(288, 289, false); }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 TEST(ReconstructStress, SLOW_HundredsOfRandomScenesAreValid) {

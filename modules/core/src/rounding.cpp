@@ -17,6 +17,10 @@
 // vertex from the edge or plane, the exact length of a collapsed edge): there is no
 // threshold. An operation is applied only when the exact defect count of everything it can
 // touch strictly drops, so the total count falls with every repair and the loop ends.
+// Then, with nothing degenerate or intersecting, inverted pockets (a pocket thinner than
+// the doubles, turned inside out: no triangle flipped against its own plane, none
+// intersecting) by the validator's winding rule (meshing::winding_violations), repaired by
+// the same candidates (see repair_pockets).
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
@@ -48,6 +52,7 @@
 #include "internal/diagram_parallel.h"
 #include "xsect/meshing/contour_tolerance.h"
 #include "xsect/meshing/soup_defects.h"
+#include "xsect/meshing/winding.h"
 
 namespace xsect::core::internal {
 namespace {
@@ -75,6 +80,13 @@ class Repairer {
       if (!repair_pass(d)) break;
       d = global_defects();
     }
+    // Inverted pockets: decidable (and looked for) once no triangle is degenerate or
+    // intersects another; a triangle flipped against its own plane may be left (it is often
+    // a face of the pocket). Their edits add no local defect.
+    const bool degenerate = std::any_of(d.bad.begin(), d.bad.end(), [&](int k) {
+      return sign_of(t_[std::size_t(k)], group_[std::size_t(k)]) == CGAL::ZERO;
+    });
+    if (d.pairs.empty() && !degenerate && repair_pockets()) d = global_defects();
     return finish(d);
   }
 
@@ -107,6 +119,7 @@ class Repairer {
   std::vector<ContourEdge> cedge_;
   std::vector<std::vector<int>> on_cedge_;
   double ctol_ = 0;
+  std::vector<std::pair<int, meshing::WindingViolation>> pockets_left_;  // (triangle, violation)
 
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
@@ -284,8 +297,10 @@ class Repairer {
     return n;
   }
 
-  /// Applies `e` when it strictly lowers the exact defect count of everything it touches.
-  bool try_edit(const Edit& e) {
+  /// Applies `e` when it strictly lowers the exact defect count of everything it touches;
+  /// with `better` (the pocket repair), when it does not raise that count and `better()`
+  /// holds after applying it (else it is taken back).
+  bool try_edit(const Edit& e, const std::function<bool()>& better = {}) {
     if (drops_contour_vertex(e) || uncovers_contour_edge(e)) return false;  // before the exact counts
     std::vector<std::pair<Tri, int>> before;
     CGAL::Bbox_3 region;
@@ -299,7 +314,8 @@ class Repairer {
       if (alive_[i] && CGAL::do_overlap(box_[i], region) &&
           std::find(e.killed.begin(), e.killed.end(), int(i)) == e.killed.end())
         others.push_back(int(i));
-    if (local_count(e.added, others) >= local_count(before, others)) return false;
+    const std::size_t after_count = local_count(e.added, others), before_count = local_count(before, others);
+    if (better ? after_count > before_count : after_count >= before_count) return false;
     // Vertices the edit puts on a contour edge it touches (e.g. one inserted into it) are
     // on that edge from now on, for later checks.
     for (int c : touched_contour_edges(e))
@@ -309,7 +325,13 @@ class Repairer {
           if (std::find(on.begin(), on.end(), c) == on.end() && on_contour_edge(c, w)) on.push_back(c);
         }
     for (int k : e.killed) alive_[std::size_t(k)] = 0;
+    const std::size_t first_added = t_.size();
     for (const auto& [t, g] : e.added) add(t, g);
+    if (better && !better()) {  // take it back (the added triangles stay, dead)
+      for (std::size_t i = first_added; i < t_.size(); ++i) alive_[i] = 0;
+      for (int k : e.killed) alive_[std::size_t(k)] = 1;
+      return false;
+    }
     ++rr_.repairs;
     if (e.kind == 3) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
     return true;
@@ -559,6 +581,71 @@ class Repairer {
     return any;
   }
 
+  /// The alive triangles as an interface mesh over all of v_ (ids: mesh triangle -> t_).
+  meshing::InterfaceMesh alive_mesh(std::vector<int>& ids) const {
+    meshing::InterfaceMesh m;
+    m.vertices = v_;
+    ids.clear();
+    for (std::size_t i = 0; i < t_.size(); ++i) {
+      if (!alive_[i]) continue;
+      const ExactGroup& g = em_.groups[std::size_t(group_[i])];
+      m.triangles.push_back(t_[i]);
+      m.label_front.push_back(g.front);
+      m.label_back.push_back(g.back);
+      ids.push_back(int(i));
+    }
+    return m;
+  }
+
+  /// The winding rule's violations on the alive triangles (the validator's rule,
+  /// meshing::winding_violations): (t_ index, violation).
+  std::vector<std::pair<int, meshing::WindingViolation>> pockets() const {
+    std::vector<int> ids;
+    const meshing::InterfaceMesh m = alive_mesh(ids);
+    std::vector<std::pair<int, meshing::WindingViolation>> out;
+    for (const meshing::WindingViolation& v : meshing::winding_violations(m, meshing::labels_in(m)))
+      out.emplace_back(ids[v.triangle], v);
+    return out;
+  }
+
+  /// Inverted pockets (docs/core.md "Known failures"): where the exact partition has a
+  /// pocket thinner than the doubles hold, rounding can turn it inside out with no triangle
+  /// flipped against its own plane and none intersecting; the winding rule sees it. The
+  /// candidates of the violating triangles that share a vertex with the first one are tried
+  /// (by increasing geometric change, e.g. the collapse of a pocket's 1e-15 edge, after
+  /// which its faces cancel); an edit is kept when it adds no local defect and the number of
+  /// violations drops. One edit per round, then the violations are recomputed (they are
+  /// global). What is left is reported. Returns whether anything was repaired.
+  bool repair_pockets() {
+    std::vector<std::pair<int, meshing::WindingViolation>> left = pockets();
+    bool repaired = false;
+    for (int round = 0; round < kMaxPasses && !left.empty(); ++round) {
+      bool any = false;
+      for (std::size_t i = 0; i < left.size() && !any; ++i) {
+        std::vector<int> ks{left[i].first};
+        for (const auto& [k, v] : left)
+          if (std::find(ks.begin(), ks.end(), k) == ks.end())
+            for (int x : t_[std::size_t(k)])
+              if (has(t_[std::size_t(left[i].first)], x)) {
+                ks.push_back(k);
+                break;
+              }
+        const std::size_t n = left.size();
+        std::vector<std::pair<int, meshing::WindingViolation>> after;
+        for (const Edit& e : candidates(ks))
+          if (try_edit(e, [&] { after = pockets(); return after.size() < n; })) {
+            any = true;
+            break;
+          }
+        if (any) left = std::move(after);
+      }
+      if (!any) break;
+      repaired = true;
+    }
+    pockets_left_ = std::move(left);
+    return repaired;
+  }
+
   /// The output mesh; `d` = the defects of the current triangles (reported).
   meshing::InterfaceMesh finish(const Defects& d) {
     auto where = [&](int k) {
@@ -575,6 +662,10 @@ class Repairer {
                             " triangle after rounding between " + where(k));
     for (const auto& [a, b] : d.pairs)
       rr_.defects.push_back("triangles intersect after rounding: between " + where(a) + " and between " + where(b));
+    for (const auto& [k, v] : pockets_left_)
+      rr_.defects.push_back("inverted pocket after rounding: label " + std::to_string(v.label) + "'s winding number " +
+                            std::to_string(v.winding) + " (not " + std::to_string(v.expected) +
+                            ") in front of the triangle between " + where(k));
     // Alive triangles by group (then creation order); unused vertices dropped.
     std::vector<int> order;
     for (std::size_t i = 0; i < t_.size(); ++i)
