@@ -27,6 +27,9 @@ std::set<std::string> files_of(const fs::path& dir) {
 
 }  // namespace
 
+// The fan 3 phantom's outputs (exact and light-faired) failed the validator's winding rule
+// (2026-12-14) until the rounding repair removed inverted pockets (docs/core.md "Known
+// failures": triangles 519 and 797 of the exact partition bounded a pocket turned inside out).
 TEST(Determinism, SameBytesAcrossWorkingDirectoriesPathSpellingsAndThreads) {
   const fs::path dir = xsect::test::fresh_dir("determinism");
   // Oblique planes and a partial fan: before the fix, the convex decomposition of the
