@@ -195,8 +195,10 @@ TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
 }
 
 std::string case_name(const ::testing::TestParamInfo<SphereCase>& info) {
+  const bool other_size = !info.param.four && info.param.segments != 24;  // one sphere, not the usual 24
   return std::string(info.param.four ? "four_" : "") + eval::to_string(info.param.planes) + "_" +
-         to_string(info.param.level) + to_string(info.param.variant);
+         to_string(info.param.level) + to_string(info.param.variant) +
+         (other_size ? "_" + std::to_string(info.param.segments) + "_segments" : std::string());
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
@@ -204,6 +206,20 @@ INSTANTIATE_TEST_SUITE_P(Families, FairSphere,
                                            SphereCase{eval::PlaneFamily::oblique, 5, FairLevel::full},
                                            SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::full}),
                          case_name);
+
+// One sphere cut by the three orthogonal planes, the default light: worse than the exact
+// partition until 2026-12-14 (24 segments: mean surface distance 0.1729 -> 0.1808 mm; 32
+// segments worse in all three: 0.97434 / 0.1785 / 0.500 -> 0.96702 / 0.2257 / 0.707). The
+// collapses after the smoothing cut the smoothed spikes between the planes and the Taubin
+// pair saw the contour vertices unmoved (docs/fairing.md, "Fixed contour vertices and
+// collapses before the smoothing"). Measured with both fixed: 24 segments 0.97506 -> 0.97794
+// / 0.1729 -> 0.1639 mm / 0.500 -> 0.500 mm, 32 segments 0.97434 -> 0.97651 / 0.1785 ->
+// 0.1709 mm / 0.500 -> 0.500 mm.
+INSTANTIATE_TEST_SUITE_P(
+    OneSphereOrthogonal, FairSphere,
+    ::testing::Values(SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::light},
+                      SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::light, Variant::plain, false, 32}),
+    case_name);
 
 // The coarse 4-section parallel stack: unbounded Taubin made the mean surface distance worse
 // (light 0.486 -> 0.524 mm, full -> 0.505 mm: its few long cap/wall triangles over-smoothed).
@@ -221,12 +237,12 @@ INSTANTIATE_TEST_SUITE_P(
                       SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::target}),
     case_name);
 
-// One sphere, the default light, is NOT closer to the truth on orthogonal planes and fan
-// frames (measured 2026-12-14 on main a9fe65a, docs/fairing.md "Known failures"):
-// - orthogonal 3, light: Dice 0.97506 -> 0.97554, mean surface distance 0.1729 -> 0.1732 mm
-//   (worse by 0.0004 mm), 95% 0.500 -> 0.500 mm (full passes: Families above);
-// - fan 14, light: Dice 0.71768 -> 0.71993, mean 1.6407 -> 1.6249 mm, 95% 5.2440 -> 5.3151 mm
-//   (worse); full: 0.71824, mean 1.6431 mm and 95% 5.3151 mm (both worse);
+// One sphere, the default light, is NOT closer to the truth on fan frames (docs/fairing.md
+// "Known failures"; the orthogonal case passes since 2026-12-14: OneSphereOrthogonal above):
+// - fan 14, light: Dice 0.71768 -> 0.72102, mean 1.6407 -> 1.6259 mm, 95% 5.2440 -> 5.3151 mm
+//   (worse by one voxel-distance step: the 95% rank falls in the part of the sphere no frame
+//   sees, where the open caps stay; measured 2026-12-14); full: 0.71896, mean 1.6379 mm,
+//   95% 5.3151 mm (worse);
 // - fan 14, light with the target surface (opt-in --fair-target 2): valid since the nesting
 //   guard (FanTargetSurfaceStaysValid below; it was invalid before: label 1's outer surface
 //   passed a 6-triangle label-0 bubble of the exact partition within one step), but not
@@ -235,8 +251,7 @@ INSTANTIATE_TEST_SUITE_P(
 // The four-sphere phantom's families (FourSpheres below, and the default sizes in
 // docs/fairing.md) are improved in all three measures.
 INSTANTIATE_TEST_SUITE_P(DISABLED_OneSphereNotImproved, FairSphere,
-                         ::testing::Values(SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::light},
-                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light},
+                         ::testing::Values(SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light},
                                            SphereCase{eval::PlaneFamily::fan, 14, FairLevel::full},
                                            SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light, Variant::target}),
                          case_name);
@@ -260,10 +275,19 @@ TEST(FairNesting, FanTargetSurfaceStaysValid) {
   sections::SectionSet s = s0;
   s.box = rec.box.box;
   ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+  // Remeshing after the smoothing only: with the collapses before the smoothing (the default
+  // since 2026-12-14) the steps here no longer come near the bubble, and the guard has
+  // nothing to hold; the default is checked for validity below.
+  {
+    FairOptions o;
+    o.target_sigma = 2;
+    fair_checked(rec.interfaces, s, o, "fan 14 light target, default remeshing");
+  }
   for (bool remesh : {true, false}) {
     FairOptions o;
     o.target_sigma = 2;
     o.remesh = remesh;
+    o.remesh_before = false;
     const std::string what = std::string("fan 14 light target, remesh ") + (remesh ? "on" : "off");
     const FairingResult r = fair_checked(rec.interfaces, s, o, what);
     EXPECT_GT(r.stats.nesting_blamed, 0u) << what;  // the guard acted (else the bubble was passed)

@@ -101,6 +101,10 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
   c->add_option("--fair-remesh-before", opt.remesh_before,
                 "remeshing: also collapse and flip before the smoothing (true|false)")
       ->capture_default_str();
+  c->add_option("--fair-contour-step", opt.fixed_virtual_step,
+                "the Taubin pair's second step sees each contour vertex where its own first step "
+                "would put it (true|false; false: unmoved, the behaviour before 2026-12-14)")
+      ->capture_default_str();
   c->add_option("--fair-relax-steps", opt.relax_steps, "remeshing: tangential relaxation steps")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
@@ -121,6 +125,7 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"iterations", st.iterations},
                     {"lambda", st.lambda},
                     {"mu", st.mu},
+                    {"fixed_virtual_step", st.level != fairing::FairLevel::none && opt.fixed_virtual_step},
                     {"split_factor", opt.split_factor},
                     {"split_passes", opt.split_passes},
                     {"max_halvings", opt.max_halvings},

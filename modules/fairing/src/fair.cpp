@@ -617,6 +617,12 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       }
       st.seconds_remesh += seconds_since(tf);
     };
+    // Volume keeping (FairOptions::keep_volume): the exact partition's label volumes are the
+    // targets (taken before any collapse: a collapse before the smoothing cuts a little off
+    // every convex corner it removes, which the keeper must not keep); the box centre keeps
+    // the tetrahedron volumes well conditioned.
+    const Box3 vbox = box_for(m, s);
+    const detail::VolumeKeeper keeper(m, 0.5 * (vbox.min + vbox.max));
     if (opt.remesh && opt.remesh_before) {
       flip_stage();
       build_adjacency();
@@ -627,14 +633,10 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     st.cap_move_fraction = opt.max_move_fraction > 0 ? opt.cap_move_fraction : 0;
 
     t0 = std::chrono::steady_clock::now();
-    std::vector<Point3> d(V), trial(V);
+    std::vector<Point3> d(V), trial(V), virt(V);
     std::vector<double> scale(V);
     std::vector<int> halvings(V);
     std::vector<std::int8_t> sides;
-    // Volume keeping (FairOptions::keep_volume): the exact partition's label volumes are the
-    // targets; the box centre keeps the tetrahedron volumes well conditioned.
-    const Box3 vbox = box_for(m, s);
-    const detail::VolumeKeeper keeper(m, 0.5 * (vbox.min + vbox.max));
     std::vector<std::array<double, 3>> allowed(V);
     // Target surface (FairOptions::target_sigma): the smoothed indicators of the exact
     // partition as it is before any step.
@@ -696,6 +698,21 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     const int relax_begin = smooth_steps + target_steps;
     const int relax_end = relax_begin + (opt.remesh ? opt.relax_steps : 0);
     const int steps = relax_end + (opt.keep_volume ? opt.volume_steps : 0);
+    // The Laplacian target of vertex i over positions pos(j): the midpoint of its two curve
+    // neighbours on a junction curve, else the mean of its neighbours (false: it has none).
+    auto umbrella = [&](std::size_t i, const auto& pos, Point3& target) {
+      target = {0, 0, 0};
+      if (cl.c[i].on_curve) {
+        target = 0.5 * (pos(cl.curve_nb[i][0]) + pos(cl.curve_nb[i][1]));
+        return true;
+      }
+      const int n = start[i + 1] - start[i];
+      if (n == 0) return false;
+      for (int k = start[i]; k < start[i + 1]; ++k) target = target + pos(nb[k]);
+      target = (1.0 / n) * target;
+      return true;
+    };
+    auto here = [&](std::int32_t j) -> const Point3& { return m.vertices[j]; };
     for (int step = 0; step <= steps; ++step) {
       if (opt.remesh && (step == relax_begin || step == relax_end)) {
         flip_stage();
@@ -706,21 +723,39 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       const bool to_target = step >= smooth_steps && step < relax_begin;
       const bool relax = step >= relax_begin && step < relax_end;
       const double f = step >= smooth_steps ? 0.0 : step % 2 == 0 ? opt.lambda : opt.mu;
+      // Contour vertices in the Taubin pair (FairOptions::fixed_virtual_step): at the λ step,
+      // where each vertex fixed on a known region would go by its own λ step (umbrella, or
+      // along its junction curve; box-face coordinates kept); the μ step's umbrellas see it
+      // there, so the pair is Taubin's (I + μL)(I + λL) at every free vertex, with the mesh's
+      // own curvature across the contour (not a zero one). Only contour vertices: they lie on
+      // the true surface, and their umbrella spans both sides of the section. An open cap
+      // held by a zero bound is not (its rim is the exact partition's, not data; measured:
+      // treating it the same lowered the one-sphere fan's Dice below exact).
+      const bool virtual_step = opt.fixed_virtual_step && step < smooth_steps;
+      if (virtual_step && step % 2 == 0)
+        for (std::size_t j = 0; j < V; ++j) {
+          const VertexConstraint& c = cl.c[j];
+          virt[j] = m.vertices[j];
+          Point3 t;
+          if (!c.on_section || c.corner || c.box_faces_count() >= 3 || !umbrella(j, here, t)) continue;
+          Point3 dv = opt.lambda * (t - m.vertices[j]);
+          if (c.box_faces & 3) dv.x = 0;
+          if (c.box_faces & 12) dv.y = 0;
+          if (c.box_faces & 48) dv.z = 0;
+          virt[j] = m.vertices[j] + dv;
+        }
+      const bool use_virtual = virtual_step && step % 2 == 1;
+      auto at = [&](std::int32_t j) -> const Point3& {
+        return use_virtual && cl.c[j].on_section ? virt[j] : m.vertices[j];
+      };
       std::vector<std::int32_t> moving;
       for (std::size_t i = 0; i < V; ++i) {
         d[i] = {0, 0, 0};
         allowed[i] = {0, 0, 0};
         const VertexConstraint& c = cl.c[i];
         if (c.fixed() || thin[i]) continue;
-        Point3 target{0, 0, 0};
-        if (c.on_curve) {
-          target = 0.5 * (m.vertices[cl.curve_nb[i][0]] + m.vertices[cl.curve_nb[i][1]]);
-        } else {
-          const int n = start[i + 1] - start[i];
-          if (n == 0) continue;
-          for (int k = start[i]; k < start[i + 1]; ++k) target = target + m.vertices[nb[k]];
-          target = (1.0 / n) * target;
-        }
+        Point3 target;
+        if (!umbrella(i, at, target)) continue;
         Point3 di = f * (target - m.vertices[i]);
         if (relax) {
           // Tangential relaxation: toward the area-weighted centroid of the vertex's

@@ -49,6 +49,14 @@ struct FairOptions {
   int iterations = 0;
   double lambda = 0.5;   ///< Taubin shrink step (0 < λ < 1)
   double mu = -0.51;     ///< Taubin inflate step (μ < -λ; -0.51: volume within 5% on the test blocks)
+  /// The μ step of a Taubin pair sees every fixed neighbour (contour vertex on a known region)
+  /// where its own λ step would have put it (docs/fairing.md, "Fixed vertices in the Taubin
+  /// pair"): the pair is then (I + μL)(I + λL) at every free vertex, as Taubin's filter needs.
+  /// false: the fixed neighbour counts unmoved, which sets the surface's curvature to 0 at
+  /// every contour in the pair's second-order term, and the smoothing converges toward the
+  /// membrane spanning the contours (inside every convex part; the behaviour until
+  /// 2026-12-14).
+  bool fixed_virtual_step = true;
   /// full only: split edges longer than split_factor × the input's median edge length (at most
   /// `split_passes` passes; an edge whose two endpoints are fixed is never split).
   double split_factor = 4.0 / 3.0;
@@ -146,8 +154,12 @@ struct FairOptions {
   double collapse_slack_fraction = 0.5;
   double collapse_max_normal_deg = 20;  ///< a collapse turns no replaced triangle more than this
   /// Also collapse and flip once before the smoothing (the umbrella steps then see the new
-  /// neighbourhoods). Off: measured worse on the orthogonal and fan phantoms (docs/fairing.md).
-  bool remesh_before = false;
+  /// neighbourhoods; the volume targets stay the exact partition's). On since 2026-12-14
+  /// (docs/fairing.md "Fixed contour vertices and collapses before the smoothing"): the exact
+  /// partition's slivers on crossing planes (the spikes between the fronts of two sections)
+  /// collapsed after the smoothing cut the smoothed surface, and nothing smoothed it again
+  /// (one sphere, orthogonal 32 segments: worse than exact in all three measures).
+  bool remesh_before = true;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
