@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <boost/container/small_vector.hpp>
+
 #include "internal/pieces.h"
 #include "internal/polyhedron_convex.h"
 #include "xsect/common/progress.h"
@@ -23,7 +25,9 @@ struct DiagramCell {
   /// the cell is the minimum of the affine times of `owner` and the co-owners, all defined
   /// on the whole cell and all carrying the label `uniform` on all of it, so the label is
   /// the same whichever wins and the cell is not split between them.
-  std::vector<int> co_owners;  ///< ascending
+  /// (Inline up to 4: reading a heap array per cell was the first cache miss of the
+  /// diagram's and the merge's per-cell scans, 100 oblique sections.)
+  boost::container::small_vector<int, 4> co_owners;  ///< ascending
   /// Set by merge_cells: no merge with another such cell is possible (pairs of two checked
   /// cells are not tested again). New cells start unchecked.
   bool merge_checked = false;
