@@ -75,42 +75,70 @@ double typical_section_spacing_mm(const sections::SectionSet& s) {
   std::vector<Vector3> normals(ns);
   for (std::size_t j = 0; j < ns; ++j) normals[j] = unit_normal(s.sections[j]);
   std::vector<double> dists;
+  using IA = CGAL::Interval_nt<false>;  // under the guard below
+  struct Vertex {
+    Point2 p;
+    IA w[3];  ///< the world point, as intervals
+  };
+  std::vector<Vertex> verts;
+  std::vector<char> cuts(ns);
   for (std::size_t i = 0; i < ns; ++i) {
     const sections::Section& si = s.sections[i];
     const auto c = exact_centroid(si);
     if (!c) continue;
+    {
+      // Which other planes cut (or touch) the section's data: the sign of h_j at its
+      // vertices, an interval filter over the vertices' world points (computed once per
+      // section, under one rounding-mode guard: per-operation protected intervals and per-pair
+      // world points were ~1% of 100 oblique sections' run, serial), exact rationals only
+      // when the filter cannot decide. The guard ends before any rational is rounded to a
+      // double below.
+      CGAL::Protect_FPU_rounding<true> guard;
+      verts.clear();
+      for_each_vertex(si, [&](const Point2& p) {
+        Vertex v{p, {}};
+        const double o[3] = {si.origin.x, si.origin.y, si.origin.z}, u[3] = {si.u.x, si.u.y, si.u.z},
+                     w[3] = {si.v.x, si.v.y, si.v.z};
+        for (int k = 0; k < 3; ++k) v.w[k] = IA(o[k]) + IA(p.x) * IA(u[k]) + IA(p.y) * IA(w[k]);
+        verts.push_back(v);
+      });
+      for (std::size_t j = 0; j < ns; ++j) {
+        cuts[j] = 1;
+        if (j == i) continue;
+        const auto& o = s.sections[j].origin;
+        const Vector3& n = normals[j];
+        // h_j at the world point of an in-plane vertex of section i, exactly.
+        auto height = [&](const Point2& p) -> Q {  // Q, not an expression template
+          const Q wx = Q(si.origin.x) + Q(p.x) * Q(si.u.x) + Q(p.y) * Q(si.v.x);
+          const Q wy = Q(si.origin.y) + Q(p.x) * Q(si.u.y) + Q(p.y) * Q(si.v.y);
+          const Q wz = Q(si.origin.z) + Q(p.x) * Q(si.u.z) + Q(p.y) * Q(si.v.z);
+          return Q(n.x) * (wx - Q(o.x)) + Q(n.y) * (wy - Q(o.y)) + Q(n.z) * (wz - Q(o.z));
+        };
+        auto height_sign = [&](const Vertex& v) {
+          const IA h = IA(n.x) * (v.w[0] - IA(o.x)) + IA(n.y) * (v.w[1] - IA(o.y)) + IA(n.z) * (v.w[2] - IA(o.z));
+          if (h.inf() > 0) return CGAL::POSITIVE;
+          if (h.sup() < 0) return CGAL::NEGATIVE;
+          CGAL::Protect_FPU_rounding<true> nearest(CGAL_FE_TONEAREST);  // exact code: default mode
+          return CGAL::sign(height(v.p));
+        };
+        CGAL::Sign side = CGAL::ZERO;
+        bool cut = false;
+        for (const Vertex& v : verts) {
+          const CGAL::Sign sg = height_sign(v);
+          if (sg == CGAL::ZERO || (side != CGAL::ZERO && sg != side)) {
+            cut = true;
+            break;
+          }
+          side = sg;
+        }
+        cuts[j] = cut;
+      }
+    }
     std::optional<double> best;
     for (std::size_t j = 0; j < ns; ++j) {
-      if (j == i) continue;
+      if (cuts[j]) continue;  // the plane cuts (or touches) the section's data (or j == i)
       const auto& o = s.sections[j].origin;
       const Vector3& n = normals[j];
-      // h_j at the world point of an in-plane vertex of section i, exactly.
-      auto height = [&](const Point2& p) -> Q {  // Q, not an expression template
-        const Q wx = Q(si.origin.x) + Q(p.x) * Q(si.u.x) + Q(p.y) * Q(si.v.x);
-        const Q wy = Q(si.origin.y) + Q(p.x) * Q(si.u.y) + Q(p.y) * Q(si.v.y);
-        const Q wz = Q(si.origin.z) + Q(p.x) * Q(si.u.z) + Q(p.y) * Q(si.v.z);
-        return Q(n.x) * (wx - Q(o.x)) + Q(n.y) * (wy - Q(o.y)) + Q(n.z) * (wz - Q(o.z));
-      };
-      // Interval filter first (rigorous), exact rationals only when it cannot decide.
-      using IA = CGAL::Interval_nt<true>;  // protected: sets the rounding mode itself
-      auto height_sign = [&](const Point2& p) {
-        const IA wx = IA(si.origin.x) + IA(p.x) * IA(si.u.x) + IA(p.y) * IA(si.v.x);
-        const IA wy = IA(si.origin.y) + IA(p.x) * IA(si.u.y) + IA(p.y) * IA(si.v.y);
-        const IA wz = IA(si.origin.z) + IA(p.x) * IA(si.u.z) + IA(p.y) * IA(si.v.z);
-        const IA h = IA(n.x) * (wx - IA(o.x)) + IA(n.y) * (wy - IA(o.y)) + IA(n.z) * (wz - IA(o.z));
-        if (h.inf() > 0) return CGAL::POSITIVE;
-        if (h.sup() < 0) return CGAL::NEGATIVE;
-        return CGAL::sign(height(p));
-      };
-      CGAL::Sign side = CGAL::ZERO;
-      bool cuts = false;
-      for_each_vertex(si, [&](const Point2& p) {
-        if (cuts) return;
-        const CGAL::Sign sg = height_sign(p);
-        if (sg == CGAL::ZERO || (side != CGAL::ZERO && sg != side)) cuts = true;
-        side = sg;
-      });
-      if (cuts) continue;  // the plane cuts (or touches) the section's data
       const Q h = Q(n.x) * ((*c)[0] - Q(o.x)) + Q(n.y) * ((*c)[1] - Q(o.y)) +
                   Q(n.z) * ((*c)[2] - Q(o.z));
       const double d = std::abs(CGAL::to_double(h));
