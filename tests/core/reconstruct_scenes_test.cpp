@@ -251,15 +251,26 @@ TEST(ReconstructScenes, SpherePhantomObliquePlanesAreValid) { phantom_case(eval:
 TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesWithContourEdgesShorterThanTheOutputPrecisionAreValid) {
   for (int segments : {9, 13}) phantom_case(eval::PlaneFamily::orthogonal, 3, segments);
 }
-// Known failure (same sweep): with 10 or 14 segments the rounding leaves two (10) or one (14)
-// pairs of intersecting triangles where the three planes' contour vertices on their common
-// lines differ by ~1e-14 mm (10: "triangles intersect after rounding: between labels 15 and
-// 13 at (9.91792, -19.9179, 51.295) and between labels 13 and 12"; 14: labels 0|8 and 12|8
-// at (10 - 2.5e-14, -20, 72.4643)); no single repair edit lowers the local defect count
-// there. `xsect reconstruct` warns with the defects and `xsect validate` rejects the output
-// (docs/core.md, Known failures). Segments 8, 9 and 11-33 are valid.
-TEST(ReconstructScenes, DISABLED_SpherePhantomOrthogonalPlanesWith10And14SegmentsAreValid) {
-  for (int segments : {10, 14}) phantom_case(eval::PlaneFamily::orthogonal, 3, segments);
+// With 14 segments (same sweep) the rounding left a flat pocket: label 8's layer ~2.5e-14 mm
+// thick between labels 0 and 12, where the three planes' contour vertices on their common
+// lines differ by that much, became two coincident triangles of opposite orientation (0|8
+// and 12|8 at (10 - 2.5e-14, -20, 72.4643)), and no edit among their vertices lowered the
+// defect count. The repair now fuses such a pair into one 0|12 triangle, as its last
+// candidate (rounding.cpp, fuse()).
+TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesWithAFlatPocketAfterRoundingAreValid) {
+  phantom_case(eval::PlaneFamily::orthogonal, 3, 14);
+}
+// Known failure (same sweep): with 10 segments the rounding leaves a fold: the same triangle
+// twice in label 13's surface with the same orientation, labels 15 and 12 both on its other
+// side ("triangles intersect after rounding: between labels 15 and 13 at (9.91792,
+// -19.9179, 51.295) and between labels 13 and 12", two such pairs, all at z =
+// 51.294972343518396, where the three planes' contour vertices on their common lines
+// differ by ~1e-14 mm); no candidate edit (flips, insertions, collapses among the pair's
+// vertices or their 1-ring, tried; the fusion needs opposite orientations) lowers the local
+// defect count. `xsect reconstruct` warns with the defects and `xsect validate` rejects the
+// output (docs/core.md, Known failures). Segments 8, 9 and 11-33 are valid.
+TEST(ReconstructScenes, DISABLED_SpherePhantomOrthogonalPlanesWith10SegmentsIsValid) {
+  phantom_case(eval::PlaneFamily::orthogonal, 3, 10);
 }
 // Formerly: a non-simple exterior skeleton face (pieces), then contour edges covered only
 // part of the way (fixed by merging kept contour edges into maximal runs, conform).

@@ -64,7 +64,7 @@ struct Edit {
   std::vector<int> killed;
   std::vector<std::pair<Tri, int>> added;
   FT cost;  ///< geometric change; candidates are tried by increasing cost
-  int kind = 0;  ///< tie-break: 0 flip, 1 edge insertion, 2 face insertion, 3 collapse
+  int kind = 0;  ///< tie-break: 0 flip, 1 edge insertion, 2 face insertion, 3 collapse, 4 fusion (tried last)
 };
 
 class Repairer {
@@ -93,6 +93,25 @@ class Repairer {
  private:
   static constexpr int kMaxPasses = 64;  // each pass repairs or stops; the count only falls
 
+  /// A group's plane and labels: the exact mesh's groups, then groups the repair made (a
+  /// fused pocket's triangle, fuse()), found again by (plane, front, back).
+  struct GroupMeta {
+    const K::Plane_3* plane;
+    std::int32_t front, back, owner;
+  };
+  mutable std::vector<GroupMeta> gm_;
+  mutable std::map<std::tuple<const K::Plane_3*, std::int32_t, std::int32_t>, int> made_groups_;
+  /// A group made by the repair for `plane` (an exact-mesh group's) with these labels, ranked
+  /// after every exact-mesh group in the order it is first asked for.
+  int group_with(const K::Plane_3* plane, std::int32_t front, std::int32_t back, std::int32_t owner) const {
+    auto [it, fresh] = made_groups_.emplace(std::make_tuple(plane, front, back), int(gm_.size()));
+    if (fresh) {
+      gm_.push_back({plane, front, back, owner});
+      rank_.push_back(int(rank_.size()));
+    }
+    return it->second;
+  }
+
   struct Defects {
     std::vector<int> bad;                        // triangles not positive on the doubles
     std::vector<std::pair<int, int>> pairs;      // intersecting triangles
@@ -109,7 +128,7 @@ class Repairer {
   std::vector<CGAL::Bbox_3> box_;
   std::vector<std::vector<int>> inc_;  // vertex -> triangles (dead entries skipped)
   std::vector<char> contour_;          // vertex is an input contour vertex: never collapsed
-  std::vector<int> rank_;              // group -> its place in the canonical group order
+  mutable std::vector<int> rank_;      // group -> its place in the canonical group order
   // Input contour edges (by their number in ExactMesh::contour_edges): end vertices, whether
   // the mesh covers them (only those are kept covered), and per vertex the edges it is on.
   struct ContourEdge {
@@ -203,6 +222,8 @@ class Repairer {
                                     (hi[2] - lo[2]) * (hi[2] - lo[2]));
       ctol_ = 0.5 * meshing::kContourMatchRelative * diag;
     }
+    gm_.clear();
+    for (const ExactGroup& g : em_.groups) gm_.push_back({&g.plane, g.front, g.back, g.owner});
     rank_.assign(em_.groups.size(), 0);
     for (std::size_t r = 0; r < order.size(); ++r) rank_[std::size_t(order[r])] = int(r);
     for (int g : order) {
@@ -237,7 +258,7 @@ class Repairer {
   /// Exact orientation of the doubles of t against the exact plane of group g.
   CGAL::Sign sign_of(const Tri& t, int g) const {
     const K::Point_3 &a = kp_[std::size_t(t[0])], &b = kp_[std::size_t(t[1])], &c = kp_[std::size_t(t[2])];
-    return CGAL::sign(CGAL::cross_product(b - a, c - a) * em_.groups[std::size_t(g)].plane.orthogonal_vector());
+    return CGAL::sign(CGAL::cross_product(b - a, c - a) * gm_[std::size_t(g)].plane->orthogonal_vector());
   }
 
   /// Intersecting pairs among `tris` (with groups), as index pairs into `tris`.
@@ -473,7 +494,7 @@ class Repairer {
     Edit ed;
     ed.killed = {k};
     ed.added = {{Tri{t[0], t[1], x}, g}, {Tri{t[1], t[2], x}, g}, {Tri{t[2], t[0], x}, g}};
-    ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], em_.groups[std::size_t(g)].plane);
+    ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], *gm_[std::size_t(g)].plane);
     ed.kind = 2;
     return ed;
   }
@@ -506,7 +527,7 @@ class Repairer {
       if (a != b) return false;
       const bool same_orientation = (s[0] == t[0] && s[1] == t[1]) || (s[0] == t[1] && s[1] == t[2]) ||
                                     (s[0] == t[2] && s[1] == t[0]);
-      const ExactGroup &A = em_.groups[std::size_t(gs)], &B = em_.groups[std::size_t(gt)];
+      const GroupMeta &A = gm_[std::size_t(gs)], &B = gm_[std::size_t(gt)];
       return same_orientation ? (A.front == B.back && A.back == B.front)
                               : (A.front == B.front && A.back == B.back);
     };
@@ -528,6 +549,41 @@ class Repairer {
       if (!gone[i]) ed.added.push_back(moved[i]);
     ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], kp_[std::size_t(y)]);
     ed.kind = 3;
+    return ed;
+  }
+
+  /// Fusion of a flat pocket: triangles k1 and k2 on the same three vertices with opposite
+  /// orientations, both with label L on the same side (both backs or both fronts), are
+  /// the two faces of a part of L thinner than the doubles can hold (the exact partition's
+  /// layer ~1e-14 mm thick where three section planes' contour vertices on their common
+  /// lines differ by that much: orthogonal phantom with 10 or 14 segments). They become one
+  /// triangle between their other labels A and C (none if A = C), on k1's plane and
+  /// orientation: L loses a part of zero volume on the doubles; A and C keep their surfaces.
+  std::optional<Edit> fuse(int k1, int k2) const {
+    const Tri &s = t_[std::size_t(k1)], &t = t_[std::size_t(k2)];
+    std::array<int, 3> a{s[0], s[1], s[2]}, b{t[0], t[1], t[2]};
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    if (a != b) return std::nullopt;
+    const bool reversed = (s[0] == t[0] && s[1] == t[2]) || (s[0] == t[1] && s[1] == t[0]) ||
+                          (s[0] == t[2] && s[1] == t[1]);
+    if (!reversed) return std::nullopt;
+    const GroupMeta &G1 = gm_[std::size_t(group_[std::size_t(k1)])], &G2 = gm_[std::size_t(group_[std::size_t(k2)])];
+    std::int32_t front, back;
+    if (G1.back == G2.back && G1.front != G1.back) {  // L behind both: A in front of k1, C in front of k2
+      front = G1.front;
+      back = G2.front;
+    } else if (G1.front == G2.front && G1.front != G1.back) {  // L in front of both
+      front = G2.back;
+      back = G1.back;
+    } else {
+      return std::nullopt;
+    }
+    Edit ed;
+    ed.killed = {k1, k2};
+    if (front != back) ed.added.push_back({s, group_with(G1.plane, front, back, G1.owner)});
+    ed.cost = 0;
+    ed.kind = 4;
     return ed;
   }
 
@@ -559,6 +615,9 @@ class Repairer {
       const CGAL::Comparison_result c = CGAL::compare(a.cost, b.cost);
       return c != CGAL::EQUAL ? c == CGAL::SMALLER : a.kind < b.kind;
     });
+    // Last: a flat pocket's fusion removes a (zero-volume) part of a label, so every edit
+    // that keeps the labels' parts is tried first.
+    if (ks.size() == 2) push(fuse(ks[0], ks[1]));
     return out;
   }
 
@@ -588,7 +647,7 @@ class Repairer {
     ids.clear();
     for (std::size_t i = 0; i < t_.size(); ++i) {
       if (!alive_[i]) continue;
-      const ExactGroup& g = em_.groups[std::size_t(group_[i])];
+      const GroupMeta& g = gm_[std::size_t(group_[i])];
       m.triangles.push_back(t_[i]);
       m.label_front.push_back(g.front);
       m.label_back.push_back(g.back);
@@ -652,7 +711,7 @@ class Repairer {
       std::ostringstream s;
       s.precision(17);
       const Point3& p = v_[std::size_t(t_[std::size_t(k)][0])];
-      const ExactGroup& g = em_.groups[std::size_t(group_[std::size_t(k)])];
+      const GroupMeta& g = gm_[std::size_t(group_[std::size_t(k)])];
       s << "labels " << g.back << " and " << g.front << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
       return s.str();
     };
@@ -686,7 +745,7 @@ class Repairer {
     for (int k : order) {
       Tri t = t_[std::size_t(k)];
       for (auto& x : t) x = id[std::size_t(x)];
-      const ExactGroup& g = em_.groups[std::size_t(group_[std::size_t(k)])];
+      const GroupMeta& g = gm_[std::size_t(group_[std::size_t(k)])];
       m.triangles.push_back(t);
       m.label_front.push_back(g.front);
       m.label_back.push_back(g.back);
