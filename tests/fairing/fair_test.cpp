@@ -175,6 +175,32 @@ TEST(FairInterfaceMesh, NestingGuardKeepsATinyBubbleInsideTheLabelAroundIt) {
   }
 }
 
+// The last check behind the step guards (winding_rule_fallback): a faired mesh that breaks
+// the validator's winding rule is replaced by the input; a valid one is kept as it is.
+TEST(FairInterfaceMesh, WindingRuleFallbackReturnsTheInputWhenAPieceEndsOnTheWrongSide) {
+  const InterfaceMesh cube = voxel_mesh(4, 4, 4, [](int, int, int) { return Label(1); });
+  InterfaceMesh island = cube;  // a label-2 island inside label 1: valid
+  add_bubble(island, {2, 2, 2}, 0.5, 2, 1);
+  expect_valid(island, nullptr);
+  InterfaceMesh kept = island;
+  EXPECT_EQ(winding_rule_fallback(cube, kept), 0u);
+  EXPECT_EQ(kept.triangles, island.triangles);
+  EXPECT_EQ(kept.vertices.size(), island.vertices.size());
+  // The same island carried outside label 1 (no triangle crosses another): its triangles
+  // still say label 1 is around it, where label 1's surface does not wind.
+  InterfaceMesh outside = cube;
+  add_bubble(outside, {6, 2, 2}, 0.5, 2, 1);
+  const std::size_t bad = winding_rule_fallback(island, outside);
+  EXPECT_GT(bad, 0u);
+  EXPECT_EQ(outside.triangles, island.triangles);  // the input is returned
+  EXPECT_EQ(outside.vertices.size(), island.vertices.size());
+  // fair_interface_mesh records the check: nothing to fall back from on a valid result.
+  const FairingResult r = fair_interface_mesh(island, no_sections({{-2, -2, -2}, {6, 6, 6}}));
+  expect_valid(r.mesh, nullptr);
+  EXPECT_FALSE(r.stats.fell_back);
+  EXPECT_EQ(r.stats.winding_violations, 0u);
+}
+
 TEST(FairInterfaceMesh, LightSmoothsAStaircaseKeepingValidityAndVolume) {
   const InterfaceMesh m = staircase();
   const sections::SectionSet s = no_sections({{-2, -2, -2}, {12, 6, 9}});

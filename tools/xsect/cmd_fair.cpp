@@ -164,13 +164,14 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                   {"steps_halved", st.steps_halved}, {"steps_undone", st.steps_undone},
                   {"nesting_blamed", st.nesting_blamed}, {"remesh_reverted", st.remesh_reverted},
                   {"steps_bounded", st.steps_bounded}, {"target_moves", st.target_moves},
-                  {"target_missing", st.target_missing}, {"thin_held", st.thin_vertices}};
+                  {"target_missing", st.target_missing}, {"thin_held", st.thin_vertices},
+                  {"winding_violations", st.winding_violations}, {"fell_back_to_input", st.fell_back}};
   rep["volume"] = {{"max_relative_change", st.max_volume_change}};
   rep["roughness"] = {{"before", st.roughness_before}, {"after", st.roughness_after}};
   rep["min_angle"] = {{"before", angles_json(st.angles_before)}, {"after", angles_json(st.angles_after)}};
   rep["stages_s"] = {{"classify", st.seconds_classify}, {"remesh", st.seconds_remesh},
                      {"smooth", st.seconds_smooth}, {"target_field", st.seconds_target},
-                     {"nesting_guard", st.seconds_nesting}};
+                     {"nesting_guard", st.seconds_nesting}, {"winding_check", st.seconds_winding}};
   nlohmann::json labels = nlohmann::json::array();
   for (const sections::Label l : meshing::labels_in(r.mesh)) {
     const auto before = meshing::label_stats(meshing::extract_label_surface(m, l));
@@ -182,6 +183,14 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
   }
   rep["labels"] = labels;
   return rep;
+}
+
+void warn_if_fell_back(const fairing::FairingStats& st) {
+  if (st.fell_back)
+    std::fprintf(stderr,
+                 "xsect: warning: fairing broke the winding rule (%zu violations: a closed piece crossed another "
+                 "label's surface); the unfaired mesh is written (docs/fairing.md)\n",
+                 st.winding_violations);
 }
 
 std::string fairing_summary(const fairing::FairingStats& st) {
@@ -234,6 +243,7 @@ int run_fair(FairArgs a) {
   const meshing::InterfaceMesh m = io::read_interface_vtp((in / "interfaces.vtp").string());
 
   const fairing::FairingResult r = fairing::fair_interface_mesh(m, s, a.opt, stderr_progress());
+  warn_if_fell_back(r.stats);
   const fs::path out(a.outdir.empty() ? a.indir : a.outdir);
   fs::create_directories(out);
   const std::vector<std::string> written = io::write_output_meshes(fairing::without_unused_vertices(r.mesh), out.string(), formats, s.labels);

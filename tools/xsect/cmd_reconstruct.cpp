@@ -74,6 +74,7 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   fair_opt.level = fairing::parse_fair_level(a.fair);
   const fairing::FairingResult faired =
       fairing::fair_interface_mesh(r.interfaces, used, fair_opt, stderr_progress());
+  warn_if_fell_back(faired.stats);
   const meshing::InterfaceMesh out_mesh = fairing::without_unused_vertices(faired.mesh);  // collapsed vertices dropped
 
   std::filesystem::create_directories(a.outdir);

@@ -25,4 +25,7 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& before, const fairing:
 /// One line for stderr: level, moves, roughness, min-angle median before -> after.
 std::string fairing_summary(const fairing::FairingStats& st);
 
+/// "xsect: warning: ..." on stderr when fairing returned its input (winding_rule_fallback).
+void warn_if_fell_back(const fairing::FairingStats& st);
+
 }  // namespace xsect::cli

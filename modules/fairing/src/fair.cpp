@@ -13,6 +13,7 @@
 #include "internal.h"
 #include "xsect/meshing/contour_tolerance.h"
 #include "xsect/meshing/soup_defects.h"
+#include "xsect/meshing/winding.h"
 #include "xsect/common/errors.h"
 
 namespace xsect::fairing {
@@ -495,6 +496,14 @@ MinAngleStats min_angle_stats(const InterfaceMesh& m) {
   return st;
 }
 
+std::size_t winding_rule_fallback(const InterfaceMesh& input, InterfaceMesh& faired) {
+  std::size_t bad = 0;
+  for (const meshing::WindingViolation& v : meshing::winding_violations(faired, meshing::labels_in(faired)))
+    if (v.winding != meshing::kWindingUndecided) ++bad;
+  if (bad) faired = input;
+  return bad;
+}
+
 FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::SectionSet& s,
                                   const FairOptions& opt, const Progress& progress) {
   XSECT_CHECK(in.label_front.size() == in.triangles.size() && in.label_back.size() == in.triangles.size(),
@@ -955,6 +964,12 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       else if (c.box_faces) ++st.box_face_vertices;
       else ++st.free_vertices;
     }
+  }
+  if (opt.level != FairLevel::none) {
+    const auto t0 = std::chrono::steady_clock::now();
+    st.winding_violations = winding_rule_fallback(in, m);
+    st.fell_back = st.winding_violations > 0;
+    st.seconds_winding = seconds_since(t0);
   }
   double sum = 0;
   std::vector<char> used(m.vertices.size(), 0);  // a vertex removed by a collapse is unused

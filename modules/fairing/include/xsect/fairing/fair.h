@@ -231,6 +231,11 @@ struct FairingStats {
   MinAngleStats angles_before, angles_after;          ///< mesh quality
   double seconds_classify = 0, seconds_remesh = 0, seconds_smooth = 0, seconds_target = 0;
   double seconds_nesting = 0;  ///< the nesting guard (included in the remesh and smooth seconds)
+  /// The last check (winding_rule_fallback): violations of the validator's winding rule found
+  /// on the faired mesh, and whether the input mesh was returned instead.
+  std::size_t winding_violations = 0;
+  bool fell_back = false;
+  double seconds_winding = 0;
 };
 
 struct FairingResult {
@@ -239,6 +244,17 @@ struct FairingResult {
   meshing::InterfaceMesh mesh;
   FairingStats stats;
 };
+
+/// The last check of fair_interface_mesh, a safety net behind the per-step guards: the
+/// validator's winding rule (meshing::winding_violations: in front of every triangle, its
+/// front label's surface winds once, every other label's not at all) on `faired`. The step
+/// guards see intersections and a closed piece changing sides of its own label's surface;
+/// should a step still carry a closed piece of one label through another label's surface
+/// (no case known), the rule breaks and `faired` is replaced by `input`. Returns the number of
+/// violations found (0: `faired` kept). Undecided samples (a degenerate triangle) are not
+/// counted: the validator reports those by themselves.
+/// Cost: O(T log T) plus the rays' candidate pairs (~0.1 s at 300,000 triangles).
+std::size_t winding_rule_fallback(const meshing::InterfaceMesh& input, meshing::InterfaceMesh& faired);
 
 /// Fairs `m` (DESIGN.md §3 step 7, see the file comment).
 /// @param sections_used  the sections the mesh interpolates, with the box actually used
