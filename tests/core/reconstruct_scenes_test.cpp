@@ -522,10 +522,26 @@ TEST(ReconstructScenes, SectionsOnOnePlaneWithTheSameImageWhereTheyOverlapAreVal
 // the rounding repair did not see it; it now repairs such pockets (212 triangles).
 TEST(ReconstructStress, Seed288InvertedPocketIsRepaired) { stress(288, 289, false); }
 
+// Known failures, found 2026-12-14 (session 8) by running seeds 331-1331 by hand
+// (XSECT_STRESS_FROM/TO; every other seed valid or refused as input); the session-7 core
+// fails them too. Seed 652: "triangles intersect after rounding: between labels 0 and 1 at
+// (-0.47421, 1.00838, -0.87753) and between labels 1 and 0 at (-0.46111, 1.00835,
+// -0.87809)" (validator: self_intersection, label 1). Seed 1036: a triangle flipped by the
+// rounding (labels 1|0 at (-0.63310, 1.30870, -0.76629)) and an inverted pocket of label 1
+// (winding -1 in front of a triangle at (-0.71551, 1.28348, -0.86608)); no candidate edit
+// lowers the local defect count. docs/core.md, Known failures. Reproduce:
+// XSECT_STRESS_DUMP=DIR with --gtest_also_run_disabled_tests writes DIR/seed_N.json.
+TEST(ReconstructStress, DISABLED_Seeds652_1036AreValid) {
+  for (unsigned s : {652u, 1036u}) stress(s, s + 1, false);
+}
+
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
+// XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.
 TEST(ReconstructStress, SLOW_HundredsOfRandomScenesAreValid) {
   if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";
-  stress(31, 331);
+  const char* from = std::getenv("XSECT_STRESS_FROM");
+  const char* to = std::getenv("XSECT_STRESS_TO");
+  stress(from ? unsigned(std::stoul(from)) : 31u, to ? unsigned(std::stoul(to)) : 331u);
 }
 
 // ---------- shared data ----------

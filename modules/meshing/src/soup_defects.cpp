@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <tuple>
 
@@ -100,6 +101,41 @@ Projection<K> common_projection(const EP& p0, const EP& p1, const EP& p2, const 
 /// common cases disjoint (neighbours in a planar patch: coplanar, so the 3D orientation
 /// tests are exactly zero and CGAL's filters fall back to multiprecision). A projection
 /// only ever proves "disjoint"; anything it cannot prove goes to the 3D test.
+/// Sign of orient3d(a, b, c, d) when a floating-point evaluation certifies it, else 0:
+/// Shewchuk's first-stage filter (orient3dfast with its error bound o3derrboundA = (7 + 56 eps)
+/// eps times the permanent, eps = 2^-53), which covers the rounding of the differences too.
+/// A filter, not a tolerance: 0 leaves the decision to the exact predicates. (CGAL's own
+/// filtered Orientation_3 falls back to exact arithmetic where the sign is 0, which is
+/// common here: triangles of one planar patch; so it is not used as this first test.)
+template <class P>
+int certified_orientation(const P& a, const P& b, const P& c, const P& d) {
+  const double adx = a.x() - d.x(), bdx = b.x() - d.x(), cdx = c.x() - d.x();
+  const double ady = a.y() - d.y(), bdy = b.y() - d.y(), cdy = c.y() - d.y();
+  const double adz = a.z() - d.z(), bdz = b.z() - d.z(), cdz = c.z() - d.z();
+  const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy, cdxady = cdx * ady, adxcdy = adx * cdy,
+               adxbdy = adx * bdy, bdxady = bdx * ady;
+  const double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+  const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * std::abs(adz) +
+                           (std::abs(cdxady) + std::abs(adxcdy)) * std::abs(bdz) +
+                           (std::abs(adxbdy) + std::abs(bdxady)) * std::abs(cdz);
+  constexpr double eps = 1.1102230246251565e-16;  // 2^-53
+  constexpr double bound = (7.0 + 56.0 * eps) * eps;
+  // (Below ~1e-280 the products may be subnormal and the bound no longer holds: no verdict.)
+  if (!(permanent > 1e-280) || !std::isfinite(permanent)) return 0;
+  const double err = bound * permanent;
+  if (det > err) return 1;
+  if (-det > err) return -1;
+  return 0;
+}
+
+/// Whether the certified filter shows q0, q1, q2 strictly on one side of the plane (a, b, c).
+template <class P>
+bool certainly_one_side(const P& a, const P& b, const P& c, const P& q0, const P& q1, const P& q2) {
+  const int s0 = certified_orientation(a, b, c, q0);
+  if (s0 == 0) return false;
+  return certified_orientation(a, b, c, q1) == s0 && certified_orientation(a, b, c, q2) == s0;
+}
+
 template <class K>
 bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) {
   using EP = typename K::Point_3;
@@ -112,6 +148,12 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
   const auto& P = s.points;
   if (n == 3) return true;  // the same triangle twice
   if (n == 0) {
+    // One triangle strictly on one side of the other's plane (certified in doubles; no
+    // verdict falls through): disjoint. Stacked near-parallel triangles (a dense sweep of
+    // frames, docs/fairing.md) are rejected here before the projection tests.
+    if (certainly_one_side(P[ti[0]], P[ti[1]], P[ti[2]], P[tj[0]], P[tj[1]], P[tj[2]]) ||
+        certainly_one_side(P[tj[0]], P[tj[1]], P[tj[2]], P[ti[0]], P[ti[1]], P[ti[2]]))
+      return false;
     // Disjoint projections (any axis) mean disjoint triangles.
     const auto pr = common_projection<K>(P[ti[0]], P[ti[1]], P[ti[2]], P[tj[0]], P[tj[1]], P[tj[2]]);
     if (pr.axis >= 0) {
