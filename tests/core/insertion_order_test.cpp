@@ -121,5 +121,35 @@ TEST(InsertionOrder, AnyOrderGivesTheSameMeshOfPartialFanFrames) {
               cells[0], cells[1], cells[2]);
 }
 
+// The parallel insertion lists each block's new owners with a thread-local stamp table that
+// outlives the diagram. Found in review (2026-12-14): the stamps were insertion x (blocks +
+// 1) + block, restarting per diagram, so after the dead cells were compacted (fewer blocks)
+// a stamp could repeat the one an owner was last listed with, skipping its difference plane
+// (left stale). Stamps are unique in the process now. This test does not reproduce that
+// repeat (it needs an exact coincidence); it checks what it would break: the same scene
+// reconstructed again in one process, with 2 threads (the parallel path: several blocks of
+// 1,024 cells) and with 1 (the one-pass loop, no stamps), gives one valid mesh.
+TEST(InsertionOrder, RepeatedParallelReconstructionsInOneProcessGiveTheSameMesh) {
+  const sections::SectionSet s = phantom(eval::PlaneFamily::oblique, 12, 12);
+  std::vector<std::tuple<Point3, Point3, Point3, int, int>> reference;
+  for (int threads : {1, 2, 2, 2}) {
+    ReconstructOptions opt;
+    opt.threads = threads;
+    const Reconstruction r = reconstruct(s, opt);
+    ASSERT_GT(r.stats.diagram_cells, 2 * 1024u) << "too few cells for several blocks";
+    sections::SectionSet used = s;
+    used.box = r.box.box;
+    const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &used);
+    for (const auto& i : v.issues) ADD_FAILURE() << i.check << ": " << i.message;
+    auto t = triangle_set(r.interfaces);
+    if (reference.empty()) {
+      reference = std::move(t);
+      ASSERT_FALSE(reference.empty());
+    } else {
+      EXPECT_TRUE(t == reference) << threads << " threads";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace xsect::core::internal

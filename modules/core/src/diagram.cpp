@@ -1,5 +1,6 @@
 // The exact minimization diagram of the front pieces (internal/diagram_build.h).
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -188,7 +189,6 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
   const std::size_t np = pieces.size();
   std::vector<Difference> diff_of(np);
   std::vector<int> diff_piece(np, -1);
-  std::uint64_t insertion_stamp = 0;  // per insertion, for the parallel owner lists below
   // The pieces of one owner (below) are inserted interleaved with those of the section's
   // other owners, so diff_of is refilled per piece: the differences of the section's
   // owners are kept here, keyed f * np + g, until the next section (interning is an exact
@@ -353,12 +353,16 @@ Diagram build_diagram(const std::vector<Piece>& pieces, const std::vector<Extend
       // after block interns the same planes in the same order as that loop, and the serial
       // part no longer walks every passing cell (100 oblique sections: ~10% of the diagram).
       std::vector<std::vector<int>> new_owners(nb);
-      ++insertion_stamp;
+      // One stamp per block, never reused in the process: the thread-local `seen` below
+      // outlives this insertion and this diagram, so a block's stamp must differ from every
+      // earlier block's (a repeated stamp would skip an owner's difference, left stale).
+      static std::atomic<std::uint64_t> stamps_used{0};
+      const std::uint64_t stamp_base = stamps_used.fetch_add(nb);
       parallel_for(nb, threads, [&](std::size_t b) {
         CGAL::Protect_FPU_rounding<true> guard;
         thread_local std::vector<std::uint64_t> seen;  // owner -> stamp of the block that listed it
         if (seen.size() < np) seen.resize(np, 0);
-        const std::uint64_t stamp = insertion_stamp * (nb + 1) + b + 1;
+        const std::uint64_t stamp = stamp_base + b + 1;
         auto note = [&](int g) {
           if (diff_piece[std::size_t(g)] == ip.index || seen[std::size_t(g)] == stamp) return;
           seen[std::size_t(g)] = stamp;
