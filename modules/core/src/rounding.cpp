@@ -431,6 +431,16 @@ class Repairer {
     return out;
   }
   static bool has(const Tri& t, int x) { return t[0] == x || t[1] == x || t[2] == x; }
+  /// 0: s and t have different corners; +1: the same corners in the same cyclic order; -1:
+  /// the same corners reversed (corners are distinct).
+  static int same_corners(const Tri& s, const Tri& t) {
+    std::array<int, 3> a{s[0], s[1], s[2]}, b{t[0], t[1], t[2]};
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    if (a != b) return 0;
+    const bool same = (s[0] == t[0] && s[1] == t[1]) || (s[0] == t[1] && s[1] == t[2]) || (s[0] == t[2] && s[1] == t[0]);
+    return same ? 1 : -1;
+  }
 
   // ---- candidate operations ----
 
@@ -521,15 +531,10 @@ class Repairer {
     std::vector<int> at_y = alive_incident(y);
     std::vector<char> gone(moved.size(), 0);
     auto cancels = [&](const Tri& s, int gs, const Tri& t, int gt) {
-      std::array<int, 3> a{s[0], s[1], s[2]}, b{t[0], t[1], t[2]};
-      std::sort(a.begin(), a.end());
-      std::sort(b.begin(), b.end());
-      if (a != b) return false;
-      const bool same_orientation = (s[0] == t[0] && s[1] == t[1]) || (s[0] == t[1] && s[1] == t[2]) ||
-                                    (s[0] == t[2] && s[1] == t[0]);
+      const int c = same_corners(s, t);
+      if (c == 0) return false;
       const GroupMeta &A = gm_[std::size_t(gs)], &B = gm_[std::size_t(gt)];
-      return same_orientation ? (A.front == B.back && A.back == B.front)
-                              : (A.front == B.front && A.back == B.back);
+      return c > 0 ? (A.front == B.back && A.back == B.front) : (A.front == B.front && A.back == B.back);
     };
     for (std::size_t i = 0; i < moved.size(); ++i) {
       if (gone[i]) continue;
@@ -560,14 +565,8 @@ class Repairer {
   /// triangle between their other labels A and C (none if A = C), on k1's plane and
   /// orientation: L loses a part of zero volume on the doubles; A and C keep their surfaces.
   std::optional<Edit> fuse(int k1, int k2) const {
-    const Tri &s = t_[std::size_t(k1)], &t = t_[std::size_t(k2)];
-    std::array<int, 3> a{s[0], s[1], s[2]}, b{t[0], t[1], t[2]};
-    std::sort(a.begin(), a.end());
-    std::sort(b.begin(), b.end());
-    if (a != b) return std::nullopt;
-    const bool reversed = (s[0] == t[0] && s[1] == t[2]) || (s[0] == t[1] && s[1] == t[0]) ||
-                          (s[0] == t[2] && s[1] == t[1]);
-    if (!reversed) return std::nullopt;
+    const Tri& s = t_[std::size_t(k1)];
+    if (same_corners(s, t_[std::size_t(k2)]) != -1) return std::nullopt;
     const GroupMeta &G1 = gm_[std::size_t(group_[std::size_t(k1)])], &G2 = gm_[std::size_t(group_[std::size_t(k2)])];
     std::int32_t front, back;
     if (G1.back == G2.back && G1.front != G1.back) {  // L behind both: A in front of k1, C in front of k2
