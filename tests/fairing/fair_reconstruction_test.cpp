@@ -297,10 +297,11 @@ INSTANTIATE_TEST_SUITE_P(
     case_name);
 
 // The same at the default sizes of `xsect phantom spheres` (the first table of
-// docs/fairing.md "Measurements", measured 2026-12-14: parallel 0.9130 -> 0.9405 / 0.572 ->
-// 0.413 / 1.414 -> 1.276; oblique 0.8557 -> 0.8692 / 0.942 -> 0.872 / 2.512 -> 2.275;
-// orthogonal 0.7696 -> 0.7955 / 1.724 -> 1.538 / 5.343 -> 4.860; fan 0.6953 -> 0.6983 /
-// 2.875 -> 2.853 / 8.146 -> 8.116). 2-5 s each (14 s for the four, Release, 2 busy cores).
+// docs/fairing.md "Measurements", exact -> light, measured 2026-12-14 with the contour step
+// and collapses before smoothing (h/fair8): parallel 0.9130 -> 0.9410 / 0.572 -> 0.412 /
+// 1.414 -> 1.248; oblique 0.8557 -> 0.8691 / 0.942 -> 0.872 / 2.512 -> 2.287; orthogonal
+// 0.7696 -> 0.8007 / 1.724 -> 1.511 / 5.343 -> 4.856; fan 0.6953 -> 0.6974 / 2.875 ->
+// 2.866 / 8.146 -> 8.136). 2-5 s each (14 s for the four, Release, 2 busy cores).
 INSTANTIATE_TEST_SUITE_P(
     FourSpheresDefaultSize, FairSphere,
     ::testing::Values(SphereCase{eval::PlaneFamily::parallel, 15, FairLevel::light, Variant::plain, true, 32},
