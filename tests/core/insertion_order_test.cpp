@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "internal/diagram_build.h"
@@ -84,6 +85,27 @@ std::vector<std::tuple<Point3, Point3, Point3, int, int>> triangle_set(const mes
   return out;
 }
 
+using TriangleSet = std::vector<std::tuple<Point3, Point3, Point3, int, int>>;
+
+/// Validates `r` against the sections `s` with the box `box` (closed, oriented, no
+/// self-intersection or overlap, contours interpolated), and checks its triangles equal
+/// `reference` (which the first call fills).
+void expect_valid_and_same(const Reconstruction& r, const sections::SectionSet& s, const Box3& box,
+                           TriangleSet& reference, const std::string& what) {
+  sections::SectionSet used = s;
+  used.box = box;
+  const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &used);
+  for (const auto& i : v.issues) ADD_FAILURE() << what << ": " << i.check << ": " << i.message;
+  TriangleSet t = triangle_set(r.interfaces);
+  if (reference.empty()) {
+    reference = std::move(t);
+    EXPECT_FALSE(reference.empty()) << what;
+  } else {
+    EXPECT_EQ(t.size(), reference.size()) << what;
+    EXPECT_TRUE(t == reference) << what;
+  }
+}
+
 TEST(InsertionOrder, AnyOrderGivesTheSameMeshOfPartialFanFrames) {
   // Partial frames: exterior pieces of many distinct times, where the order matters most.
   const sections::SectionSet s = phantom(eval::PlaneFamily::fan, 5, 12);
@@ -96,25 +118,15 @@ TEST(InsertionOrder, AnyOrderGivesTheSameMeshOfPartialFanFrames) {
   const std::vector<int> reversed(input.rbegin(), input.rend());
   ReconstructOptions opt;
   opt.threads = 2;
-  std::vector<std::tuple<Point3, Point3, Point3, int, int>> reference;
+  TriangleSet reference;
   std::vector<std::size_t> cells;
   for (const auto& order : {input, geometric, reversed}) {
     Reconstruction r;
     reconstruct_from_pieces(fp.pieces, fp.images, box.box, opt, {}, r, nullptr, order);
     cells.push_back(r.stats.diagram_cells);
-    sections::SectionSet used = s;
-    used.box = box.box;
-    const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &used);
-    for (const auto& i : v.issues) ADD_FAILURE() << i.check << ": " << i.message;
-    auto t = triangle_set(r.interfaces);
-    if (reference.empty()) {
-      reference = std::move(t);
-      ASSERT_FALSE(reference.empty());
-    } else {
-      EXPECT_EQ(t.size(), reference.size());
-      EXPECT_TRUE(t == reference) << "order starting " << order[0];
-    }
+    expect_valid_and_same(r, s, box.box, reference, "order starting " + std::to_string(order[0]));
   }
+  ASSERT_FALSE(reference.empty());
   // The order changes the cells (how each owner's region is cut), not the mesh.
   EXPECT_LT(cells[1], cells[0]);
   std::printf("[ measured ] fan 5 frames: diagram cells input order %zu, geometric %zu, reversed %zu\n",
@@ -131,23 +143,13 @@ TEST(InsertionOrder, AnyOrderGivesTheSameMeshOfPartialFanFrames) {
 // 1,024 cells) and with 1 (the one-pass loop, no stamps), gives one valid mesh.
 TEST(InsertionOrder, RepeatedParallelReconstructionsInOneProcessGiveTheSameMesh) {
   const sections::SectionSet s = phantom(eval::PlaneFamily::oblique, 12, 12);
-  std::vector<std::tuple<Point3, Point3, Point3, int, int>> reference;
+  TriangleSet reference;
   for (int threads : {1, 2, 2, 2}) {
     ReconstructOptions opt;
     opt.threads = threads;
     const Reconstruction r = reconstruct(s, opt);
     ASSERT_GT(r.stats.diagram_cells, 2 * 1024u) << "too few cells for several blocks";
-    sections::SectionSet used = s;
-    used.box = r.box.box;
-    const eval::ValidationResult v = eval::validate_interface_mesh(r.interfaces, &used);
-    for (const auto& i : v.issues) ADD_FAILURE() << i.check << ": " << i.message;
-    auto t = triangle_set(r.interfaces);
-    if (reference.empty()) {
-      reference = std::move(t);
-      ASSERT_FALSE(reference.empty());
-    } else {
-      EXPECT_TRUE(t == reference) << threads << " threads";
-    }
+    expect_valid_and_same(r, s, r.box.box, reference, std::to_string(threads) + " threads");
   }
 }
 
