@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+
 #include <array>
 
 #include "io/test_meshes.h"
@@ -290,4 +292,58 @@ TEST(ValidateLabelSurface, AcceptsAClosedCubeAndRejectsItsDefects) {
   b.box({1, 1, 1}, {3, 3, 3}, 1, 0);
   EXPECT_TRUE(has_check(validate_label_surface(meshing::extract_label_surface(b.m, 1)),
                         "self_intersection"));
+}
+
+namespace {
+
+/// The cube [0, n]^3 of label 1 in label 0, each face an n x n grid of quads (welded).
+InterfaceMesh grid_cube(int n) {
+  Builder b;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double a = i, a1 = i + 1, c = j, c1 = j + 1, N = n;
+      b.quad({0, a, c}, {0, a, c1}, {0, a1, c1}, {0, a1, c}, 1, 0);  // -x
+      b.quad({N, a, c}, {N, a1, c}, {N, a1, c1}, {N, a, c1}, 1, 0);  // +x
+      b.quad({a, 0, c}, {a1, 0, c}, {a1, 0, c1}, {a, 0, c1}, 1, 0);  // -y
+      b.quad({a, N, c}, {a, N, c1}, {a1, N, c1}, {a1, N, c}, 1, 0);  // +y
+      b.quad({a, c, 0}, {a, c1, 0}, {a1, c1, 0}, {a1, c, 0}, 1, 0);  // -z
+      b.quad({a, c, N}, {a1, c, N}, {a1, c1, N}, {a, c1, N}, 1, 0);  // +z
+    }
+  return b.m;
+}
+
+}  // namespace
+
+TEST(ValidateLabelSurface, StackUseDoesNotGrowWithTheTriangleCount) {
+  // The volume check summed CGAL::Epeck numbers one by one: an expression chain as long as
+  // the surface, whose recursive destructor overflowed the 8 MB stack on the whole-frog
+  // output (465,496 triangles in one label). Here 43,200 triangles validated on a thread
+  // with a 512 KB stack (the old chain needed several MB).
+  const InterfaceMesh m = grid_cube(60);
+  ASSERT_EQ(m.triangles.size(), 43200u);
+  const meshing::LabelSurface s = meshing::extract_label_surface(m, 1);
+  struct Job {
+    const meshing::LabelSurface* s;
+    bool ok = false;
+    std::string issues;
+  } job;
+  job.s = &s;
+  pthread_attr_t attr;
+  ASSERT_EQ(pthread_attr_init(&attr), 0);
+  ASSERT_EQ(pthread_attr_setstacksize(&attr, 512 * 1024), 0);
+  pthread_t th;
+  ASSERT_EQ(pthread_create(
+                &th, &attr,
+                [](void* p) -> void* {
+                  auto* j = static_cast<Job*>(p);
+                  const ValidationResult r = validate_label_surface(*j->s);
+                  j->ok = r.ok();
+                  j->issues = dump(r);
+                  return nullptr;
+                },
+                &job),
+            0);
+  ASSERT_EQ(pthread_join(th, nullptr), 0);
+  pthread_attr_destroy(&attr);
+  EXPECT_TRUE(job.ok) << job.issues;
 }

@@ -38,19 +38,12 @@ Ring2E to_exact(const Ring2& r) {
   return out;
 }
 
-FT twice_signed_area(const Ring2E& r) {
-  FT a = 0;
-  for (std::size_t i = 0, n = r.size(); i < n; ++i) {
-    const auto& p = r[i];
-    const auto& q = r[(i + 1) % n];
-    a += p.x() * q.y() - q.x() * p.y();
-  }
-  return a;
-}
-
+/// Orients a simple ring (the sections are validated: simple rings). CGAL's orientation_2
+/// decides at the lexicographically smallest vertex, one exact predicate: no sum over the
+/// ring (a lazy-number sum is an expression chain as long as the ring).
 void orient(Ring2E& r, bool ccw) {
-  const auto s = CGAL::sign(twice_signed_area(r));
-  if ((ccw && s == CGAL::NEGATIVE) || (!ccw && s == CGAL::POSITIVE)) std::reverse(r.begin(), r.end());
+  const CGAL::Orientation s = CGAL::orientation_2(r.begin(), r.end(), K());
+  if ((ccw && s == CGAL::CLOCKWISE) || (!ccw && s == CGAL::COUNTERCLOCKWISE)) std::reverse(r.begin(), r.end());
 }
 
 struct PolyE {

@@ -1,9 +1,8 @@
-// xsect::eval output validation: exact geometry (CGAL Epeck) and the public entry points.
+// xsect::eval output validation: exact geometry (meshing predicates) and the public entry points.
 // Degenerate triangles and intersecting pairs come from meshing::find_soup_defects (the same
 // exact predicates the core's rounding repair uses).
 #include "xsect/eval/validate_output.h"
 
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +16,7 @@
 #include "xsect/io/mesh_io.h"
 #include "xsect/meshing/soup_defects.h"
 #include "xsect/meshing/triangle_components.h"
+#include "xsect/meshing/volume_sign.h"
 #include "xsect/meshing/winding.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
@@ -25,25 +25,25 @@ namespace xsect::eval {
 
 namespace {
 
-using K = CGAL::Epeck;
 using meshing::InterfaceMesh;
 using meshing::Label;
 using meshing::LabelSurface;
 using meshing::Tri;
 using detail::IssueSink;
 
-/// Total volume of a closed, oriented surface: positive (exact). Returns whether it is.
+/// Total volume of a closed, oriented surface: positive (exact sign, meshing::volume_sign).
+/// Returns whether it is.
 bool check_total_volume(const LabelSurface& s, const std::string& where, IssueSink& sink) {
-  K::FT total(0);
-  auto vec = [&](std::int32_t i) {
-    const Point3& p = s.vertices[std::size_t(i)];
-    return K::Vector_3(p.x, p.y, p.z);
-  };
-  for (const Tri& t : s.triangles) total += CGAL::determinant(vec(t[0]), vec(t[1]), vec(t[2]));
-  if (CGAL::sign(total) == CGAL::POSITIVE) return true;
+  const int sign = meshing::volume_sign(s.vertices, s.triangles);
+  if (sign > 0) return true;
+  double approx = 0;  // for the message only
+  for (const Tri& t : s.triangles) {
+    const Point3 &a = s.vertices[std::size_t(t[0])], &b = s.vertices[std::size_t(t[1])], &c = s.vertices[std::size_t(t[2])];
+    approx += a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x);
+  }
   sink.add("volume", where, where,
-           std::string("enclosed volume is ") + (CGAL::sign(total) == CGAL::ZERO ? "zero" : "negative") + " (" +
-               std::to_string(CGAL::to_double(total) / 6) + " mm^3): surface inverted or empty");
+           std::string("enclosed volume is ") + (sign == 0 ? "zero" : "negative") + " (" + std::to_string(approx / 6) +
+               " mm^3): surface inverted or empty");
   return false;
 }
 
