@@ -73,8 +73,8 @@ TEST(ReadCsl, SquareGetsCanonicalFrameOnItsPlaneAndOneLabel) {
   EXPECT_NEAR(std::fabs(signed_area(sec.regions[0].shape.outer)), 1.0, 1e-15);
   ASSERT_EQ(s.labels.size(), 1u);
   EXPECT_EQ(s.labels[0].name, "label 1");
-  ASSERT_FALSE(notes.messages.empty());
-  EXPECT_NE(notes.messages[0].find("largest deviation 0 mm"), std::string::npos) << notes.messages[0];
+  // Its vertices lie exactly on the plane: nothing was projected, so no projection note.
+  for (const std::string& m : notes.messages) EXPECT_EQ(m.find("projected"), std::string::npos) << m;
 }
 
 TEST(ReadCsl, EveryRealFileLoadsAndValidates) {

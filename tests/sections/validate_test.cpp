@@ -254,3 +254,25 @@ TEST(ValidateSections, SectionsOnOnePlaneMustAgreeWhereBothAreKnown) {
   turned.sections[1].regions.push_back({2, {{{0, -1}, {1, -1}, {1, 0}, {0, 0}}, {}}});
   EXPECT_THROW(validate_sections(turned, "mem"), InputError);
 }
+
+TEST(ValidateSections, ASelfIntersectionIsPlacedInTheSectionFrameAndInTheWorld) {
+  // A bow tie crossing itself at (u, v) = (0, 0), in a section whose origin is (0.5, 0.5, 2):
+  // the message gives both, and no "-0" (found by the session-9 sweep on a CSL bow tie).
+  SectionSet s;
+  s.labels = {{1, "a", {1, 0, 0}}};
+  Section sec;
+  sec.id = "bow";
+  sec.origin = {0.5, 0.5, 2};
+  sec.u = {1, 0, 0};
+  sec.v = {0, 1, 0};
+  sec.regions.push_back({1, {{{-0.5, -0.5}, {0.5, 0.5}, {0.5, -0.5}, {-0.5, 0.5}}, {}}});
+  s.sections.push_back(sec);
+  try {
+    validate_sections(s, "bow.json");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("crosses itself at (u, v) = (0, 0) (world 0.5, 0.5, 2)"), std::string::npos) << m;
+    EXPECT_EQ(m.find("-0"), std::string::npos) << m;
+  }
+}

@@ -118,10 +118,12 @@ SectionSet read_csl(const std::string& path, ReadNotes* notes) {
   std::size_t i = 0;
   for (Label l : used) out.labels.push_back({l, "label " + std::to_string(l), internal::label_color(i++)});
   if (notes) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s: projected vertices onto their planes; largest deviation %.3g mm (%s)",
-                  path.c_str(), worst_dev, worst_plane.empty() ? "-" : worst_plane.c_str());
-    notes->messages.push_back(buf);
+    if (worst_dev > 0) {  // vertices exactly on their planes: nothing moved, nothing to say
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s: projected vertices onto their planes; largest deviation %.3g mm (%s)",
+                    path.c_str(), worst_dev, worst_plane.c_str());
+      notes->messages.push_back(buf);
+    }
     if (hole_label_mismatch)
       notes->messages.push_back(path + ": " + std::to_string(hole_label_mismatch) +
                                 " hole(s) carry a label different from their parent; holes are cut "

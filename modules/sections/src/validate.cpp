@@ -58,13 +58,10 @@ using Arrangement = CGAL::Arrangement_2<Traits, Dcel>;
 std::string fmt(double x) {
   std::ostringstream s;
   s.precision(10);
-  s << x;
+  s << (x == 0 ? 0.0 : x);  // no "-0"
   return s.str();
 }
 std::string fmt(const Point2& p) { return "(" + fmt(p.x) + ", " + fmt(p.y) + ")"; }
-std::string fmt(const EPoint& p) {
-  return fmt(Point2{CGAL::to_double(p.x()), CGAL::to_double(p.y())});
-}
 
 EPoint to_exact(const Point2& p) { return EPoint(p.x, p.y); }
 
@@ -147,6 +144,18 @@ std::optional<EPoint> find_bad_face(const std::vector<WeightedRing>& rings, Bad 
 struct Ctx {
   const std::string& file;
   ReadNotes* notes;
+  /// The section being checked (set by the section loop): places in messages are given in
+  /// its (u, v) frame and in world coordinates.
+  mutable const Section* section = nullptr;
+  std::string at(const Point2& p) const {
+    std::string s = "(u, v) = " + fmt(p);
+    if (section) {
+      const Point3 q = section->to_world(p);
+      s += " (world " + fmt(q.x) + ", " + fmt(q.y) + ", " + fmt(q.z) + ")";
+    }
+    return s;
+  }
+  std::string at(const EPoint& p) const { return at(Point2{CGAL::to_double(p.x()), CGAL::to_double(p.y())}); }
   [[noreturn]] void fail(const std::optional<std::string>& section, const std::string& field,
                          const std::string& problem, const std::string& hint = {}) const {
     throw InputError(file, section, field, problem, hint);
@@ -261,7 +270,7 @@ std::vector<Polygon2WithHoles> split_pinched_polygon(const Ctx& c, const std::st
     std::vector<Ring2> keep;
     for (auto& l : outers) {
       const CGAL::Sign sg = CGAL::sign(ring_area_exact(l));
-      if (sg == CGAL::ZERO) c.fail(sid, field + ".outer", "pinched ring has a zero-area loop at " + fmt(l[0]));
+      if (sg == CGAL::ZERO) c.fail(sid, field + ".outer", "pinched ring has a zero-area loop at " + c.at(l[0]));
       (sg == total ? keep : holes).push_back(std::move(l));
     }
     outers = std::move(keep);
@@ -271,7 +280,7 @@ std::vector<Polygon2WithHoles> split_pinched_polygon(const Ctx& c, const std::st
     for (auto& l : hole_loops[k]) {
       if (hole_loops[k].size() > 1 && CGAL::sign(ring_area_exact(l)) != total)
         c.fail(sid, field + ".holes[" + std::to_string(k) + "]",
-               "pinched hole encloses an island at " + fmt(l[0]), "make the island its own region");
+               "pinched hole encloses an island at " + c.at(l[0]), "make the island its own region");
       holes.push_back(std::move(l));
     }
   }
@@ -282,7 +291,7 @@ std::vector<Polygon2WithHoles> split_pinched_polygon(const Ctx& c, const std::st
     if (out.size() > 1) {
       while (i < out.size() && !ring_inside(h, out[i].outer)) ++i;
       if (i == out.size())
-        c.fail(sid, field, "hole (after splitting pinched rings) at " + fmt(h[0]) + " is inside no outer ring");
+        c.fail(sid, field, "hole (after splitting pinched rings) at " + c.at(h[0]) + " is inside no outer ring");
     }
     out[i].holes.push_back(std::move(h));
   }
@@ -320,13 +329,13 @@ void check_ring(const Ctx& c, const std::string& sid, const std::string& field, 
     CGAL::compute_intersection_points(segs.begin(), segs.end(), std::back_inserter(xs));
     std::string where;
     if (!xs.empty()) {
-      where = "crosses itself at " + fmt(xs.front());
+      where = "crosses itself at " + c.at(xs.front());
     } else {
       std::vector<Point2> sorted = r;
       std::sort(sorted.begin(), sorted.end(),
                 [](const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
       auto dup = std::adjacent_find(sorted.begin(), sorted.end());
-      where = dup != sorted.end() ? "passes twice through vertex " + fmt(*dup)
+      where = dup != sorted.end() ? "passes twice through vertex " + c.at(*dup)
                                   : "is degenerate (collinear overlapping edges)";
     }
     c.fail(sid, field, "ring is self-intersecting: it " + where,
@@ -356,14 +365,14 @@ void check_polygon(const Ctx& c, const std::string& sid, const std::string& fiel
     for (std::size_t k = 0; k < p.holes.size(); ++k)
       if (auto q = find_bad_face({{&p.outer, {1, 0}}, {&p.holes[k], {1, 0}}}, outside_01))
         c.fail(sid, field + ".holes[" + std::to_string(k) + "]",
-               "hole is not inside the outer ring (near " + fmt(*q) + ")");
+               "hole is not inside the outer ring (near " + c.at(*q) + ")");
     for (std::size_t k = 0; k < p.holes.size(); ++k)
       for (std::size_t l = k + 1; l < p.holes.size(); ++l)
         if (auto q = find_bad_face({{&p.outer, {1, 0}}, {&p.holes[k], {1, 0}}, {&p.holes[l], {1, 0}}},
                                    outside_01))
           c.fail(sid, field + ".holes[" + std::to_string(k) + "]",
-                 "hole overlaps holes[" + std::to_string(l) + "] (near " + fmt(*q) + ")");
-    c.fail(sid, field + ".holes", "holes overlap or leave the outer ring (near " + fmt(*at) + ")");
+                 "hole overlaps holes[" + std::to_string(l) + "] (near " + c.at(*q) + ")");
+    c.fail(sid, field + ".holes", "holes overlap or leave the outer ring (near " + c.at(*at) + ")");
   }
   // Interior-disjoint holes inside the outer ring: the area is outer minus holes.
   K::FT area = ring_area_exact(p.outer);
@@ -417,7 +426,7 @@ void check_section_overlaps(const Ctx& c, const Section& s) {
       push_rings(two, s.regions[j].shape, {1, 0});
       if (auto q = find_bad_face(two, over))
         c.fail(s.id, "regions[" + std::to_string(i) + "]",
-               "overlaps regions[" + std::to_string(j) + "] (near " + fmt(*q) + ")",
+               "overlaps regions[" + std::to_string(j) + "] (near " + c.at(*q) + ")",
                "regions must share boundary edges, not area");
     }
   if (has_known) {
@@ -429,7 +438,7 @@ void check_section_overlaps(const Ctx& c, const Section& s) {
         push_rings(two, known[j], {1, 0});
         if (auto q = find_bad_face(two, over))
           c.fail(s.id, "known[" + std::to_string(i) + "]",
-                 "overlaps known[" + std::to_string(j) + "] (near " + fmt(*q) + ")");
+                 "overlaps known[" + std::to_string(j) + "] (near " + c.at(*q) + ")");
       }
     for (std::size_t i = 0; i < n; ++i) {
       std::vector<WeightedRing> two;
@@ -437,11 +446,11 @@ void check_section_overlaps(const Ctx& c, const Section& s) {
       for (const auto& k : known) push_rings(two, k, {0, 1});
       if (auto q = find_bad_face(two, [](int a, int b) { return a > b; }))
         c.fail(s.id, "regions[" + std::to_string(i) + "]",
-               "region leaves the known region (near " + fmt(*q) + ")",
+               "region leaves the known region (near " + c.at(*q) + ")",
                "clip regions to the known region");
     }
   }
-  c.fail(s.id, "regions", "regions overlap or leave the known region (near " + fmt(*at) + ")");
+  c.fail(s.id, "regions", "regions overlap or leave the known region (near " + c.at(*at) + ")");
 }
 
 /// Gram-Schmidt within tolerance; refuses axes beyond it.
@@ -500,10 +509,8 @@ void check_in_box(const Ctx& c, const Section& s, const Box3& box) {
       for (int k = 0; k < 3; ++k) {
         const FT w = o[k] + a * u[k] + b * v[k];
         if (w < lo[k] || w > hi[k]) {
-          const Point3 q = s.to_world(p);
           c.fail(s.id, field,
-                 "vertex " + fmt(p) + " (world " + fmt(q.x) + ", " + fmt(q.y) + ", " + fmt(q.z) +
-                     ") lies outside the box",
+                 "vertex " + c.at(p) + " lies outside the box",
                  "grow the box or drop it to let xsect derive one");
         }
       }
@@ -636,6 +643,7 @@ void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes*
       c.fail(std::nullopt, "sections[" + std::to_string(i) + "].id", "empty section id");
     if (!ids.insert(sec.id).second) c.fail(sec.id, "id", "duplicate section id");
     check_axes(c, sec, opt);
+    c.section = &sec;  // places in this section's messages: (u, v) and world
     RepairCount rep;
     {
       std::vector<Region> split;
@@ -687,6 +695,7 @@ void validate_sections(SectionSet& s, const std::string& source_name, ReadNotes*
       c.note(m);
     }
   }
+  c.section = nullptr;  // checks across sections give world places themselves
   check_same_plane(c, s);
   if (empty_sections)
     c.note(std::to_string(empty_sections) + " section(s) without regions: all background (label 0)");
