@@ -260,16 +260,15 @@ TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesWithContourEdgesShorterThan
 TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesWithAFlatPocketAfterRoundingAreValid) {
   phantom_case(eval::PlaneFamily::orthogonal, 3, 14);
 }
-// Known failure (same sweep): with 10 segments the rounding leaves a fold: the same triangle
-// twice in label 13's surface with the same orientation, labels 15 and 12 both on its other
-// side ("triangles intersect after rounding: between labels 15 and 13 at (9.91792,
-// -19.9179, 51.295) and between labels 13 and 12", two such pairs, all at z =
-// 51.294972343518396, where the three planes' contour vertices on their common lines
-// differ by ~1e-14 mm); no candidate edit (flips, insertions, collapses among the pair's
-// vertices or their 1-ring, tried; the fusion needs opposite orientations) lowers the local
-// defect count. `xsect reconstruct` warns with the defects and `xsect validate` rejects the
-// output (docs/core.md, Known failures). Segments 8, 9 and 11-33 are valid.
-TEST(ReconstructScenes, DISABLED_SpherePhantomOrthogonalPlanesWith10SegmentsIsValid) {
+// Formerly failing (same sweep): with 10 segments the rounding left two coincident
+// triangles with the SAME orientation, 15 -> 13 and 13 -> 12 along their common normal
+// ("triangles intersect after rounding: between labels 15 and 13 at (9.91792, -19.9179,
+// 51.295) and between labels 13 and 12", two such pairs, all at z = 51.294972343518396,
+// where the three planes' contour vertices on their common lines differ by ~1e-14 mm): the
+// two faces of label 13's layer thinner than the doubles, like the 14-segment flat pocket
+// but with label 13 in front of one face and behind the other. The fusion now takes both
+// orientations: one 15 -> 12 triangle (rounding.cpp, fuse()).
+TEST(ReconstructScenes, SpherePhantomOrthogonalPlanesWith10SegmentsIsValid) {
   phantom_case(eval::PlaneFamily::orthogonal, 3, 10);
 }
 // Formerly: a non-simple exterior skeleton face (pieces), then contour edges covered only

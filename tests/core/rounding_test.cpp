@@ -2,11 +2,35 @@
 // (internal/rounding.h): hand-made exact meshes whose nearest doubles are defective.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <vector>
+
 #include "internal/rounding.h"
 #include "xsect/eval/validate_output.h"
 
 namespace xsect::core::internal {
 namespace {
+
+/// Adds a planar group of `tris` to m with labels back -> front: the plane through the first
+/// triangle, its normal pointing away from `behind` (a point on the back label's side), the
+/// triangles counter-clockwise around it.
+void add_group(ExactMesh& m, std::vector<std::array<int, 3>> tris, std::int32_t back, std::int32_t front,
+               const K::Point_3& behind) {
+  ExactGroup g;
+  const auto& p = m.points;
+  g.plane = K::Plane_3(p[std::size_t(tris[0][0])], p[std::size_t(tris[0][1])], p[std::size_t(tris[0][2])]);
+  if (g.plane.has_on_positive_side(behind)) g.plane = g.plane.opposite();
+  g.back = back;
+  g.front = front;
+  for (auto t : tris) {
+    const K::Vector_3 n = CGAL::cross_product(p[std::size_t(t[1])] - p[std::size_t(t[0])],
+                                              p[std::size_t(t[2])] - p[std::size_t(t[0])]);
+    if (CGAL::is_negative(n * g.plane.orthogonal_vector())) std::swap(t[1], t[2]);
+    g.tris.push_back({t[0], t[1], t[2]});
+  }
+  m.groups.push_back(std::move(g));
+}
 
 /// A tetrahedron (label 1 inside, 0 outside) with corners a, b, d on z = 0 and apex e; the
 /// bottom face holds an extra exact point c, 1e-20 above the edge ab inside the face. Its
@@ -17,21 +41,7 @@ ExactMesh sliver_tetrahedron() {
   ExactMesh m;
   m.points = {a, b, c, d, e};
   const K::Point_3 inside(2, 2, 0.5);
-  auto face = [&](std::vector<std::array<int, 3>> tris) {
-    ExactGroup g;
-    const auto& p = m.points;
-    g.plane = K::Plane_3(p[std::size_t(tris[0][0])], p[std::size_t(tris[0][1])], p[std::size_t(tris[0][2])]);
-    if (g.plane.has_on_positive_side(inside)) g.plane = g.plane.opposite();  // normal points out
-    g.back = 1;
-    g.front = 0;
-    for (auto t : tris) {
-      const K::Vector_3 n = CGAL::cross_product(p[std::size_t(t[1])] - p[std::size_t(t[0])],
-                                                p[std::size_t(t[2])] - p[std::size_t(t[0])]);
-      if (CGAL::is_negative(n * g.plane.orthogonal_vector())) std::swap(t[1], t[2]);
-      g.tris.push_back({t[0], t[1], t[2]});
-    }
-    m.groups.push_back(std::move(g));
-  };
+  auto face = [&](std::vector<std::array<int, 3>> tris) { add_group(m, std::move(tris), 1, 0, inside); };
   face({{0, 1, 2}, {1, 3, 2}, {3, 0, 2}});  // bottom, split at c
   face({{0, 1, 4}});
   face({{1, 3, 4}});
@@ -96,6 +106,47 @@ TEST(Rounding, ValidExactMeshIsLeftAlone) {
   EXPECT_TRUE(rr.defects.empty());
   EXPECT_EQ(out.triangles.size(), 6u);
   EXPECT_TRUE(eval::validate_interface_mesh(out, nullptr).issues.empty());
+}
+
+/// A tetrahedron of label 1 in label 0 (bottom a, b, d on z = 1, apex e) whose bottom layer,
+/// 1e-20 thick, is label 2: the plane z = 1 + 1e-20 cuts the side edges at a', b', d', whose
+/// nearest doubles are a, b, d. On the doubles the layer is flat: its side strips vanish and
+/// its top face (a', b', d'), between labels 2 and 1, lies on the bottom face (a, b, d),
+/// between 2 and 0. `same_orientation`: the top face's group is oriented from 1 down into 2
+/// (so both faces point down, label 2 in front of one and behind the other: the orthogonal
+/// phantom with 10 segments), else from 2 up into 1 (both have label 2 behind: 14 segments).
+ExactMesh layered_tetrahedron(bool same_orientation) {
+  const FT h = FT(1) / FT(1e20), t = h / 2;
+  const K::Point_3 a(1, 1, 1), b(3, 1, 1), d(2, 3, 1), e(2, 2, 3);
+  const K::Point_3 a2(1 + t, 1 + t, 1 + h), b2(3 - t, 1 + t, 1 + h), d2(2, 3 - t, 1 + h);
+  ExactMesh m;
+  m.points = {a, b, d, e, a2, b2, d2};
+  m.contour = {1, 1, 1, 1, 0, 0, 0};  // a, b, d, e are never collapsed
+  const K::Point_3 inside(2, 2, 1.5), above(2, 2, 2), below(2, 2, 0);
+  add_group(m, {{0, 1, 2}}, 2, 0, inside);  // bottom, normal down
+  if (same_orientation) add_group(m, {{4, 5, 6}}, 1, 2, above);  // top of the layer, normal down
+  else add_group(m, {{4, 5, 6}}, 2, 1, below);                   // normal up
+  for (auto [p, q, p2, q2] : {std::array<int, 4>{0, 1, 4, 5}, {1, 2, 5, 6}, {2, 0, 6, 4}}) {
+    add_group(m, {{p, q, q2}, {p, q2, p2}}, 2, 0, inside);  // the layer's side strip
+    add_group(m, {{p2, q2, 3}}, 1, 0, inside);              // the tetrahedron's side above it
+  }
+  return m;
+}
+
+TEST(Rounding, AFlatPocketIsFusedWhateverTheOrientationOfItsTwoFaces) {
+  for (bool same : {false, true}) {
+    const ExactMesh m = layered_tetrahedron(same);
+    EXPECT_EQ(CGAL::to_double(m.points[4].z()), 1.0);  // a' rounds onto a
+    RoundingReport rr;
+    const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+    EXPECT_TRUE(rr.defects.empty()) << (same ? "same: " : "opposite: ") << rr.defects.front();
+    EXPECT_GE(rr.repairs, 1u);
+    ASSERT_EQ(out.triangles.size(), 4u) << same;  // the layer is gone: a tetrahedron of label 1
+    for (std::size_t i = 0; i < out.triangles.size(); ++i)  // 1 | 0, either way round
+      EXPECT_EQ(std::minmax(out.label_back[i], out.label_front[i]), std::minmax(0, 1)) << same;
+    const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
+    for (const auto& i : v.issues) ADD_FAILURE() << same << ": " << i.check << " " << i.where << ": " << i.message;
+  }
 }
 
 }  // namespace

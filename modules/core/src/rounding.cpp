@@ -557,24 +557,30 @@ class Repairer {
     return ed;
   }
 
-  /// Fusion of a flat pocket: triangles k1 and k2 on the same three vertices with opposite
-  /// orientations, both with label L on the same side (both backs or both fronts), are
-  /// the two faces of a part of L thinner than the doubles can hold (the exact partition's
-  /// layer ~1e-14 mm thick where three section planes' contour vertices on their common
-  /// lines differ by that much: orthogonal phantom with 10 or 14 segments). They become one
-  /// triangle between their other labels A and C (none if A = C), on k1's plane and
-  /// orientation: L loses a part of zero volume on the doubles; A and C keep their surfaces.
+  /// Fusion of a flat pocket: triangles k1 and k2 on the same three vertices (either
+  /// orientation) are, seen along k1's normal, the crossings b1 -> f1 and b2 -> f2 (k2's
+  /// labels swapped when it is reversed). When one label L lies between them (f1 = b2: L
+  /// above k1 and below k2; or f2 = b1), they are the two faces of a part of L thinner than
+  /// the doubles can hold (the exact partition's layer ~1e-14 mm thick where three section
+  /// planes' contour vertices on their common lines differ by that much: orthogonal
+  /// phantom with 10 or 14 segments). They become one triangle from the label below the
+  /// layer to the label above it (none if those are one label), on k1's plane and
+  /// orientation: L loses a part of zero volume on the doubles; its neighbours keep their
+  /// surfaces.
   std::optional<Edit> fuse(int k1, int k2) const {
     const Tri& s = t_[std::size_t(k1)];
-    if (same_corners(s, t_[std::size_t(k2)]) != -1) return std::nullopt;
+    const int orient = same_corners(s, t_[std::size_t(k2)]);
+    if (orient == 0) return std::nullopt;
     const GroupMeta &G1 = gm_[std::size_t(group_[std::size_t(k1)])], &G2 = gm_[std::size_t(group_[std::size_t(k2)])];
-    std::int32_t front, back;
-    if (G1.back == G2.back && G1.front != G1.back) {  // L behind both: A in front of k1, C in front of k2
-      front = G1.front;
-      back = G2.front;
-    } else if (G1.front == G2.front && G1.front != G1.back) {  // L in front of both
-      front = G2.back;
-      back = G1.back;
+    const std::int32_t b1 = G1.back, f1 = G1.front;
+    const std::int32_t b2 = orient > 0 ? G2.back : G2.front, f2 = orient > 0 ? G2.front : G2.back;
+    std::int32_t back, front;
+    if (f1 == b2) {  // L = f1 between: b1 -> L -> f2
+      back = b1;
+      front = f2;
+    } else if (f2 == b1) {  // L = b1 between: b2 -> L -> f1
+      back = b2;
+      front = f1;
     } else {
       return std::nullopt;
     }
