@@ -418,12 +418,13 @@ TEST(ReconstructStress, Seeds81_185InterpolateEveryContour) {
 // -1.20059)-(-0.178424, 0.755918, -1.01843) of section r2 ("not covered by mesh edges
 // (covered up to t = 0.786)"). The repair now refuses every edit after which a covered
 // input contour edge is no longer covered (the validator's rule, at half its precision), so
-// the output validates and interpolates every contour (test below). Still failing: the
-// rounding report keeps that 1 flipped triangle between labels 0 and 2 at (-0.16827,
-// 0.713518, -1.05746), which no allowed candidate improves; `xsect reconstruct` warns with
-// it (docs/core.md, Known failures).
-TEST(ReconstructStress, Seed44OutputValidatesAndInterpolatesEveryContour) { validates_with_known_defects(44, 1); }
-TEST(ReconstructStress, DISABLED_Seed44RepairLeavesNoDefect) { stress(44, 45, false, true); }
+// the output validates and interpolates every contour (test below). The rounding report
+// kept 1 flipped triangle between labels 0 and 2 at (-0.16827, 0.713518, -1.05746) that no
+// single allowed edit improved, until the extended pass's trials (an edit applied whatever
+// it does, then the defects it made repaired; kept when the count fell: rounding.cpp,
+// trial()); no defect is left now.
+TEST(ReconstructStress, Seed44OutputValidatesAndInterpolatesEveryContour) { validates_with_known_defects(44, 0); }
+TEST(ReconstructStress, Seed44RepairLeavesNoDefect) { stress(44, 45, false, true); }
 
 // Formerly failing (legacy generator): two sections on planes through one point whose
 // normals differ by ~1e-16 (exactly different planes). The exact mesh was right: where the
@@ -435,31 +436,24 @@ TEST(ReconstructStress, Seeds108_115NearCoincidentPlanesInterpolateEveryContour)
   for (unsigned s : {108u, 115u}) stress(s, s + 1, false, true);
 }
 
-// Known failure (legacy generator): three sections through one point whose axes differ by
+// Formerly failing (legacy generator): three sections through one point whose axes differ by
 // one ulp (normals 1e-17 to 6e-17 apart: exactly different planes, crossing in one line;
 // r0 is empty, r1 and r2 partial with different images). Their exact partition has
 // features ~1e-15 thick between the planes, which the nearest doubles cannot hold. The
 // repair used to drop section r2's contour vertex (-0.565612, 0.307704, 0.187647) (a
 // collapse onto it whose triangles all cancelled); no edit may leave a contour vertex
-// without triangles now, and the validator passes (test below). Still failing: the
-// rounding report keeps 1 flipped triangle between labels 0 and 3 at (-0.279497, 0.446165,
+// without triangles now, and the validator passes (test below). Then the rounding report
+// kept 1 flipped triangle between labels 0 and 3 at (-0.279497, 0.446165,
 // 0.701851): 0.018 mm², lying in the three near-coincident planes and oriented against its
 // group's exact plane (a face of the label-3 layer ~1e-15 thick between two of the planes,
 // which the doubles flatten); each of the ~10 candidate repairs raises the local defect
-// count (1 -> 4..41). `xsect reconstruct` warns with the defect. Reproduce: XSECT_STRESS_DUMP=DIR with
-// --gtest_also_run_disabled_tests writes DIR/seed_122.json.
-// DISABLED since 2026-12-14: the validator passed it until its winding rule (docs/output.md);
-// the output is not a valid partition: just in front of triangle 28 (labels 1|0) label 1's
-// winding number is -1, and triangles 356 (0|3) and 5 (1|0) lie inside labels 1 and 3
-// (confirmed by an independent exact count, rational arithmetic, three random ray
-// directions). No triangles intersect: the rounding turned a thin pocket inside out. The
-// rounding repair looks for inverted pockets since 2026-12-14 but no candidate edit lowers
-// their count here; it reports them with the flipped triangle (4 defects; docs/core.md
-// "Known failures").
-TEST(ReconstructStress, DISABLED_Seed122OutputValidatesAndKeepsEveryContourVertex) {
-  validates_with_known_defects(122, 1);
-}
-TEST(ReconstructStress, DISABLED_Seed122RepairKeepsContours) { stress(122, 123, false, true); }
+// count (1 -> 4..41), and the validator's winding rule (2026-12-14) found the output
+// inverted (label 1's winding number -1 in front of a 1|0 triangle; 3 inverted pockets
+// reported besides the flipped triangle). Valid with no defect since the extended pass's
+// trials (rounding.cpp, trial(); docs/core.md, rounding). Reproduce: XSECT_STRESS_DUMP=DIR
+// writes DIR/seed_N.json of a failing seed.
+TEST(ReconstructStress, Seed122OutputValidatesAndKeepsEveryContourVertex) { validates_with_known_defects(122, 0); }
+TEST(ReconstructStress, Seed122RepairKeepsContours) { stress(122, 123, false, true); }
 
 // Formerly "failing" (legacy generator), now refused as input: each scene has two sections
 // on exactly the same plane (unit normals identical in double, same origin) whose known
@@ -521,16 +515,19 @@ TEST(ReconstructScenes, SectionsOnOnePlaneWithTheSameImageWhereTheyOverlapAreVal
 // the rounding repair did not see it; it now repairs such pockets (212 triangles).
 TEST(ReconstructStress, Seed288InvertedPocketIsRepaired) { stress(288, 289, false); }
 
-// Known failures, found 2026-12-14 (session 8) by running seeds 331-1331 by hand
-// (XSECT_STRESS_FROM/TO; every other seed valid or refused as input); the session-7 core
-// fails them too. Seed 652: "triangles intersect after rounding: between labels 0 and 1 at
-// (-0.47421, 1.00838, -0.87753) and between labels 1 and 0 at (-0.46111, 1.00835,
-// -0.87809)" (validator: self_intersection, label 1). Seed 1036: a triangle flipped by the
-// rounding (labels 1|0 at (-0.63310, 1.30870, -0.76629)) and an inverted pocket of label 1
-// (winding -1 in front of a triangle at (-0.71551, 1.28348, -0.86608)); no candidate edit
-// lowers the local defect count. docs/core.md, Known failures. Reproduce:
-// XSECT_STRESS_DUMP=DIR with --gtest_also_run_disabled_tests writes DIR/seed_N.json.
-TEST(ReconstructStress, DISABLED_Seeds652_1036AreValid) {
+// Formerly failing, found 2026-12-14 (session 8) by running seeds 331-1331 by hand
+// (XSECT_STRESS_FROM/TO). Seed 652: "triangles intersect after rounding: between labels 0
+// and 1 at (-0.47421, 1.00838, -0.87753) and between labels 1 and 0 at (-0.46111, 1.00835,
+// -0.87809)": a wedge of label 1 between two section planes whose normals differ by ~1e-16,
+// rounded into two coincident triangles (0 -> 1 -> 0) whose fusion would uncover an input
+// contour edge; a trial repairs it (rounding.cpp, trial()). Seed 1036: a triangle flipped
+// by the rounding (labels 1|0 at (-0.63310, 1.30870, -0.76629)), four exact points ~1e-16
+// apart on four distinct doubles where two pairs of near-coincident planes cross (a cluster
+// collapse repairs it: clusters()), and an inverted pocket of label 1 (winding -1): a flat
+// pentagon triangulated once on each of two planes 3e-17 apart, all six faces 1 -> 0, closed
+// by themselves and inside out; removed after the collapse of a 1-ulp edge (trial() then
+// shell()). docs/core.md, rounding.
+TEST(ReconstructStress, Seeds652_1036AreValid) {
   for (unsigned s : {652u, 1036u}) stress(s, s + 1, false);
 }
 

@@ -17,10 +17,18 @@
 // vertex from the edge or plane, the exact length of a collapsed edge): there is no
 // threshold. An operation is applied only when the exact defect count of everything it can
 // touch strictly drops, so the total count falls with every repair and the loop ends.
+// Last for a coincident pair, the fusion of a flat pocket (a label's part between two
+// triangles on the same vertices: fuse()).
+// Where no single edit lowers the count anywhere (parts of a label thinner than the doubles:
+// near-coincident planes), an extended pass: cluster collapses (a group of vertices closer
+// together than the doubles hold, onto one of them: clusters()) and trials (an edit applied
+// whatever it does, then the defects it made repaired by single edits; the sequence kept
+// only when the count fell in all: trial()). Meshes the single edits repair never get there.
 // Then, with nothing degenerate or intersecting, inverted pockets (a pocket thinner than
 // the doubles, turned inside out: no triangle flipped against its own plane, none
 // intersecting) by the validator's winding rule (meshing::winding_violations), repaired by
-// the same candidates (see repair_pockets).
+// the same candidates, then by removing an inverted closed shell (shell()), cluster
+// collapses and trials (see repair_pockets).
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
@@ -29,9 +37,7 @@
 // end to the other, "on" and "forward" judged as the validator's interpolation check judges
 // them (meshing::kContourMatchRelative of the mesh's diagonal, halved: stricter than the
 // validator). That is a check on the output precision, not a tolerance in the geometry:
-// repairs that move a contour edge by an ulp stay allowed, bending it is refused. Stress
-// seed 122 keeps one flipped triangle that no candidate improves (docs/core.md "Known
-// failures").
+// repairs that move a contour edge by an ulp stay allowed, bending it is refused.
 // Cost: one full-mesh defect search per pass (box intersection + exact tests, like one
 // validator pass), and per candidate a linear bounding-box scan of the triangles plus
 // exact tests on the few that meet it.
@@ -77,7 +83,11 @@ class Repairer {
     // repairs nothing changes nothing).
     Defects d = global_defects();
     for (int pass = 0; pass < kMaxPasses && !(d.bad.empty() && d.pairs.empty()); ++pass) {
-      if (!repair_pass(d)) break;
+      // A pass in which no single edit helps is followed by an extended one: cluster
+      // collapses, then trials (an edit applied whatever it does, then the defects it made
+      // repaired; kept when the count fell: trial()). Meshes that single edits repair never
+      // get there, so their output is unchanged.
+      if (!repair_pass(d) && !repair_pass(d, /*extended=*/true)) break;
       d = global_defects();
     }
     // Inverted pockets: decidable (and looked for) once no triangle is degenerate or
@@ -92,6 +102,8 @@ class Repairer {
 
  private:
   static constexpr int kMaxPasses = 64;  // each pass repairs or stops; the count only falls
+  static constexpr int kTrialSteps = 8;  // repairs after a trial edit (a search bound)
+  static constexpr std::size_t kMaxShell = 16;  // triangles of a shell (shell(); a search bound)
 
   /// A group's plane and labels: the exact mesh's groups, then groups the repair made (a
   /// fused pocket's triangle, fuse()), found again by (plane, front, back).
@@ -139,6 +151,7 @@ class Repairer {
   std::vector<std::vector<int>> on_cedge_;
   double ctol_ = 0;
   std::vector<std::pair<int, meshing::WindingViolation>> pockets_left_;  // (triangle, violation)
+  long last_delta_ = 0;  // exact defect count after - before of the last applied edit
 
   // Exact vertices whose nearest doubles coincide are one vertex of the output (output
   // precision; no tolerance); triangles collapsed by that are dropped.
@@ -321,7 +334,7 @@ class Repairer {
   /// Applies `e` when it strictly lowers the exact defect count of everything it touches;
   /// with `better` (the pocket repair), when it does not raise that count and `better()`
   /// holds after applying it (else it is taken back).
-  bool try_edit(const Edit& e, const std::function<bool()>& better = {}) {
+  bool try_edit(const Edit& e, const std::function<bool()>& better = {}, bool force = false) {
     if (drops_contour_vertex(e) || uncovers_contour_edge(e)) return false;  // before the exact counts
     std::vector<std::pair<Tri, int>> before;
     CGAL::Bbox_3 region;
@@ -336,7 +349,8 @@ class Repairer {
           std::find(e.killed.begin(), e.killed.end(), int(i)) == e.killed.end())
         others.push_back(int(i));
     const std::size_t after_count = local_count(e.added, others), before_count = local_count(before, others);
-    if (better ? after_count > before_count : after_count >= before_count) return false;
+    if (!force && (better ? after_count > before_count : after_count >= before_count)) return false;
+    last_delta_ = long(after_count) - long(before_count);
     // Vertices the edit puts on a contour edge it touches (e.g. one inserted into it) are
     // on that edge from now on, for later checks.
     for (int c : touched_contour_edges(e))
@@ -354,7 +368,7 @@ class Repairer {
       return false;
     }
     ++rr_.repairs;
-    if (e.kind == 3) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
+    if (e.kind == 3 || e.kind == 5) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
     return true;
   }
 
@@ -512,20 +526,32 @@ class Repairer {
   /// Collapse of x onto y: triangles with both vanish, the others use y for x; two
   /// triangles that then cancel on every label surface (same corners, opposite sides) go.
   std::optional<Edit> collapse(int x, int y) const {
+    std::optional<Edit> ed = collapse_onto({x}, y);
+    if (ed) ed->cost = CGAL::squared_distance(kp_[std::size_t(x)], kp_[std::size_t(y)]);
+    return ed;
+  }
+
+  /// Collapse of the vertices `xs` onto y (collapse() for one vertex; a cluster, clusters()).
+  /// Triangles with two corners in xs + {y} vanish; cost and kind: 3 (the caller sets the
+  /// cost).
+  std::optional<Edit> collapse_onto(const std::vector<int>& xs, int y) const {
     // An input contour vertex must stay a mesh vertex (the output interpolates the
     // contours as given): it may be collapsed onto only if it is y.
-    if (x == y || contour_[std::size_t(x)]) return std::nullopt;
+    for (int x : xs)
+      if (x == y || contour_[std::size_t(x)]) return std::nullopt;
+    auto in_xs = [&](int z) { return std::find(xs.begin(), xs.end(), z) != xs.end(); };
     Edit ed;
     std::vector<std::pair<Tri, int>> moved;
-    for (int j : alive_incident(x)) {
-      ed.killed.push_back(j);
-      const Tri& s = t_[std::size_t(j)];
-      if (has(s, y)) continue;
-      Tri n = s;
-      for (auto& z : n)
-        if (z == x) z = y;
-      moved.push_back({n, group_[std::size_t(j)]});
-    }
+    for (int x : xs)
+      for (int j : alive_incident(x)) {
+        if (std::find(ed.killed.begin(), ed.killed.end(), j) != ed.killed.end()) continue;
+        ed.killed.push_back(j);
+        Tri n = t_[std::size_t(j)];
+        for (auto& z : n)
+          if (in_xs(z)) z = y;
+        if (n[0] == n[1] || n[1] == n[2] || n[0] == n[2]) continue;
+        moved.push_back({n, group_[std::size_t(j)]});
+      }
     if (ed.killed.empty()) return std::nullopt;
     // Cancelling pairs among the moved triangles and the triangles already at y.
     std::vector<int> at_y = alive_incident(y);
@@ -552,9 +578,69 @@ class Repairer {
     }
     for (std::size_t i = 0; i < moved.size(); ++i)
       if (!gone[i]) ed.added.push_back(moved[i]);
-    ed.cost = CGAL::squared_distance(kp_[std::size_t(x)], kp_[std::size_t(y)]);
     ed.kind = 3;
     return ed;
+  }
+
+  /// Cluster collapses around the defective triangles `ks`: the mesh edges among their
+  /// vertices and the vertices' 1-ring, by increasing exact length (ties by vertex ids),
+  /// joined one by one (single linkage); every cluster of three or more vertices that
+  /// contains a vertex of `ks` and appears on the way is collapsed onto each of its members
+  /// in turn (cost: the longest edge joined so far). A group of exact vertices closer
+  /// together than the doubles can hold (two pairs of near-coincident planes crossing: four
+  /// points ~1e-16 apart, on distinct doubles whose order the rounding changed) becomes one
+  /// vertex, like identical doubles do, where no single collapse lowers the count. The
+  /// candidates are tried only after every other edit failed (kind 5).
+  std::vector<Edit> clusters(const std::vector<int>& ks) const {
+    std::set<int> seeds, near;
+    for (int k : ks)
+      for (int x : t_[std::size_t(k)]) seeds.insert(x);
+    for (int x : seeds)
+      for (int j : alive_incident(x))
+        for (int w : t_[std::size_t(j)]) near.insert(w);
+    std::set<std::pair<int, int>> edges;
+    for (int x : near)
+      for (int j : alive_incident(x)) {
+        const Tri& t = t_[std::size_t(j)];
+        for (int e = 0; e < 3; ++e) {
+          const int a = t[std::size_t(e)], b = t[std::size_t((e + 1) % 3)];
+          if (near.count(a) && near.count(b)) edges.insert({std::min(a, b), std::max(a, b)});
+        }
+      }
+    std::vector<std::pair<FT, std::pair<int, int>>> by_length;
+    for (const auto& e : edges)
+      by_length.push_back({CGAL::squared_distance(kp_[std::size_t(e.first)], kp_[std::size_t(e.second)]), e});
+    std::stable_sort(by_length.begin(), by_length.end(),
+                     [](const auto& a, const auto& b) { return CGAL::compare(a.first, b.first) == CGAL::SMALLER; });
+    std::map<int, std::vector<int>> members;  // root -> sorted members
+    std::map<int, int> root;
+    for (int x : near) root[x] = x, members[x] = {x};
+    std::vector<Edit> out;
+    std::set<std::vector<int>> seen;
+    constexpr std::size_t kMaxCluster = 8;  // search bound (not a geometric threshold)
+    for (const auto& [len, e] : by_length) {
+      int ra = root[e.first], rb = root[e.second];
+      if (ra == rb) continue;
+      if (members[ra].size() + members[rb].size() > kMaxCluster) continue;
+      if (ra > rb) std::swap(ra, rb);
+      for (int x : members[rb]) root[x] = ra, members[ra].push_back(x);
+      members.erase(rb);
+      std::vector<int>& c = members[ra];
+      std::sort(c.begin(), c.end());
+      if (c.size() < 3 || !seen.insert(c).second) continue;
+      if (std::none_of(c.begin(), c.end(), [&](int x) { return seeds.count(x) > 0; })) continue;
+      for (int y : c) {
+        std::vector<int> xs;
+        for (int x : c)
+          if (x != y) xs.push_back(x);
+        std::optional<Edit> ed = collapse_onto(xs, y);
+        if (!ed) continue;
+        ed->cost = len;
+        ed->kind = 5;
+        out.push_back(std::move(*ed));
+      }
+    }
+    return out;
   }
 
   /// Fusion of a flat pocket: triangles k1 and k2 on the same three vertices (either
@@ -592,8 +678,72 @@ class Repairer {
     return ed;
   }
 
+  /// Whether a violation is a deficit (the label covered fewer times than it should be in
+  /// front of the triangle: inside an inverted shell of it).
+  static bool inverted(const meshing::WindingViolation& v) { return v.winding < v.expected; }
+
+  /// Removal of a closed shell (inverted pockets): the smallest set of alive triangles with
+  /// k's labels (back and front) that contains k and is closed by itself (every edge of it
+  /// used once in each direction), found by a depth-first search over the triangles across
+  /// its open edges (canonical order, at most kMaxShell triangles). Such a set is a closed
+  /// surface of both labels on its own; where the winding rule finds the region inside it
+  /// inverted (the exact partition's thin part of the label, which the doubles turned inside
+  /// out: stress seed 1036, a flat pentagon triangulated once on each of two planes ~3e-17
+  /// apart), removing it leaves every surface closed and takes away a part of no label.
+  /// Kind 6; tried only by the pocket repair, when the violations fall.
+  std::optional<Edit> shell(int k) const {
+    const int g0 = group_[std::size_t(k)];
+    const std::int32_t front = gm_[std::size_t(g0)].front, back = gm_[std::size_t(g0)].back;
+    std::vector<int> set{k};
+    std::map<std::pair<int, int>, int> open;  // directed edge -> count (+1 used, -1 reverse used)
+    auto use = [&](int j, int sign) {
+      const Tri& t = t_[std::size_t(j)];
+      for (int e = 0; e < 3; ++e) {
+        const int a = t[std::size_t(e)], b = t[std::size_t((e + 1) % 3)];
+        auto key = a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+        int& c = open[key];
+        c += (a < b ? 1 : -1) * sign;
+        if (c == 0) open.erase(key);
+      }
+    };
+    use(k, 1);
+    int budget = 4096;  // search steps (a bound on the search, not on the geometry)
+    std::function<bool()> dfs = [&]() -> bool {
+      if (open.empty()) return true;
+      if (set.size() >= kMaxShell || --budget < 0) return false;
+      const auto [key, c] = *open.begin();
+      if (c != 1 && c != -1) return false;
+      // The edge is used a -> b; a triangle closing it uses b -> a.
+      const int a = c > 0 ? key.first : key.second, b = c > 0 ? key.second : key.first;
+      std::vector<int> next;
+      for (int j : alive_incident(a)) {
+        if (std::find(set.begin(), set.end(), j) != set.end()) continue;
+        const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+        if (G.front != front || G.back != back) continue;
+        const Tri& t = t_[std::size_t(j)];
+        for (int e = 0; e < 3; ++e)
+          if (t[std::size_t(e)] == b && t[std::size_t((e + 1) % 3)] == a) next.push_back(j);
+      }
+      std::sort(next.begin(), next.end());
+      for (int j : next) {
+        set.push_back(j);
+        use(j, 1);
+        if (dfs()) return true;
+        use(j, -1);
+        set.pop_back();
+      }
+      return false;
+    };
+    if (!dfs()) return std::nullopt;
+    Edit ed;
+    ed.killed = set;
+    ed.cost = 0;
+    ed.kind = 6;
+    return ed;
+  }
+
   /// Candidate edits for the defective triangles `ks` (one bad triangle, or a pair).
-  std::vector<Edit> candidates(const std::vector<int>& ks) const {
+  std::vector<Edit> candidates(const std::vector<int>& ks, bool extended = false) const {
     std::vector<Edit> out;
     auto push = [&](std::optional<Edit> e) {
       if (e) out.push_back(std::move(*e));
@@ -623,11 +773,15 @@ class Repairer {
     // Last: a flat pocket's fusion removes a (zero-volume) part of a label, so every edit
     // that keeps the labels' parts is tried first.
     if (ks.size() == 2) push(fuse(ks[0], ks[1]));
+    if (extended)
+      for (Edit& e : clusters(ks)) out.push_back(std::move(e));
     return out;
   }
 
   /// One pass over the defects found at its start; returns whether anything was repaired.
-  bool repair_pass(const Defects& d) {
+  /// `extended`: with the cluster collapses among the candidates, and each candidate that
+  /// does not lower the count by itself tried as a trial (trial()).
+  bool repair_pass(const Defects& d, bool extended = false) {
     std::vector<std::vector<int>> work;
     for (int k : d.bad) work.push_back({k});
     for (const auto& [a, b] : d.pairs) work.push_back({a, b});
@@ -636,13 +790,89 @@ class Repairer {
       bool stale = false;
       for (int k : ks) stale |= !alive_[std::size_t(k)];
       if (stale) continue;  // changed by an earlier repair: seen again next pass
-      for (const Edit& e : candidates(ks))
-        if (try_edit(e)) {
+      for (const Edit& e : candidates(ks, extended)) {
+        if (try_edit(e) || (extended && trial(e, [](long delta) { return delta < 0; }))) {
           any = true;
           break;
         }
+      }
     }
     return any;
+  }
+
+  /// A trial of edit `e` where no single edit helps: `e` is applied whatever it does to the
+  /// exact defect count (the contour rules still hold), then the defects among the triangles
+  /// made since are repaired by single edits that lower the count (with the fusion of the
+  /// coincident pairs `e` may make), up to kTrialSteps of them. The whole sequence is kept
+  /// when `accept(delta)` holds for its total change of the exact defect count (every edit's
+  /// count covers all it touches, so the sum is the change of the global count), else it is
+  /// undone; the repairs may not put back a triangle `e` removed. E.g. stress seeds 44, 122
+  /// and 652 (docs/core.md, rounding); in the pocket repair, the collapse of a 1-ulp edge
+  /// that leaves an inverted shell to remove (seed 1036).
+  bool trial(const Edit& e, const std::function<bool(long)>& accept) {
+    const std::vector<char> alive = alive_;
+    const std::vector<std::vector<int>> on_cedge = on_cedge_;
+    const RoundingReport report = rr_;
+    const std::size_t first = t_.size();
+    std::vector<std::pair<Tri, int>> undone;  // what `e` removes: the repairs may not put it back
+    for (int k : e.killed) undone.emplace_back(t_[std::size_t(k)], group_[std::size_t(k)]);
+    if (!try_edit(e, {}, /*force=*/true)) return false;
+    long delta = last_delta_;
+    for (int step = 0; step < kTrialSteps; ++step) {
+      bool any = false;
+      for (const std::vector<int>& w : defects_since(first)) {
+        bool stale = false;
+        for (int k : w) stale |= !alive_[std::size_t(k)];
+        if (stale) continue;
+        for (const Edit& f : candidates(w))
+          if (!undoes(f, undone) && try_edit(f)) {
+            delta += last_delta_;
+            any = true;
+            break;
+          }
+        if (any) break;
+      }
+      if (!any) break;
+    }
+    if (accept(delta)) return true;
+    alive_ = alive;
+    alive_.resize(t_.size(), 0);
+    on_cedge_ = on_cedge;
+    rr_ = report;
+    return false;
+  }
+
+  /// Whether `f` adds back one of the triangles `undone` (same corners, orientation, group).
+  static bool undoes(const Edit& f, const std::vector<std::pair<Tri, int>>& undone) {
+    for (const auto& [t, g] : f.added)
+      for (const auto& [u, h] : undone)
+        if (g == h && same_corners(t, u) == 1) return true;
+    return false;
+  }
+
+  /// The defects (as repair_pass meets them) among the alive triangles from `first` on:
+  /// each one not positive on the doubles, and each pair of one of them with an alive
+  /// triangle it intersects.
+  std::vector<std::vector<int>> defects_since(std::size_t first) const {
+    std::vector<std::vector<int>> work;
+    for (std::size_t i = first; i < t_.size(); ++i) {
+      if (!alive_[i]) continue;
+      const int k = int(i);
+      if (sign_of(t_[i], group_[i]) != CGAL::POSITIVE) work.push_back({k});
+      std::vector<Tri> tris{t_[i]};
+      std::vector<int> ids{k};
+      for (std::size_t j = 0; j < t_.size(); ++j)
+        if (alive_[j] && j != i && CGAL::do_overlap(box_[j], box_[i])) {
+          tris.push_back(t_[j]);
+          ids.push_back(int(j));
+        }
+      for (const auto& [a, b] : pairs_of(tris))
+        if (a == 0 || b == 0) {
+          const int o = ids[a == 0 ? b : a];
+          if (std::find(work.begin(), work.end(), std::vector<int>{o, k}) == work.end()) work.push_back({k, o});
+        }
+    }
+    return work;
   }
 
   /// The alive triangles as an interface mesh over all of v_ (ids: mesh triangle -> t_).
@@ -685,24 +915,50 @@ class Repairer {
     bool repaired = false;
     for (int round = 0; round < kMaxPasses && !left.empty(); ++round) {
       bool any = false;
-      for (std::size_t i = 0; i < left.size() && !any; ++i) {
-        std::vector<int> ks{left[i].first};
-        for (const auto& [k, v] : left)
-          if (std::find(ks.begin(), ks.end(), k) == ks.end())
-            for (int x : t_[std::size_t(k)])
-              if (has(t_[std::size_t(left[i].first)], x)) {
-                ks.push_back(k);
+      // Extended (only once no other candidate helps anywhere): the removal of an inverted
+      // shell (shell()), the cluster collapses (clusters()), then trials of the candidates
+      // (trial(): kept when the defect count did not rise and the violations fell, after a
+      // shell removal if need be).
+      for (int extended = 0; extended < 2 && !any; ++extended)
+        for (std::size_t i = 0; i < left.size() && !any; ++i) {
+          std::vector<int> ks{left[i].first};
+          for (const auto& [k, v] : left)
+            if (std::find(ks.begin(), ks.end(), k) == ks.end())
+              for (int x : t_[std::size_t(k)])
+                if (has(t_[std::size_t(left[i].first)], x)) {
+                  ks.push_back(k);
+                  break;
+                }
+          const std::size_t n = left.size();
+          std::vector<std::pair<int, meshing::WindingViolation>> after;
+          std::vector<Edit> edits = extended ? clusters(ks) : candidates(ks);
+          if (extended)
+            if (inverted(left[i].second))
+              if (std::optional<Edit> sh = shell(left[i].first)) edits.insert(edits.begin(), std::move(*sh));
+          for (const Edit& e : edits)
+            if (try_edit(e, [&] { after = pockets(); return after.size() < n; })) {
+              any = true;
+              break;
+            }
+          if (extended && !any)
+            for (const Edit& e : candidates(ks))
+              if (trial(e, [&](long delta) {
+                    if (delta > 0) return false;
+                    after = pockets();
+                    if (after.size() < n) return true;
+                    // A closed shell around a violation the trial left (e.g. after the
+                    // collapse of a 1-ulp edge that a contour edge runs along).
+                    const auto mid = after;
+                    for (const auto& [k, v] : mid)
+                      if (std::optional<Edit> sh = inverted(v) ? shell(k) : std::nullopt)
+                        if (try_edit(*sh, [&] { after = pockets(); return after.size() < n; })) return true;
+                    return false;
+                  })) {
+                any = true;
                 break;
               }
-        const std::size_t n = left.size();
-        std::vector<std::pair<int, meshing::WindingViolation>> after;
-        for (const Edit& e : candidates(ks))
-          if (try_edit(e, [&] { after = pockets(); return after.size() < n; })) {
-            any = true;
-            break;
-          }
-        if (any) left = std::move(after);
-      }
+          if (any) left = std::move(after);
+        }
       if (!any) break;
       repaired = true;
     }
