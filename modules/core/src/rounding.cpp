@@ -855,16 +855,22 @@ class Repairer {
   /// triangle it intersects.
   std::vector<std::vector<int>> defects_since(std::size_t first) const {
     std::vector<std::vector<int>> work;
+    CGAL::Bbox_3 region;  // one linear scan for all of them, like try_edit's
+    for (std::size_t i = first; i < t_.size(); ++i)
+      if (alive_[i]) region += box_[i];
+    std::vector<int> near;
+    for (std::size_t j = 0; j < t_.size(); ++j)
+      if (alive_[j] && CGAL::do_overlap(box_[j], region)) near.push_back(int(j));
     for (std::size_t i = first; i < t_.size(); ++i) {
       if (!alive_[i]) continue;
       const int k = int(i);
       if (sign_of(t_[i], group_[i]) != CGAL::POSITIVE) work.push_back({k});
       std::vector<Tri> tris{t_[i]};
       std::vector<int> ids{k};
-      for (std::size_t j = 0; j < t_.size(); ++j)
-        if (alive_[j] && j != i && CGAL::do_overlap(box_[j], box_[i])) {
-          tris.push_back(t_[j]);
-          ids.push_back(int(j));
+      for (int j : near)
+        if (j != k && CGAL::do_overlap(box_[std::size_t(j)], box_[i])) {
+          tris.push_back(t_[std::size_t(j)]);
+          ids.push_back(j);
         }
       for (const auto& [a, b] : pairs_of(tris))
         if (a == 0 || b == 0) {
