@@ -9,7 +9,9 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -185,6 +187,100 @@ TEST(SoupDefects, EqualCoordinateIdsAreGivenInOrderOfFirstOccurrence) {
   EXPECT_EQ(ids, (std::vector<std::size_t>{0, 1, 0, 1, 2, 1, 0}));  // -0.0 == 0.0
   EXPECT_EQ(first, (std::vector<std::size_t>{0, 1, 4}));
   EXPECT_TRUE(xsect::meshing::equal_coordinate_ids({}).empty());
+}
+
+}  // namespace
+
+namespace {
+
+using Pairs = std::set<std::pair<std::int32_t, std::int32_t>>;
+
+/// find_soup_defects_of over every triangle (equal-coordinate identity), as pairs (i < j) and
+/// degenerate triangles.
+Pairs defects_of_all(const std::vector<Point3>& v, const std::vector<Tri>& t, const std::optional<xsect::Vector3>& e,
+                     std::set<std::int32_t>* degenerate = nullptr) {
+  std::vector<std::int32_t> all(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) all[i] = std::int32_t(i);
+  Pairs out;
+  for (auto [i, j] : xsect::meshing::find_soup_defects_of(v, t, all, xsect::meshing::VertexIdentity::equal_coordinates, e)) {
+    if (i == j) {
+      if (degenerate) degenerate->insert(i);
+      continue;
+    }
+    out.emplace(std::min(i, j), std::max(i, j));
+  }
+  return out;
+}
+
+TEST(SoupDefects, AFilterDirectionNeverChangesTheDefectsFound) {
+  // The lattice scenes of the first test, with directions along which whole scenes are flat
+  // (the oblique plane's normal (1, 1, -1), the tilted one's (0.5, 0, -1), z): triangles in
+  // one plane have the same extent along it, touching triangles touch in it.
+  xsect::test::Lcg rng{9876};
+  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
+  const std::vector<xsect::Vector3> dirs{{1, 1, -1}, {0.5, 0, -1}, {0, 0, 1}, {0.3, -0.7, 0.2}};
+  std::size_t found = 0;
+  for (int scene = 0; scene < 300; ++scene) {
+    std::vector<Point3> pts;
+    std::set<std::tuple<double, double, double>> seen;
+    auto push = [&](double x, double y, double z) {
+      if (seen.emplace(x, y, z).second) pts.push_back({x, y, z});
+    };
+    const int plane = scene % 4;
+    for (int k = 0; k < 10; ++k) {
+      const double a = pick(4), b = pick(4);
+      if (plane == 0) push(a, b, 1);
+      else if (plane == 1) push(a, 1, b);
+      else if (plane == 2) push(a, b, a + b - 2);
+      else push(a, b, 0.5 * a);
+    }
+    for (int k = 0; k < 3; ++k) push(pick(4), pick(4), pick(4));
+    std::vector<Tri> tris;
+    const int n = int(pts.size());
+    for (int k = 0; k < 12; ++k) {
+      Tri t{pick(n), pick(n), pick(n)};
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+      tris.push_back(t);
+    }
+    const auto full = xsect::meshing::find_soup_defects(pts, tris);
+    const Pairs expect(full.intersecting.begin(), full.intersecting.end());
+    std::set<std::int32_t> deg0;
+    ASSERT_EQ(defects_of_all(pts, tris, std::nullopt, &deg0), expect) << "scene " << scene;
+    for (const auto& e : dirs) {
+      std::set<std::int32_t> deg;
+      ASSERT_EQ(defects_of_all(pts, tris, e, &deg), expect) << "scene " << scene << " direction " << e.x << " " << e.y << " " << e.z;
+      EXPECT_EQ(deg, deg0);
+    }
+    found += expect.size();
+  }
+  EXPECT_GT(found, 300u);
+}
+
+TEST(SoupDefects, AFilterDirectionKeepsPairsThatTouchWhereRoundingSeparatesTheirExtents) {
+  // Triangle A has its top edge PQ perpendicular to e = (c, c, d) (x + y constant, z
+  // constant: P·e = Q·e exactly, coordinates on a 2^-6 grid); triangle B rises from W, the
+  // exact midpoint of PQ, so the two touch in W only: a defect. The rounded P·e, Q·e and W·e
+  // differ by an ulp in many trials, so extents taken from rounded dot products alone would
+  // drop the pair; the filter's outward bound must keep every one.
+  xsect::test::Lcg rng{2718};
+  auto uni = [&] { return (rng() + 1) / 2; };
+  auto grid = [&](double range) { return std::floor(uni() * range * 64) / 64; };
+  int separated_by_rounding = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double c = 0.05 + uni(), d = 0.05 + uni(), z = grid(50) + 1.0 / 3;
+    const double x1 = grid(40), y1 = grid(40), m = 1 + grid(8);
+    const Point3 P{x1, y1, z}, Q{x1 + m, y1 - m, z}, W{x1 + m / 2, y1 - m / 2, z};
+    const Point3 R{x1 - 1, y1 - 2, z};                         // below along e (c > 0)
+    const Point3 B1{W.x + 1, W.y, z + 0.5}, B2{W.x, W.y + 1, z + 0.5};  // above
+    const std::vector<Point3> v{P, Q, R, W, B1, B2};
+    const std::vector<Tri> t{{0, 1, 2}, {3, 4, 5}};
+    const xsect::Vector3 e{c, c, d};
+    auto dot_e = [&](const Point3& p) { return p.x * e.x + p.y * e.y + p.z * e.z; };
+    if (std::max({dot_e(P), dot_e(Q), dot_e(R)}) < dot_e(W)) ++separated_by_rounding;
+    ASSERT_EQ(defects_of_all(v, t, std::nullopt), (Pairs{{0, 1}})) << "trial " << trial;
+    ASSERT_EQ(defects_of_all(v, t, e), (Pairs{{0, 1}})) << "trial " << trial;
+  }
+  EXPECT_GT(separated_by_rounding, 20);  // the case the bound is for does occur
 }
 
 }  // namespace

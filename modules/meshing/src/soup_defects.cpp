@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 namespace xsect::meshing {
@@ -307,34 +308,82 @@ SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tr
   return out;
 }
 
+namespace {
+
+/// [lo, hi] containing the exact p·e of the doubles p and e, from the rounded dot product: its
+/// error is below 3u Σ|p_i e_i| (u = 2^-53) plus 3 half-subnormals for products that
+/// underflow, the rounding of h ± err below u (Σ|p_i e_i| + err); 8u Σ|p_i e_i| + 8 subnormals
+/// covers all of it with room. Non-finite: unbounded. A bound, not a tolerance: it only
+/// widens the interval, so no pair that meets is dropped.
+std::pair<double, double> projection_interval(const Point3& p, const Vector3& e) {
+  const double h = p.x * e.x + p.y * e.y + p.z * e.z;
+  const double mag = std::abs(p.x * e.x) + std::abs(p.y * e.y) + std::abs(p.z * e.z);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (!std::isfinite(h) || !std::isfinite(mag)) return {-inf, inf};
+  const double err = 8 * 1.1102230246251565e-16 * mag + 4.9406564584124654e-324 * 8;
+  return {h - err, h + err};
+}
+
+/// find_soup_defects_of's box search in D = 3 (coordinate boxes) or D = 4 (plus the
+/// interval of the triangle along `e`, bounded outward: projection_interval).
+template <int D, class Soup, class Test>
+void candidate_pairs(const Soup& s, const std::vector<Point3>& v, const std::vector<Tri>& t,
+                     const std::vector<char>& is_candidate, const Vector3& e, Test test) {
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, D, std::int32_t>;
+  auto box = [&](std::size_t i) {
+    const CGAL::Bbox_3 b = s.bbox(i);
+    double lo[D], hi[D];
+    for (int k = 0; k < 3; ++k) { lo[k] = b.min(k); hi[k] = b.max(k); }
+    if constexpr (D == 4) {
+      lo[3] = std::numeric_limits<double>::infinity();
+      hi[3] = -lo[3];
+      for (std::int32_t c : t[i]) {
+        const auto [l, h] = projection_interval(v[std::size_t(c)], e);
+        lo[3] = std::min(lo[3], l);
+        hi[3] = std::max(hi[3], h);
+      }
+    }
+    return Box(lo, hi, static_cast<std::int32_t>(i));
+  };
+  std::vector<Box> moved, all;
+  all.reserve(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (s.degenerate[i]) continue;
+    all.push_back(box(i));
+    if (is_candidate[i]) moved.push_back(all.back());
+  }
+  if (moved.empty()) return;
+  CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(),
+                           [&](const Box& a, const Box& b) { test(a.info(), b.info()); });
+}
+
+}  // namespace
+
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
-    VertexIdentity identity) {
+    VertexIdentity identity, const std::optional<Vector3>& filter_direction) {
   std::vector<std::pair<std::int32_t, std::int32_t>> out;
   if (candidates.empty()) return out;
   // Epick: only predicates on the double coordinates are evaluated (no construction), and
   // its filtered predicates are exact, so the answer is that of Epeck without the lazy
   // exact points (this runs once per fairing step on the whole mesh).
   const ExactSoup<CGAL::Epick> s(v, t, identity == VertexIdentity::equal_coordinates);
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
   std::vector<char> is_candidate(t.size(), 0);
-  std::vector<Box> moved, all;
+  bool any = false;
   for (std::int32_t i : candidates) {
     if (is_candidate[std::size_t(i)]) continue;
     is_candidate[std::size_t(i)] = 1;
     if (s.degenerate[std::size_t(i)]) out.emplace_back(i, i);
-    else moved.emplace_back(s.bbox(std::size_t(i)), i);
+    else any = true;
   }
-  if (moved.empty()) return out;
-  all.reserve(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i)
-    if (!s.degenerate[i]) all.emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
-  CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(), [&](const Box& a, const Box& b) {
-    const std::int32_t i = a.info(), j = b.info();
+  if (!any) return out;
+  auto test = [&](std::int32_t i, std::int32_t j) {
     if (i == j) return;
     if (is_candidate[std::size_t(j)] && j < i) return;  // a pair of two candidates is seen twice; keep it once
     if (improper_intersection(s, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
-  });
+  };
+  if (filter_direction) candidate_pairs<4>(s, v, t, is_candidate, *filter_direction, test);
+  else candidate_pairs<3>(s, v, t, is_candidate, Vector3{0, 0, 0}, test);
   return out;
 }
 
