@@ -5,6 +5,7 @@
 
 #if __has_include("xsect/core/reconstruct.h")
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -363,6 +364,70 @@ TEST(FairShells, TenParallelSlicesFairedAtLeastAsAccurateAsContourInterpolationA
               "95%% %.4f -> %.4f mm\n",
               exact.dice, faired.dice, exact.msd, faired.msd, exact.hd95, faired.hd95);
   fs::remove_all(dir);
+}
+
+// A freehand sweep in miniature (docs/fairing.md, Known failures "Slow on a dense freehand
+// sweep": the tracked ultrasound sweep of docs/slice.md, 85 frames within 0.09 mm): 16
+// parallel frames ~2.4 um apart along a tilted normal, sliding 0.8 mm per frame within their
+// plane, each showing a vessel (label 2, a circle of r = 3 mm as 20 vertices at a per-frame
+// phase, like a pixel outline) in a block filling the image (label 1). Between the frames
+// every triangle is a needle. The smoothing steps then crossed section planes at almost
+// every try, and each crossing was tested for intersections with the needles of the other
+// layers, which blamed its neighbours too: 3.0 halvings per free vertex and step on the
+// sweep, 0.69 steps in 1 undone. The fairing must stay valid, and the guard's work bounded:
+// below 0.5 halvings and 0.1 undone steps per free vertex and step (measured on this input,
+// 2026-12-14: 2.26 and 0.54 before the side rule went first and crossing steps slid along
+// the planes, 0.027 and 0.001 with it, 5.3 s -> 1.6 s; on the sweep 3.0 / 0.69 -> 0.23 /
+// 0.02).
+TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuardWork) {
+  sections::SectionSet s0;
+  s0.labels = {{1, "block", {0.8, 0.8, 0.6}}, {2, "vessel", {0.8, 0.1, 0.1}}};
+  const Vector3 u{0.982439, 0.184963, 0.0245397}, v0{-0.186569, 0.975520, 0.116414};
+  const Vector3 v = v0 - dot(v0, u) * u;  // orthonormal in-plane axes (validate_sections checks)
+  const Vector3 vv = (1.0 / norm(v)) * v;
+  const Vector3 n = cross(u, vv);
+  const Point3 centre{50, 0, 10};  // the vessel's axis passes through it along n
+  const int frames = 16;
+  const double pi = 3.14159265358979323846;
+  for (int k = 0; k < frames; ++k) {
+    sections::Section sec;
+    sec.id = "f" + std::to_string(k);
+    const double slide = 0.8 * k - 6, lift = 0.0024 * k;  // in-plane along u; across along n
+    sec.origin = centre + (slide - 10) * u + (-7.5) * vv + lift * n;
+    sec.u = u;
+    sec.v = vv;
+    const Ring2 image{{0, 0}, {20, 0}, {20, 15}, {0, 15}};
+    sec.known = std::vector<Polygon2WithHoles>{{image, {}}};
+    Ring2 vessel;
+    const Point2 c{10 - slide, 7.5};  // the vessel stays where it is in the world
+    for (int j = 0; j < 20; ++j) {
+      const double a = 2 * pi * (j + 0.37 * k) / 20;
+      vessel.push_back({c.x + 3 * std::cos(a), c.y + 3 * std::sin(a)});
+    }
+    Ring2 hole(vessel.rbegin(), vessel.rend());
+    sec.regions.push_back({1, {image, {hole}}});
+    sec.regions.push_back({2, {vessel, {}}});
+    s0.sections.push_back(sec);
+  }
+  sections::validate_sections(s0, "dense sweep");
+  const core::Reconstruction rec = core::reconstruct(s0);
+  sections::SectionSet s = s0;
+  s.box = rec.box.box;
+  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+  const MinAngleStats a0 = min_angle_stats(rec.interfaces);
+  EXPECT_LT(a0.median_deg, 2.0);  // needles (the sweep: 0.40 deg)
+  const FairingResult r = fair_checked(rec.interfaces, s, FairOptions{}, "dense sweep");
+  const FairingStats& st = r.stats;
+  ASSERT_GT(st.free_vertices, 100u);
+  const double steps = 2.0 * st.iterations + FairOptions{}.volume_steps;
+  const double halvings = double(st.steps_halved) / (double(st.free_vertices) * steps);
+  const double undone = double(st.steps_undone) / (double(st.free_vertices) * steps);
+  std::printf("[ measured ] dense sweep, %d frames, %zu triangles (median min angle %.2f deg), %zu free vertices: "
+              "%.3f halvings and %.3f undone steps per free vertex and step, max move %.3f mm\n",
+              frames, rec.interfaces.triangles.size(), a0.median_deg, st.free_vertices, halvings, undone, st.max_move_mm);
+  EXPECT_LT(halvings, 0.5);
+  EXPECT_LT(undone, 0.1);
+  EXPECT_GT(st.max_move_mm, 0.0);  // it did smooth
 }
 
 TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {

@@ -5,6 +5,8 @@
 #include <CGAL/Polygon_2_algorithms.h>
 #include <CGAL/intersections.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <limits>
 
@@ -152,6 +154,22 @@ void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<s
     }
     out.push_back(static_cast<std::int8_t>(side));
   }
+}
+
+std::optional<Vector3> principal_section_normal(const sections::SectionSet& s) {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (const auto& sec : s.sections) {
+    const Vector3 n = sec.normal();
+    const double l = norm(n);
+    if (!(l > 0)) continue;
+    const Eigen::Vector3d e(n.x / l, n.y / l, n.z / l);
+    m += e * e.transpose();
+  }
+  if (m.isZero()) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(m);  // eigenvalues ascending
+  const Eigen::Vector3d e = solver.eigenvectors().col(2);
+  if (!e.allFinite()) return std::nullopt;
+  return Vector3{e.x(), e.y(), e.z()};
 }
 
 }  // namespace xsect::fairing::detail

@@ -589,6 +589,9 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           return true;
       return false;
     };
+    // The guard's fourth box dimension (meshing::find_soup_defects_of): between nearly
+    // parallel sections the triangles are thin along their common normal.
+    const std::optional<Vector3> thin_axis = detail::principal_section_normal(s);
     auto flip_stage = [&] {
       const auto tf = std::chrono::steady_clock::now();
       // A flip or a collapse changes the surface only inside a small tetrahedron or fan,
@@ -600,9 +603,9 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       const FairingStats st_before = st;
         st.edges_collapsed += detail::collapse_edges(m, cl.c, side0, S, in_ball, opt.collapse_below_deg,
                                                      opt.collapse_short_fraction, opt.collapse_slack_fraction,
-                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone);
+                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone, thin_axis);
       st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
-                                             &st.flips_undone);
+                                             &st.flips_undone, thin_axis);
       if (m.triangles != tris_before) {
         const auto tn2 = std::chrono::steady_clock::now();
         detail::Nesting after(m);
@@ -848,45 +851,86 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       if (moving.empty()) continue;
       trial = m.vertices;
       detail::Nesting::Signature trial_sig;
+      // trial[i] from scale[i], pulled back onto the displacement bound's ball.
+      auto place = [&](std::int32_t i) {
+        trial[i] = m.vertices[i] + scale[i] * d[i];
+        if (scale[i] == 0 || ball[i].radius < 0) return;
+        // Pull back toward the start along the segment start -> trial onto the ball's
+        // sphere (the start is inside): a coordinate equal to the start's (box face,
+        // axis-aligned section plane) stays bit-identical.
+        const Point3 w = trial[i] - start_pos[i];
+        const double R = ball[i].radius;
+        bool pulled = false;
+        if (ball[i].centre == start_pos[i]) {  // centred ball: scale the offset
+          const double r = norm(w);
+          if ((pulled = r > R)) trial[i] = start_pos[i] + (R / r) * w;
+        } else {  // the larger root t of |a + t w| = R (a = start - centre, |a| <= R), in [0, 1]
+          const Point3 a = start_pos[i] - ball[i].centre, off = trial[i] - ball[i].centre;
+          const double ww = dot(w, w), aw = dot(a, w);
+          if ((pulled = dot(off, off) > R * R && ww > 0)) {
+            const double disc = std::max(0.0, aw * aw - ww * (dot(a, a) - R * R));
+            trial[i] = start_pos[i] + std::clamp((std::sqrt(disc) - aw) / ww, 0.0, 1.0) * w;
+          }
+        }
+        if (pulled && scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
+      };
+      // A vertex never changes its side of a section plane: the labels seen on every
+      // section (inside and outside its known region) stay those of the input.
+      auto keeps_sides = [&](std::int32_t i) {
+        sides.clear();
+        detail::section_sides(trial[i], s, sides);
+        return std::equal(sides.begin(), sides.end(), side0.begin() + static_cast<std::ptrdiff_t>(i * S));
+      };
+      auto halve_or_undo = [&](std::int32_t i) {
+        if (++halvings[i] > opt.max_halvings) {
+          scale[i] = 0;
+          ++st.steps_undone;
+        } else {
+          scale[i] *= 0.5;
+          ++st.steps_halved;
+        }
+      };
       std::vector<std::int32_t> active = moving;  // vertices whose trial position changed
       for (;;) {
-        std::vector<std::int32_t> bad_vertices;
+        // The side rule first, each vertex alone, before any intersection test: a full step
+        // that would take its vertex across section planes slides along them (the components
+        // along their normals removed, as a vertex on an axis-aligned plane moves within it);
+        // a step that still changes a side is halved, then undone. Testing a state in which a
+        // vertex crossed a plane would also blame the neighbours its crossing meets and cost
+        // a guard round for what the vertex's own sides decide (a dense sweep of parallel
+        // frames ~1 um apart, docs/fairing.md "Known failures": 99.9% of the defects found
+        // were such crossings, and nearly every step there crossed a plane).
         for (std::int32_t i : active) {
-          trial[i] = m.vertices[i] + scale[i] * d[i];
-          if (scale[i] == 0) continue;
-          if (ball[i].radius >= 0) {
-            // Pull back toward the start along the segment start -> trial onto the ball's
-            // sphere (the start is inside): a coordinate equal to the start's (box face,
-            // axis-aligned section plane) stays bit-identical.
-            const Point3 w = trial[i] - start_pos[i];
-            const double R = ball[i].radius;
-            bool pulled = false;
-            if (ball[i].centre == start_pos[i]) {  // centred ball: scale the offset
-              const double r = norm(w);
-              if ((pulled = r > R)) trial[i] = start_pos[i] + (R / r) * w;
-            } else {  // the larger root t of |a + t w| = R (a = start - centre, |a| <= R), in [0, 1]
-              const Point3 a = start_pos[i] - ball[i].centre, off = trial[i] - ball[i].centre;
-              const double ww = dot(w, w), aw = dot(a, w);
-              if ((pulled = dot(off, off) > R * R && ww > 0)) {
-                const double disc = std::max(0.0, aw * aw - ww * (dot(a, a) - R * R));
-                trial[i] = start_pos[i] + std::clamp((std::sqrt(disc) - aw) / ww, 0.0, 1.0) * w;
-              }
+          place(i);
+          if (scale[i] == 1 && halvings[i] == 0 && !keeps_sides(i)) {
+            std::array<Vector3, 3> basis;  // orthonormal, spanning the crossed planes' normals
+            std::size_t nb = 0;
+            for (std::size_t k = 0; k < S && nb < 3; ++k) {
+              if (side0[i * S + k] == 0 || sides[k] == side0[i * S + k]) continue;
+              const Vector3 n0 = s.sections[k].normal();
+              Vector3 n = n0;
+              for (std::size_t j = 0; j < nb; ++j) n = n - dot(n, basis[j]) * basis[j];
+              // (a normal parallel to those already taken adds nothing; doubles choose the
+              // direction of the slide, the exact side test below still decides)
+              const double nl = norm(n);
+              if (nl > 1e-6 * norm(n0)) basis[nb++] = (1.0 / nl) * n;
             }
-            if (pulled && scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
+            if (nb == 3) d[i] = {0, 0, 0};
+            for (std::size_t j = 0; j < nb && nb < 3; ++j) d[i] = d[i] - dot(d[i], basis[j]) * basis[j];
+            place(i);
           }
-          // A vertex never changes its side of a section plane: the labels seen on every
-          // section (inside and outside its known region) stay those of the input.
-          sides.clear();
-          detail::section_sides(trial[i], s, sides);
-          if (!std::equal(sides.begin(), sides.end(), side0.begin() + static_cast<std::ptrdiff_t>(i * S)))
-            bad_vertices.push_back(i);
+          while (scale[i] != 0 && !keeps_sides(i)) {
+            halve_or_undo(i);
+            place(i);
+          }
         }
+        std::vector<std::int32_t> bad_vertices;
         std::vector<std::int32_t> cand;
         for (std::int32_t i : active)
           for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-        for (const auto& [a, b] : meshing::find_soup_defects_of(trial, m.triangles, cand, kIdentity))
+        for (const auto& [a, b] : meshing::find_soup_defects_of(trial, m.triangles, cand, kIdentity, thin_axis))
           for (std::int32_t t : {a, b})
             for (std::int32_t v : m.triangles[t])
               if (scale[v] > 0) bad_vertices.push_back(v);
@@ -937,15 +981,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         }
         std::sort(bad_vertices.begin(), bad_vertices.end());
         bad_vertices.erase(std::unique(bad_vertices.begin(), bad_vertices.end()), bad_vertices.end());
-        for (std::int32_t v : bad_vertices) {
-          if (++halvings[v] > opt.max_halvings) {
-            scale[v] = 0;
-            ++st.steps_undone;
-          } else {
-            scale[v] *= 0.5;
-            ++st.steps_halved;
-          }
-        }
+        for (std::int32_t v : bad_vertices) halve_or_undo(v);
         active = bad_vertices;
       }
       m.vertices = trial;

@@ -91,6 +91,13 @@ std::vector<char> on_known_regions(const std::vector<Point3>& p, const sections:
 /// (p - o)·(u × v), interval-filtered, Epeck when the filter fails. Appends S values.
 void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out);
 
+/// The direction closest to all section normals (the principal eigenvector of Σ n nᵀ over
+/// the unit normals; any sign): the common normal of a parallel stack or a sweep of nearly
+/// parallel frames, between whose planes the triangles are thin along it. A filter
+/// direction for the guard's box search (meshing::find_soup_defects_of), which stays exact
+/// whatever it is. None without sections.
+std::optional<Vector3> principal_section_normal(const sections::SectionSet& s);
+
 /// Per-label volume keeping (volume.cpp, docs/fairing.md "Volume"): the volumes of the
 /// labels != 0 at construction are the targets; `correction` returns the smallest
 /// displacement (least squares over the vertices, per coordinate weights `allowed` in
@@ -198,10 +205,11 @@ class Nesting {
 /// coplanar quad must be strictly convex. The pass's new triangles are checked with the
 /// validator's predicate (meshing::find_soup_defects_of); flips in a defect are undone until
 /// none is left, so a valid mesh stays valid. Vertices are never moved. Returns the flips
-/// kept; `undone` (optional) counts those taken back. Cost per pass: O(T log T) + the check.
+/// kept; `undone` (optional) counts those taken back; `thin_axis`: the check's filter
+/// direction (principal_section_normal). Cost per pass: O(T log T) + the check.
 std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                        const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
-                       int passes, std::size_t* undone);
+                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis);
 
 /// Short-edge collapses of the remeshing (remesh.cpp): up to `passes` passes; each collapses,
 /// worst first, independent shortest edges (u, w) of triangles whose smallest angle is below
@@ -220,6 +228,6 @@ std::size_t collapse_edges(meshing::InterfaceMesh& m, const std::vector<VertexCo
                            const std::function<bool(std::int32_t, const std::vector<meshing::Tri>&, double)>& may_replace,
                            double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
                            int passes,
-                           std::size_t* undone);
+                           std::size_t* undone, const std::optional<Vector3>& thin_axis);
 
 }  // namespace xsect::fairing::detail

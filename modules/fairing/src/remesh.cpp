@@ -60,7 +60,7 @@ struct Flip {
 
 std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                        const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
-                       int passes, std::size_t* undone) {
+                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
   auto tri_box = [&](const Tri& q) {
@@ -171,7 +171,7 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
           created.push_back(applied[i].t2);
         }
       const auto defects =
-          meshing::find_soup_defects_of(m.vertices, m.triangles, created, meshing::VertexIdentity::index);
+          meshing::find_soup_defects_of(m.vertices, m.triangles, created, meshing::VertexIdentity::index, thin_axis);
       if (defects.empty()) break;
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)
@@ -201,7 +201,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
                            const std::function<bool(std::int32_t, const std::vector<Tri>&, double)>& may_replace,
                            double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
                            int passes,
-                           std::size_t* undone) {
+                           std::size_t* undone, const std::optional<Vector3>& thin_axis) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
   const std::size_t V = v.size();
@@ -398,7 +398,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
         back.push_back(static_cast<std::int32_t>(t));
         tris.push_back(m.triangles[t]);
       }
-      const auto defects = meshing::find_soup_defects_of(m.vertices, tris, cand, meshing::VertexIdentity::index);
+      const auto defects = meshing::find_soup_defects_of(m.vertices, tris, cand, meshing::VertexIdentity::index, thin_axis);
       if (defects.empty()) break;
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)

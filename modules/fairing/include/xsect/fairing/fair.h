@@ -8,6 +8,8 @@
 ///  - junction curves (edges with != 2 incident triangles, or where the label pair or the
 ///    box face changes) are smoothed as curves (1D Laplacian), their corners stay fixed;
 ///  - a vertex on a box face moves within that face plane (on a box edge: along the edge);
+///  - no vertex changes its side of any section plane: a step that would cross planes slides
+///    along them, and is halved, then undone, if it still would (exact side tests);
 ///  - no step may create a degenerate triangle or an improper intersection (self-
 ///    intersection or overlap of two labels): offending vertices get their step halved,
 ///    then undone (exact predicates on the double coordinates).
@@ -261,8 +263,10 @@ std::size_t winding_rule_fallback(const meshing::InterfaceMesh& input, meshing::
 ///                       (the reconstruct output's sections.json)
 /// \pre `m` is valid (eval::validate_interface_mesh passes); then so is the result, and
 ///      every vertex with a fixed constraint keeps its exact double coordinates.
-/// Cost: per step O(V + T) for the Laplacian plus a box_intersection_d pass of the moved
-/// triangles against all (O(T log T + pairs·exact predicate)); `iterations`×2 steps.
+/// Cost: per step O(V + T) for the Laplacian, O(V·S) exact side tests, plus a
+/// box_intersection_d pass of the moved triangles against all (O(T log T + pairs·exact
+/// predicate); boxes with a fourth dimension along the sections' principal normal, so the
+/// needles between nearly parallel frames are not all pairs); `iterations`×2 steps.
 /// Limitations: uniform (umbrella) weights; remeshing flips and collapses only inside one
 /// interface patch and never touches a sliver whose vertices are all fixed (the exact
 /// partition's slivers at junction curves and contours stay); the guard undoes steps, so a
