@@ -589,8 +589,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           return true;
       return false;
     };
-    // The guard's fourth box dimension (meshing::find_soup_defects_of): between nearly
-    // parallel sections the triangles are thin along their common normal.
+    // The guards' pair filter (meshing::find_soup_defects_of): between nearly parallel
+    // sections the triangles are thin along their common normal.
     const std::optional<Vector3> thin_axis = detail::principal_section_normal(s);
     auto flip_stage = [&] {
       const auto tf = std::chrono::steady_clock::now();

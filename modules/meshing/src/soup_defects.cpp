@@ -324,39 +324,6 @@ std::pair<double, double> projection_interval(const Point3& p, const Vector3& e)
   return {h - err, h + err};
 }
 
-/// find_soup_defects_of's box search in D = 3 (coordinate boxes) or D = 4 (plus the
-/// interval of the triangle along `e`, bounded outward: projection_interval).
-template <int D, class Soup, class Test>
-void candidate_pairs(const Soup& s, const std::vector<Point3>& v, const std::vector<Tri>& t,
-                     const std::vector<char>& is_candidate, const Vector3& e, Test test) {
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, D, std::int32_t>;
-  auto box = [&](std::size_t i) {
-    const CGAL::Bbox_3 b = s.bbox(i);
-    double lo[D], hi[D];
-    for (int k = 0; k < 3; ++k) { lo[k] = b.min(k); hi[k] = b.max(k); }
-    if constexpr (D == 4) {
-      lo[3] = std::numeric_limits<double>::infinity();
-      hi[3] = -lo[3];
-      for (std::int32_t c : t[i]) {
-        const auto [l, h] = projection_interval(v[std::size_t(c)], e);
-        lo[3] = std::min(lo[3], l);
-        hi[3] = std::max(hi[3], h);
-      }
-    }
-    return Box(lo, hi, static_cast<std::int32_t>(i));
-  };
-  std::vector<Box> moved, all;
-  all.reserve(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (s.degenerate[i]) continue;
-    all.push_back(box(i));
-    if (is_candidate[i]) moved.push_back(all.back());
-  }
-  if (moved.empty()) return;
-  CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(),
-                           [&](const Box& a, const Box& b) { test(a.info(), b.info()); });
-}
-
 }  // namespace
 
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
@@ -377,13 +344,39 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     else any = true;
   }
   if (!any) return out;
-  auto test = [&](std::int32_t i, std::int32_t j) {
+  // The extents along the filter direction (outward-bounded): checked before each exact
+  // test, not as a fourth box dimension (that made the box search itself ~12% slower on
+  // the oblique phantom, where it rejects little; measured 2026-12-14).
+  std::vector<std::pair<double, double>> along;
+  if (filter_direction) {
+    along.resize(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (std::int32_t c : t[i]) {
+        const auto [l, h] = projection_interval(v[std::size_t(c)], *filter_direction);
+        lo = std::min(lo, l);
+        hi = std::max(hi, h);
+      }
+      along[i] = {lo, hi};
+    }
+  }
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
+  std::vector<Box> moved, all;
+  all.reserve(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (s.degenerate[i]) continue;
+    all.emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
+    if (is_candidate[i]) moved.push_back(all.back());
+  }
+  CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(), [&](const Box& a, const Box& b) {
+    const std::int32_t i = a.info(), j = b.info();
     if (i == j) return;
     if (is_candidate[std::size_t(j)] && j < i) return;  // a pair of two candidates is seen twice; keep it once
+    if (!along.empty() && (along[std::size_t(i)].second < along[std::size_t(j)].first ||
+                           along[std::size_t(j)].second < along[std::size_t(i)].first))
+      return;  // disjoint extents along the filter direction: disjoint triangles
     if (improper_intersection(s, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
-  };
-  if (filter_direction) candidate_pairs<4>(s, v, t, is_candidate, *filter_direction, test);
-  else candidate_pairs<3>(s, v, t, is_candidate, Vector3{0, 0, 0}, test);
+  });
   return out;
 }
 

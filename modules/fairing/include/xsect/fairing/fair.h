@@ -265,8 +265,9 @@ std::size_t winding_rule_fallback(const meshing::InterfaceMesh& input, meshing::
 ///      every vertex with a fixed constraint keeps its exact double coordinates.
 /// Cost: per step O(V + T) for the Laplacian, O(V·S) exact side tests, plus a
 /// box_intersection_d pass of the moved triangles against all (O(T log T + pairs·exact
-/// predicate); boxes with a fourth dimension along the sections' principal normal, so the
-/// needles between nearly parallel frames are not all pairs); `iterations`×2 steps.
+/// predicate; pairs whose extents along the sections' principal normal are disjoint are
+/// rejected before the test, so the needles between nearly parallel frames cost no exact
+/// test); `iterations`×2 steps.
 /// Limitations: uniform (umbrella) weights; remeshing flips and collapses only inside one
 /// interface patch and never touches a sliver whose vertices are all fixed (the exact
 /// partition's slivers at junction curves and contours stay); the guard undoes steps, so a

@@ -54,11 +54,11 @@ enum class VertexIdentity {
 /// (same predicate as find_soup_defects; a pair of two candidates is reported once). Used by
 /// the fairing guard after moving a few vertices. Exact predicates on the doubles (Epick:
 /// no construction is made). O(T log T + K) for K candidate pairs.
-/// `filter_direction` e (optional, any nonzero double vector): candidate pairs must also
-/// overlap in the triangles' extents along e (p·e bounded outward for rounding), a fourth
-/// box dimension. Triangles thin along e and stacked along it (a dense sweep of nearly
-/// parallel frames: needles whose coordinate boxes all overlap) are then rejected without a
-/// test. Only disjoint pairs are dropped, so the result is the same with or without it.
+/// `filter_direction` e (optional, any nonzero double vector): a box pair whose triangles'
+/// extents along e (p·e bounded outward for rounding) are disjoint is rejected before the
+/// exact test. Triangles thin along e and stacked along it (a dense sweep of nearly parallel
+/// frames: needles whose coordinate boxes all overlap) then cost no exact test. Only
+/// disjoint pairs are dropped, so the result is the same with or without it.
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
     VertexIdentity identity, const std::optional<Vector3>& filter_direction = std::nullopt);
