@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 namespace xsect::meshing {
@@ -307,32 +308,73 @@ SoupDefects find_soup_defects(const std::vector<Point3>& v, const std::vector<Tr
   return out;
 }
 
+namespace {
+
+/// [lo, hi] containing the exact p·e of the doubles p and e, from the rounded dot product: its
+/// error is below 3u Σ|p_i e_i| (u = 2^-53) plus 3 half-subnormals for products that
+/// underflow, the rounding of h ± err below u (Σ|p_i e_i| + err); 8u Σ|p_i e_i| + 8 subnormals
+/// covers all of it with room. Non-finite: unbounded. A bound, not a tolerance: it only
+/// widens the interval, so no pair that meets is dropped.
+std::pair<double, double> projection_interval(const Point3& p, const Vector3& e) {
+  const double h = p.x * e.x + p.y * e.y + p.z * e.z;
+  const double mag = std::abs(p.x * e.x) + std::abs(p.y * e.y) + std::abs(p.z * e.z);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (!std::isfinite(h) || !std::isfinite(mag)) return {-inf, inf};
+  const double err = 8 * 1.1102230246251565e-16 * mag + 4.9406564584124654e-324 * 8;
+  return {h - err, h + err};
+}
+
+}  // namespace
+
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
-    VertexIdentity identity) {
+    VertexIdentity identity, const std::optional<Vector3>& filter_direction) {
   std::vector<std::pair<std::int32_t, std::int32_t>> out;
   if (candidates.empty()) return out;
   // Epick: only predicates on the double coordinates are evaluated (no construction), and
   // its filtered predicates are exact, so the answer is that of Epeck without the lazy
   // exact points (this runs once per fairing step on the whole mesh).
   const ExactSoup<CGAL::Epick> s(v, t, identity == VertexIdentity::equal_coordinates);
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
   std::vector<char> is_candidate(t.size(), 0);
-  std::vector<Box> moved, all;
+  bool any = false;
   for (std::int32_t i : candidates) {
     if (is_candidate[std::size_t(i)]) continue;
     is_candidate[std::size_t(i)] = 1;
     if (s.degenerate[std::size_t(i)]) out.emplace_back(i, i);
-    else moved.emplace_back(s.bbox(std::size_t(i)), i);
+    else any = true;
   }
-  if (moved.empty()) return out;
+  if (!any) return out;
+  // The extents along the filter direction (outward-bounded): checked before each exact
+  // test, not as a fourth box dimension (that made the box search itself ~12% slower on
+  // the oblique phantom, where it rejects little; measured 2026-12-14).
+  std::vector<std::pair<double, double>> along;
+  if (filter_direction) {
+    along.resize(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (std::int32_t c : t[i]) {
+        const auto [l, h] = projection_interval(v[std::size_t(c)], *filter_direction);
+        lo = std::min(lo, l);
+        hi = std::max(hi, h);
+      }
+      along[i] = {lo, hi};
+    }
+  }
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
+  std::vector<Box> moved, all;
   all.reserve(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i)
-    if (!s.degenerate[i]) all.emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (s.degenerate[i]) continue;
+    all.emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
+    if (is_candidate[i]) moved.push_back(all.back());
+  }
   CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(), [&](const Box& a, const Box& b) {
     const std::int32_t i = a.info(), j = b.info();
     if (i == j) return;
     if (is_candidate[std::size_t(j)] && j < i) return;  // a pair of two candidates is seen twice; keep it once
+    if (!along.empty() && (along[std::size_t(i)].second < along[std::size_t(j)].first ||
+                           along[std::size_t(j)].second < along[std::size_t(i)].first))
+      return;  // disjoint extents along the filter direction: disjoint triangles
     if (improper_intersection(s, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
   });
   return out;
