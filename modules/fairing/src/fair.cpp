@@ -1029,7 +1029,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     st.roughness_after = roughness(m);
     st.angles_after = min_angle_stats(m);
   }
-  progress("fair-smooth", 1);
+  if (opt.level != FairLevel::none) progress("fair-smooth", 1);  // none: nothing was smoothed
   return r;
 }
 

@@ -17,6 +17,7 @@
 
 #include "xsect/fairing/fair.h"
 #include "xsect/meshing/interface_mesh.h"
+#include "xsect/meshing/volume_sign.h"
 #include "xsect/meshing/voxel_grid.h"
 #include "xsect/sections/section_set.h"
 
@@ -192,6 +193,7 @@ class Nesting {
   };
   std::vector<meshing::Tri> triangles_;
   std::vector<std::vector<Use>> uses_;  ///< per triangle: its (up to two) label surfaces
+  std::vector<meshing::VolumeTerm> terms_;  ///< uses_ flattened for meshing::volume_signs
   std::vector<Group> groups_;
   std::size_t component_count_ = 0;
 };

@@ -5,8 +5,6 @@
 // predicates on the double coordinates (orientation in 2D and 3D, no construction), volume
 // signs by interval arithmetic with an exact rational fallback.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Exact_rational.h>
-#include <CGAL/Interval_nt.h>
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
@@ -100,45 +98,15 @@ Nesting::Nesting(const meshing::InterfaceMesh& m) : triangles_(m.triangles) {
     std::sort(g.vertices.begin(), g.vertices.end());
     g.vertices.erase(std::unique(g.vertices.begin(), g.vertices.end()), g.vertices.end());
   }
+  for (std::size_t t = 0; t < uses_.size(); ++t)
+    for (const Use& u : uses_[t]) terms_.push_back({std::int32_t(t), u.component, u.orientation});
 }
 
 Nesting::Signature Nesting::signature(const std::vector<Point3>& p) const {
   Signature sig(groups_.size());
   // Exact volume signs of the components: 6 V = sum of det(a, b, c) over the (oriented)
-  // triangles; intervals first, exact rationals where the interval contains 0.
-  std::vector<CGAL::Interval_nt_advanced> vol(component_count_, 0.0);
-  std::vector<std::int8_t> sign(component_count_, 0);
-  {
-    CGAL::Protect_FPU_rounding<true> guard;
-    using I = CGAL::Interval_nt_advanced;
-    for (std::size_t t = 0; t < triangles_.size(); ++t) {
-      if (uses_[t].empty()) continue;
-      const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
-      const I d = I(a.x) * (I(b.y) * I(c.z) - I(b.z) * I(c.y)) - I(a.y) * (I(b.x) * I(c.z) - I(b.z) * I(c.x)) +
-                  I(a.z) * (I(b.x) * I(c.y) - I(b.y) * I(c.x));
-      for (const Use& u : uses_[t]) vol[u.component] += u.orientation > 0 ? d : -d;
-    }
-    for (std::size_t c = 0; c < component_count_; ++c)
-      if (vol[c].inf() > 0) sign[c] = 1;
-      else if (vol[c].sup() < 0) sign[c] = -1;
-      else sign[c] = 2;  // undecided
-  }
-  if (std::find(sign.begin(), sign.end(), 2) != sign.end()) {
-    using Q = CGAL::Exact_rational;
-    std::vector<Q> ex(component_count_, Q(0));
-    for (std::size_t t = 0; t < triangles_.size(); ++t) {
-      bool need = false;
-      for (const Use& u : uses_[t]) need = need || sign[u.component] == 2;
-      if (!need) continue;
-      const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
-      const Q d = Q(a.x) * (Q(b.y) * Q(c.z) - Q(b.z) * Q(c.y)) - Q(a.y) * (Q(b.x) * Q(c.z) - Q(b.z) * Q(c.x)) +
-                  Q(a.z) * (Q(b.x) * Q(c.y) - Q(b.y) * Q(c.x));
-      for (const Use& u : uses_[t])
-        if (sign[u.component] == 2) ex[u.component] += u.orientation > 0 ? d : Q(-d);
-    }
-    for (std::size_t c = 0; c < component_count_; ++c)
-      if (sign[c] == 2) sign[c] = static_cast<std::int8_t>(CGAL::sign(ex[c]));
-  }
+  // triangles (meshing::volume_signs: intervals, then exact rationals where undecided).
+  const std::vector<int> sign = meshing::volume_signs(p, triangles_, terms_, component_count_);
   // Winding numbers: the ray from each group's representative q toward +x (q perturbed to
   // q + (0, e, e^2), so the ray meets no vertex or edge); a crossing of a triangle of the
   // group's label (not of the group) counts +1 where it leaves the label, -1 where it enters.

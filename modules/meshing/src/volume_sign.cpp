@@ -28,9 +28,14 @@ std::vector<int> volume_signs(const std::vector<Point3>& p, const std::vector<Tr
     using I = CGAL::Interval_nt_advanced;  // needs rounding toward +inf: the guard below
     CGAL::Protect_FPU_rounding<true> guard;
     std::vector<I> vol(groups, I(0));
+    I d(0);
+    std::int32_t last = -1;  // consecutive terms of one triangle share its determinant
     for (const VolumeTerm& u : terms) {
-      const Tri& t = triangles[std::size_t(u.triangle)];
-      const I d = det<I>(p[std::size_t(t[0])], p[std::size_t(t[1])], p[std::size_t(t[2])]);
+      if (u.triangle != last) {
+        const Tri& t = triangles[std::size_t(u.triangle)];
+        d = det<I>(p[std::size_t(t[0])], p[std::size_t(t[1])], p[std::size_t(t[2])]);
+        last = u.triangle;
+      }
       vol[std::size_t(u.group)] += u.orientation > 0 ? d : -d;
     }
     for (std::size_t g = 0; g < groups; ++g) {
