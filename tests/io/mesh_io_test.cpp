@@ -175,6 +175,39 @@ TEST(ReadLabelSurface, ReadsAsciiStlAndAsciiPly) {
   EXPECT_EQ(b.label, 7);
 }
 
+TEST(ReadLabelSurface, ReadsOffWithCommentsAndFaceColoursAndRejectsItsDefects) {
+  // The shared real meshes (CGAL's femur, knot, eight; the bunny) are OFF files.
+  const fs::path d = fresh_dir("off");
+  write_text(d / "t.off",
+             "OFF # tetrahedron\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n# faces\n"
+             "3 0 2 1\n3 0 1 3 255 0 0\n3 0 3 2\n3 1 2 3\n");
+  const meshing::LabelSurface a = read_label_surface((d / "t.off").string());
+  ASSERT_EQ(a.vertices.size(), 4u);
+  ASSERT_EQ(a.triangles.size(), 4u);
+  EXPECT_EQ(a.vertices[3].z, 1.0);
+  EXPECT_EQ(a.triangles[1], (std::array<std::int32_t, 3>{0, 1, 3}));
+  const auto error_of = [&](const std::string& name, const std::string& text) {
+    write_text(d / name, text);
+    return expect_input_error([&] { read_label_surface((d / name).string()); });
+  };
+  std::string msg = error_of("q.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  EXPECT_NE(msg.find("q.off"), std::string::npos);
+  EXPECT_NE(msg.find("line 7"), std::string::npos);
+  EXPECT_NE(msg.find("non-triangle"), std::string::npos);
+  msg = error_of("i.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n");
+  EXPECT_NE(msg.find("vertex index 3 out of range (3 vertices)"), std::string::npos);
+  msg = error_of("s.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
+  EXPECT_NE(msg.find("truncated"), std::string::npos);
+  msg = error_of("c.off", "COFF\n3 1 0\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n");
+  EXPECT_NE(msg.find("OFF variant 'COFF'"), std::string::npos);
+  msg = error_of("n.off", "OFF\n3 1 0\n0 nan 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(msg.find("non-finite"), std::string::npos);
+  msg = error_of("x.off", "OFF\n3 1 0\n0 0,5 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(msg.find("line 3"), std::string::npos);
+  msg = error_of("e.off", "");
+  EXPECT_NE(msg.find("empty file"), std::string::npos);
+}
+
 TEST(ReadLabelSurface, RejectsNonTriangleFacesInEachFormat) {
   const fs::path d = fresh_dir("quads");
   write_text(d / "q.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\n");
@@ -217,8 +250,10 @@ TEST(ReadLabelSurface, RejectsBadIndicesGarbageAndUnknownExtensions) {
                           "short");
   EXPECT_NE(expect_input_error([&] { read_label_surface((d / "g.ply").string()); }).find("truncated"),
             std::string::npos);
-  write_text(d / "m.off", "OFF\n");
-  EXPECT_THROW(read_label_surface((d / "m.off").string()), InputError);
+  write_text(d / "m.xyz", "OFF\n");
+  EXPECT_NE(expect_input_error([&] { read_label_surface((d / "m.xyz").string()); })
+                .find("unknown surface file extension '.xyz'"),
+            std::string::npos);
   EXPECT_THROW(read_label_surface((d / "missing.stl").string()), InputError);
 }
 

@@ -52,7 +52,7 @@ xsect::meshing::InterfaceMesh read_outdir_mesh(const std::string& outdir) {
 }
 
 bool is_mesh_path(const std::string& p) {
-  for (const char* e : {".stl", ".ply", ".obj", ".vtp"})
+  for (const char* e : {".stl", ".ply", ".obj", ".vtp", ".off"})
     if (ends_with(p, e)) return true;
   return false;
 }
@@ -72,7 +72,7 @@ int run_evaluate(const EvaluateArgs& a) {
   const std::string& first = a.truths.front();
   const bool meshes = is_mesh_path(first);
   if (a.truths.size() > 1 && !meshes)
-    throw CLI::ValidationError("--truth", "several truths only for closed meshes (.stl, .ply, .obj, .vtp)");
+    throw CLI::ValidationError("--truth", "several truths only for closed meshes (.stl, .ply, .obj, .vtp, .off)");
   if (a.within_box && !meshes)
     throw CLI::ValidationError("--within-box", "applies to mesh truths only");
   if (meshes) {
@@ -176,7 +176,7 @@ xsect::cli::Register reg_evaluate{45, [](CLI::App& app) -> std::function<int()> 
       "Rasterises OUTDIR/interfaces.vtp (one closed surface per label) on the truth grid and\n"
       "compares voxel labels. TRUTH is a phantom truth.json (grid: its box at --spacing) or\n"
       "a 3D label volume (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd; its own grid) or closed\n"
-      "meshes (.stl, .ply, .obj, .vtp; label = order, the last containing a voxel wins; grid:\n"
+      "meshes (.stl, .ply, .obj, .vtp, .off; label = order, the last containing a voxel wins; grid:\n"
       "their bounding box at --spacing). Prints a\n"
       "table and writes the report to --json FILE or OUTDIR/evaluation.json.\n"
       "Details: docs/evaluation.md.");

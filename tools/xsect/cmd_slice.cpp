@@ -109,7 +109,7 @@ xsect::cli::Register reg{15, [](CLI::App& app) -> std::function<int()> {
   auto* sc = app.add_subcommand(
       "slice",
       "simulate a scanning protocol on a known object: a label volume (NIfTI, NRRD, MetaImage)\n"
-      "or closed labelled meshes (STL, PLY, OBJ, VTP) -> label frames, masks and\n"
+      "or closed labelled meshes (STL, PLY, OBJ, VTP, OFF) -> label frames, masks and\n"
       "DIR/frames.frames.json for `xsect ingest` (docs/slice.md)");
   auto a = std::make_shared<SliceArgs>();
   sc->add_option("source", a->sources, "one label volume, or closed meshes (label = file order or --labels)")

@@ -31,6 +31,7 @@ LabelSurface read_stl(const std::string& path);  ///< binary or ASCII; welds equ
 LabelSurface read_ply(const std::string& path);  ///< ascii / binary little / big endian
 LabelSurface read_obj(const std::string& path);
 LabelSurface read_surface_vtp(const std::string& path);
+LabelSurface read_off(const std::string& path);  ///< ASCII OFF, read only (CGAL's sample meshes)
 
 /// Throws InputError(path, field, ...) unless every coordinate is finite and every index
 /// refers to a vertex. Shared by all readers.

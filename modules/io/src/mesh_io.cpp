@@ -101,8 +101,9 @@ meshing::LabelSurface read_label_surface(const std::string& path) {
   if (ext == ".ply") return read_ply(path);
   if (ext == ".obj") return read_obj(path);
   if (ext == ".vtp") return read_surface_vtp(path);
+  if (ext == ".off") return read_off(path);
   fail(path, "", "unknown surface file extension '" + ext + "'",
-       "expected .stl, .ply, .obj or .vtp");
+       "expected .stl, .ply, .obj, .vtp or .off");
 }
 
 std::vector<std::string> write_output_meshes(const meshing::InterfaceMesh& m,

@@ -35,7 +35,8 @@ meshing::PolygonSoup read_polygon_soup_vtp(const std::string& path);
 /// VTP). STL is binary.
 void write_label_surface(const meshing::LabelSurface& s, MeshFormat f, const std::string& path,
                          const std::array<double, 3>& color = {0.5, 0.5, 0.5});
-/// Reads a surface by extension (.stl, .ply, .obj, .vtp); `label` set by the caller.
+/// Reads a surface by extension (.stl, .ply, .obj, .vtp, and .off read only); `label` set by
+/// the caller.
 meshing::LabelSurface read_label_surface(const std::string& path);
 
 /// Writes OUTDIR/interfaces.vtp and OUTDIR/label_<id>.<ext> for every label != 0 in the
