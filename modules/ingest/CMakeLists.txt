@@ -3,5 +3,6 @@
 # included in this directory only: it adds ITK's include dirs and IO factory registration
 # directory-wide.
 include(${ITK_USE_FILE})
+find_package(ZLIB REQUIRED)  # INRIMAGE volumes (.inr.gz), src/inrimage_io.cpp
 xsect_add_module(ingest PUBLIC_LIBS xsect::sections
-                 PRIVATE_LIBS ${ITK_LIBRARIES} nlohmann_json::nlohmann_json)
+                 PRIVATE_LIBS ${ITK_LIBRARIES} nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -24,12 +24,13 @@ xsect::cli::Register reg{10, [](CLI::App& app) -> std::function<int()> {
   c->add_option("input", args->in, "input sections file (.json, .csl, .contour)")
       ->required()
       ->check(CLI::ExistingFile);
-  c->add_option("output", args->out, "output sections JSON file")->required();
+  c->add_option("output", args->out, "output sections JSON file")->required()->check(xsect::cli::nonempty_path());
   c->add_option("--axis-repair-tolerance", args->validate.axis_repair_tolerance,
                 "largest | |u|-1 |, | |v|-1 |, |cos(u,v)| re-orthonormalised instead of refused")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   return [args] {
+    xsect::cli::check_output_file_folder(args->out);
     xsect::sections::ReadNotes notes;
     auto s = xsect::sections::read_sections_any(args->in, &notes);
     xsect::sections::validate_sections(s, args->in, &notes, args->validate);

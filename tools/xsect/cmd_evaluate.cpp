@@ -15,6 +15,7 @@
 #include "xsect/common/errors.h"
 #include "xsect/eval/evaluate.h"
 #include "xsect/eval/sphere_phantom.h"
+#include "xsect/ingest/ingest.h"
 #include "xsect/ingest/label_image_io.h"
 #include "xsect/io/mesh_io.h"
 #include "xsect/sections/io.h"
@@ -51,11 +52,6 @@ xsect::meshing::InterfaceMesh read_outdir_mesh(const std::string& outdir) {
   return xsect::io::read_interface_vtp(p.string());
 }
 
-bool is_mesh_path(const std::string& p) {
-  for (const char* e : {".stl", ".ply", ".obj", ".vtp", ".off"})
-    if (ends_with(p, e)) return true;
-  return false;
-}
 
 struct EvaluateArgs {
   std::vector<std::string> truths;
@@ -69,8 +65,9 @@ int run_evaluate(const EvaluateArgs& a) {
   using namespace xsect::eval;
   VoxelGrid grid;
   std::vector<std::int32_t> truth;
+  if (!a.json.empty()) xsect::cli::check_output_file_folder(a.json);  // before the work
   const std::string& first = a.truths.front();
-  const bool meshes = is_mesh_path(first);
+  const bool meshes = xsect::io::is_surface_path(first);
   if (a.truths.size() > 1 && !meshes)
     throw CLI::ValidationError("--truth", "several truths only for closed meshes (.stl, .ply, .obj, .vtp, .off)");
   if (a.within_box && !meshes)
@@ -80,7 +77,7 @@ int run_evaluate(const EvaluateArgs& a) {
     // the same rule as `xsect slice` on meshes, so a simulated protocol is scored against
     // exactly the object it was simulated on. Grid: the meshes' bounding box at --spacing.
     for (const auto& t : a.truths)
-      if (!is_mesh_path(t)) throw CLI::ValidationError("--truth", "mix of meshes and other truths: " + t);
+      if (!xsect::io::is_surface_path(t)) throw CLI::ValidationError("--truth", "mix of meshes and other truths: " + t);
     const auto labelled = xsect::cli::read_labelled_meshes(a.truths);
     std::vector<xsect::meshing::LabelSurface> surfaces;
     for (const auto& m : labelled) {
@@ -164,6 +161,9 @@ struct RasterizeArgs {
 };
 
 int run_rasterize(const RasterizeArgs& a) {
+  if (!xsect::ingest::is_label_volume_path(a.output) || ends_with(a.output, ".inr") || ends_with(a.output, ".inr.gz"))
+    throw CLI::ValidationError("-o", "'" + a.output + "': expected a label volume file (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd)");
+  xsect::cli::check_output_file_folder(a.output);
   xsect::cli::write_labelmap_on_reference(read_outdir_mesh(a.outdir), a.reference, a.output);
   return 0;
 }
@@ -193,7 +193,7 @@ xsect::cli::Register reg_evaluate{45, [](CLI::App& app) -> std::function<int()> 
   c->add_flag("--within-box", a->within_box,
               "mesh truth: score only inside the reconstruction's box (OUTDIR/sections.json), "
               "for sweeps that cover part of the object");
-  c->add_option("--json", a->json, "report path (default OUTDIR/evaluation.json)");
+  c->add_option("--json", a->json, "report path (default OUTDIR/evaluation.json)")->check(xsect::cli::nonempty_path());
   return [a] { return run_evaluate(*a); };
 }};
 
@@ -210,7 +210,7 @@ xsect::cli::Register reg_rasterize{46, [](CLI::App& app) -> std::function<int()>
       ->required()
       ->check(CLI::ExistingDirectory);
   c->add_option("--reference", a->reference, "3D volume whose grid to use")->required();
-  c->add_option("-o,--output", a->output, "label volume to write")->required();
+  c->add_option("-o,--output", a->output, "label volume to write")->required()->check(xsect::cli::nonempty_path());
   return [a] { return run_rasterize(*a); };
 }};
 

@@ -237,6 +237,8 @@ int run_fair(FairArgs a) {
     throw InputError(sections_path, std::nullopt, "", "no sections file",
                      "fair a folder written by `xsect reconstruct`, or pass --sections FILE");
   a.opt.level = fairing::parse_fair_level(a.level);
+  const fs::path out(a.outdir.empty() ? a.indir : a.outdir);
+  make_output_folder(out.string());  // before the work
   const std::string formats_csv = a.formats.empty() ? formats_in(in) : a.formats;
   const std::vector<io::MeshFormat> formats = io::parse_mesh_formats(formats_csv);
   const sections::SectionSet s = sections::read_sections_any(sections_path);
@@ -244,8 +246,6 @@ int run_fair(FairArgs a) {
 
   const fairing::FairingResult r = fairing::fair_interface_mesh(m, s, a.opt, stderr_progress());
   warn_if_fell_back(r.stats);
-  const fs::path out(a.outdir.empty() ? a.indir : a.outdir);
-  fs::create_directories(out);
   const std::vector<std::string> written = io::write_output_meshes(fairing::without_unused_vertices(r.mesh), out.string(), formats, s.labels);
   if (fs::weakly_canonical(out) != fs::weakly_canonical(fs::path(sections_path).parent_path()) ||
       fs::path(sections_path).filename() != "sections.json")
@@ -280,7 +280,7 @@ Register reg{35, [](CLI::App& app) -> std::function<int()> {
   c->add_option("outdir", args->indir, "folder written by `xsect reconstruct`")
       ->required()
       ->check(CLI::ExistingDirectory);
-  c->add_option("-o,--output", args->outdir, "output folder (default: OUTDIR)");
+  c->add_option("-o,--output", args->outdir, "output folder (default: OUTDIR)")->check(nonempty_path());
   add_fair_options(c, args->level, args->opt);
   c->add_option("--sections", args->sections, "the sections the mesh interpolates (with its box)")
       ->check(CLI::ExistingFile);

@@ -56,9 +56,14 @@ int run(IngestArgs& a) {
   if (a.unknown_opt->count()) opt.unknown_value = std::int32_t(a.unknown_value);
   const bool plus = !a.plus_config.empty();
   const bool volume = !plus && ingest::is_label_volume_path(a.input);
+  if (!plus && !volume && std::filesystem::path(a.input).extension() != ".json")
+    throw InputError(a.input, std::nullopt, "", "not a frames manifest (.json) or a label volume",
+                     "label volumes: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .inr, .inr.gz; a PLUS "
+                     "sequence needs --plus-config");
   if (!volume && (!opt.slices.empty() || a.axis != "k"))
     throw CLI::ValidationError("--slices/--axis", "only for label volumes (.nii, .nrrd, .mha, ...)");
 
+  cli::check_output_file_folder(a.output);
   sections::ReadNotes notes;
   std::vector<ingest::MergedIsland> islands;
   sections::SectionSet s = plus     ? ingest::sections_from_plus_sequence(a.input, a.plus_config, opt, &notes, &islands)
@@ -102,7 +107,7 @@ xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
   sc->add_option("input", a->input, "frames manifest (.json) or label volume")
       ->required()
       ->check(CLI::ExistingFile);
-  sc->add_option("-o,--output", a->output, "sections JSON to write")->required();
+  sc->add_option("-o,--output", a->output, "sections JSON to write")->required()->check(xsect::cli::nonempty_path());
   sc->add_option("--simplify", a->opt.trace.simplify_px,
                  "Douglas-Peucker tolerance per shared chain, pixels (0 = keep every corner)")
       ->check(CLI::NonNegativeNumber)

@@ -40,11 +40,7 @@ int run(const PhantomArgs& a) {
   if (opt.planes == PlaneFamily::orthogonal && opt.count && *opt.count != 3)
     throw CLI::ValidationError("--count", "the orthogonal family has exactly 3 planes");
 
-  std::error_code ec;
-  fs::create_directories(a.outdir, ec);
-  if (ec || !fs::is_directory(a.outdir))
-    throw xsect::InputError(a.outdir, std::nullopt, "", "cannot create the output folder",
-                            ec ? ec.message() : "a file of that name exists");
+  xsect::cli::make_output_folder(a.outdir);
 
   const SpherePhantom ph = default_sphere_phantom();
   SpherePhantomStats st;
@@ -110,11 +106,7 @@ xsect::ingest::LabelVolume shell_phantom_volume(double spacing) {
 }
 
 int run_shells(const std::string& outdir, double spacing) {
-  std::error_code ec;
-  fs::create_directories(outdir, ec);
-  if (ec || !fs::is_directory(outdir))
-    throw xsect::InputError(outdir, std::nullopt, "", "cannot create the output folder",
-                            ec ? ec.message() : "a file of that name exists");
+  xsect::cli::make_output_folder(outdir);
   const xsect::ingest::LabelVolume v = shell_phantom_volume(spacing);
   const std::string path = (fs::path(outdir) / "truth.nrrd").string();
   xsect::ingest::write_label_volume(v, path);
@@ -140,7 +132,7 @@ xsect::cli::Register reg{70, [](CLI::App& app) -> std::function<int()> {
       "  fan         N partial ultrasound-like fan frames (65 deg, depth 0.4-1.4 R) along a\n"
       "              tilting sweep, seeded pose jitter (14, 12)");
   auto a = std::make_shared<PhantomArgs>();
-  sp->add_option("-o,--output", a->outdir, "output folder (created)")->required();
+  sp->add_option("-o,--output", a->outdir, "output folder (created)")->required()->check(xsect::cli::nonempty_path());
   sp->add_option("--planes", a->family, "plane family: parallel|orthogonal|oblique|fan")
       ->check(CLI::IsMember({"parallel", "orthogonal", "oblique", "fan"}))
       ->capture_default_str();
@@ -160,7 +152,7 @@ xsect::cli::Register reg{70, [](CLI::App& app) -> std::function<int()> {
       "with `xsect evaluate --truth DIR/truth.nrrd` (docs/phantoms.md)");
   auto out = std::make_shared<std::string>();
   auto spacing = std::make_shared<double>(1.0);
-  sh->add_option("-o,--output", *out, "output folder (created)")->required();
+  sh->add_option("-o,--output", *out, "output folder (created)")->required()->check(xsect::cli::nonempty_path());
   sh->add_option("--spacing", *spacing, "voxel size, mm")->check(CLI::Range(0.1, 10.0))->capture_default_str();
   auto* sp_ptr = sp;
   return [a, sp_ptr, out, spacing]() { return sp_ptr->parsed() ? run(*a) : run_shells(*out, *spacing); };

@@ -57,6 +57,9 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   sections::validate_sections(s, a.input, &notes);
   for (const auto& m : notes.messages) note(m);
   const std::vector<io::MeshFormat> formats = io::parse_mesh_formats(a.formats);
+  // Output folders first: a bad -o must not cost a whole reconstruction.
+  make_output_folder(a.outdir);
+  if (!a.stages_dir.empty()) make_output_folder(a.stages_dir);
 
   core::ReconstructOptions opt = a.opt;
   if (margin_set) opt.margin_mm = a.margin;
@@ -77,14 +80,12 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   warn_if_fell_back(faired.stats);
   const meshing::InterfaceMesh out_mesh = fairing::without_unused_vertices(faired.mesh);  // collapsed vertices dropped
 
-  std::filesystem::create_directories(a.outdir);
   const std::vector<std::string> written =
       io::write_output_meshes(out_mesh, a.outdir, formats, s.labels);
   const std::string sections_path = (std::filesystem::path(a.outdir) / "sections.json").string();
   sections::write_sections_json(used, sections_path);
   std::vector<std::string> stage_files;
   if (dump) {  // docs/output.md "Stage files"
-    std::filesystem::create_directories(a.stages_dir);
     const std::pair<const char*, const meshing::PolygonSoup*> files[] = {
         {"fronts", &dump->fronts},
         {"diagram_cells", &dump->diagram_cells},
@@ -183,7 +184,7 @@ Register reg{30, [](CLI::App& app) -> std::function<int()> {
   rc->add_option("input", args->input, "sections file (.json, .csl, .contour)")
       ->required()
       ->check(CLI::ExistingFile);
-  rc->add_option("-o,--output", args->outdir, "output directory (created)")->required();
+  rc->add_option("-o,--output", args->outdir, "output directory (created)")->required()->check(nonempty_path());
   auto* margin = rc->add_option("--margin", args->margin,
                                 "box margin in mm (default: max(section spacing, 5% of the "
                                 "data diagonal); ignored when the input gives a box)")

@@ -218,6 +218,7 @@ int run_stage(const RenderArgs& a) {
 }
 
 int run(const RenderArgs& a) {
+  xsect::cli::check_output_file_folder(a.png);  // before VTK (its writer only logs, in colour)
   if (fs::is_regular_file(a.outdir) && fs::path(a.outdir).extension() == ".vtp") return run_stage(a);
   if (!a.color_by.empty() || !a.clip.empty() || !a.labels.empty() || !a.hide.empty())
     throw xsect::InputError(a.outdir, std::nullopt, "", "--color-by, --clip, --hide and --labels apply to stage files",
@@ -275,7 +276,7 @@ xsect::cli::Register reg{60, [](CLI::App& app) -> std::function<int()> {
   c->add_option("outdir", a->outdir,
                 "output folder of 'xsect reconstruct', or a stage file (.vtp) of its --dump-stages")
       ->required();
-  c->add_option("-o,--output", a->png, "PNG file to write")->required();
+  c->add_option("-o,--output", a->png, "PNG file to write")->required()->check(xsect::cli::nonempty_path());
   c->add_option("--view", a->view, "camera: iso|axial|sagittal|coronal (LPS, radiological)")
       ->check(CLI::IsMember({"iso", "axial", "sagittal", "coronal"}))
       ->capture_default_str();

@@ -56,6 +56,16 @@ int run(SliceArgs& a) {
       throw CLI::ValidationError("--size", "expected WxH like 256x192, got '" + a.size + "'");
   }
   const bool volume = a.sources.size() == 1 && ingest::is_label_volume_path(a.sources[0]);
+  if (!volume)
+    for (const std::string& src : a.sources)
+      if (ingest::is_label_volume_path(src))
+        throw InputError(src, std::nullopt, "", "a label volume among several sources",
+                         "slice one label volume, or one or more closed meshes");
+  if (a.sources.size() == 1 && !volume && !io::is_surface_path(a.sources[0]))
+    throw InputError(a.sources[0], std::nullopt, "", "not a label volume or a closed mesh (by its extension)",
+                     "label volumes: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .inr, .inr.gz; meshes: "
+                     ".stl, .ply, .obj, .vtp, .off");
+  cli::make_output_folder(a.output);  // before the sampling
   if (volume && !a.labels.empty()) throw CLI::ValidationError("--labels", "only for mesh sources");
 
   sections::ReadNotes notes;
@@ -116,7 +126,7 @@ xsect::cli::Register reg{15, [](CLI::App& app) -> std::function<int()> {
       ->required()
       ->check(CLI::ExistingFile);
   sc->add_option("--planes", a->planes, "parallel | orthogonal | oblique | fan | tracked:SEQ.igs.mha")->required();
-  sc->add_option("-o,--output", a->output, "output directory")->required();
+  sc->add_option("-o,--output", a->output, "output directory")->required()->check(xsect::cli::nonempty_path());
   sc->add_option("--count", a->opt.count, "planes (parallel, oblique) or fan frames")->capture_default_str();
   sc->add_option("--seed", a->opt.seed, "oblique: random seed")->capture_default_str();
   sc->add_option("--axis", a->axis, "parallel: stack axis; fan: probe direction (x|y|z, world LPS)")

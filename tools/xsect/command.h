@@ -42,4 +42,16 @@ Progress stderr_progress();
 /// Prints a note (warning/repair) on stderr unless --quiet: "xsect: note: ...".
 void note(const std::string& msg);
 
+/// CLI11 check for output paths: an empty value (`-o ""`) is a usage error (exit 2), not a
+/// file named "" discovered after the work.
+const CLI::Validator& nonempty_path();
+
+/// Creates the output folder DIR (and its parents) before any work is done, so a bad `-o`
+/// fails at once. InputError naming DIR if it cannot be created or is a file.
+void make_output_folder(const std::string& dir);
+
+/// The folder of an output FILE must exist and be a folder (checked before the work; the
+/// writers would only fail after it). InputError naming FILE otherwise.
+void check_output_file_folder(const std::string& file);
+
 }  // namespace xsect::cli

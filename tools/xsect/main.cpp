@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <new>
 
@@ -17,6 +18,33 @@ Globals& globals() {
 
 void note(const std::string& msg) {
   if (!globals().quiet) std::cerr << "xsect: note: " << msg << "\n";
+}
+
+const CLI::Validator& nonempty_path() {
+  static const CLI::Validator v(
+      [](std::string& s) { return s.empty() ? std::string("empty path") : std::string(); }, "PATH");
+  return v;
+}
+
+void make_output_folder(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw xsect::InputError(dir, std::nullopt, "", "cannot create the output folder",
+                            ec ? ec.message() : "a file of that name exists");
+}
+
+void check_output_file_folder(const std::string& file) {
+  const std::filesystem::path parent = std::filesystem::path(file).parent_path();
+  if (std::filesystem::is_directory(file))
+    throw xsect::InputError(file, std::nullopt, "", "is a folder, expected a file name");
+  if (parent.empty()) return;  // the working directory
+  std::error_code ec;
+  if (!std::filesystem::is_directory(parent, ec))
+    throw xsect::InputError(file, std::nullopt, "",
+                            "cannot write: '" + parent.string() + "' " +
+                                (std::filesystem::exists(parent, ec) ? "is not a folder" : "does not exist"),
+                            "give a file in an existing folder");
 }
 
 Progress stderr_progress() {

@@ -11,10 +11,12 @@
 #include <itkImageRegionIterator.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 
+#include "internal/inrimage.h"
 #include "xsect/common/errors.h"
 
 namespace xsect::ingest {
@@ -22,6 +24,22 @@ namespace {
 
 using Image3I = itk::Image<std::int32_t, 3>;
 using Image3D = itk::Image<double, 3>;
+
+/// ITK's descriptions run over several indented lines; the CLI prints errors on one.
+std::string one_line(const char* text) {
+  std::string out;
+  bool space = false;
+  for (const char* c = text; *c; ++c) {
+    if (std::isspace(static_cast<unsigned char>(*c))) {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += *c;
+  }
+  return out;
+}
 
 [[noreturn]] void fail(const std::string& path, const std::string& problem,
                        const std::string& hint = {}) {
@@ -35,7 +53,7 @@ typename ImageT::Pointer read_as(const std::string& path) {
   try {
     reader->Update();
   } catch (const itk::ExceptionObject& e) {
-    fail(path, std::string("unreadable image: ") + e.GetDescription());
+    fail(path, std::string("unreadable image: ") + one_line(e.GetDescription()));
   }
   return reader->GetOutput();
 }
@@ -85,7 +103,7 @@ void write_as(const LabelVolume& vol, const std::string& path) {
   try {
     writer->Update();
   } catch (const itk::ExceptionObject& e) {
-    fail(path, std::string("cannot write image: ") + e.GetDescription());
+    fail(path, std::string("cannot write image: ") + one_line(e.GetDescription()));
   }
 }
 
@@ -102,15 +120,16 @@ Point3 LabelVolume::index_to_world(double i, double j, double k) const {
 
 LabelVolume read_label_volume(const std::string& path) {
   if (!std::filesystem::exists(path)) fail(path, "file not found");
+  if (detail::is_inrimage_path(path)) return detail::read_inrimage(path);  // ITK 5.2 has no reader
   itk::ImageIOBase::Pointer io =
       itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
   if (!io) fail(path, "unreadable image (no reader for this file)",
-                "use PNG, NIfTI, NRRD or MetaImage");
+                "use PNG, NIfTI, NRRD, MetaImage or INRIMAGE");
   try {
     io->SetFileName(path);
     io->ReadImageInformation();
   } catch (const itk::ExceptionObject& e) {
-    fail(path, std::string("unreadable image: ") + e.GetDescription());
+    fail(path, std::string("unreadable image: ") + one_line(e.GetDescription()));
   }
   if (io->GetNumberOfComponents() != 1)
     fail(path, "image has " + std::to_string(io->GetNumberOfComponents()) +
@@ -161,6 +180,8 @@ LabelVolume read_label_volume(const std::string& path) {
 void write_label_volume(const LabelVolume& vol, const std::string& path) {
   const std::size_t n = std::size_t(vol.size[0]) * vol.size[1] * vol.size[2];
   if (n == 0 || vol.values.size() != n) fail(path, "volume is empty or its size does not match");
+  if (detail::is_inrimage_path(path))
+    fail(path, "INRIMAGE is read only", "write .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd");
   const auto [lo, hi] = std::minmax_element(vol.values.begin(), vol.values.end());
   if (ends_with(path, ".png")) {
     if (vol.size[2] != 1) fail(path, "PNG holds one 2D image; the volume has several slices");

@@ -19,7 +19,7 @@ bool ends_with_ci(std::string s, const std::string& suf) {
 }  // namespace
 
 bool is_label_volume_path(const std::string& p) {
-  for (const char* e : {".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd"})
+  for (const char* e : {".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd", ".inr", ".inr.gz"})
     if (ends_with_ci(p, e)) return true;
   return false;
 }

@@ -93,6 +93,11 @@ void write_label_surface(const meshing::LabelSurface& s, MeshFormat f, const std
   XSECT_CHECK(false, "unknown MeshFormat");
 }
 
+bool is_surface_path(const std::string& path) {
+  const std::string ext = lower(fs::path(path).extension().string());
+  return ext == ".stl" || ext == ".ply" || ext == ".obj" || ext == ".vtp" || ext == ".off";
+}
+
 meshing::LabelSurface read_label_surface(const std::string& path) {
   const std::string ext = lower(fs::path(path).extension().string());
   std::error_code ec;

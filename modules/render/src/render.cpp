@@ -210,7 +210,11 @@ void shoot(vtkRenderer* ren, const Bounds& b, const RenderOptions& opt, const st
   vtkNew<vtkPNGWriter> writer;
   writer->SetFileName(png_path.c_str());
   writer->SetInputConnection(grab->GetOutputPort());
+  // vtkPNGWriter logs its failures in colour on stderr; the error below names the file.
+  const int warnings = vtkObject::GetGlobalWarningDisplay();
+  vtkObject::GlobalWarningDisplayOff();
   writer->Write();
+  vtkObject::SetGlobalWarningDisplay(warnings);
   std::error_code ec;
   if (writer->GetErrorCode() != 0 || !std::filesystem::exists(png_path, ec) ||
       std::filesystem::file_size(png_path, ec) == 0)

@@ -68,7 +68,7 @@ sections::SectionSet sections_from_label_volume(const std::string& path,
 std::string summarize_islands(const std::vector<MergedIsland>& islands, std::size_t largest = 5);
 
 /// True if `path` names a label volume by its extension (.nii, .nii.gz, .nrrd, .nhdr,
-/// .mha, .mhd); false for a frames manifest (.json). The CLI dispatches on this.
+/// .mha, .mhd, .inr, .inr.gz); false for a frames manifest (.json). The CLI dispatches on this.
 bool is_label_volume_path(const std::string& path);
 
 }  // namespace xsect::ingest

@@ -32,7 +32,8 @@ struct LabelVolume {
 };
 
 /// Reads a grey (one component) label image: PNG (8/16-bit), NIfTI (.nii, .nii.gz), NRRD
-/// (.nrrd, .nhdr), MetaImage (.mha, .mhd). Integer pixel types are read exactly; float or
+/// (.nrrd, .nhdr), MetaImage (.mha, .mhd), INRIMAGE-4 (.inr, .inr.gz: read without ITK,
+/// identity direction). Integer pixel types are read exactly; float or
 /// 32/64-bit pixel types must hold integers in the int32 range.
 /// Throws InputError naming `path` (field "image"): missing or unreadable file, more than
 /// one component (RGB), more than 3 dimensions, non-integer or out-of-range values.

@@ -39,6 +39,9 @@ void write_label_surface(const meshing::LabelSurface& s, MeshFormat f, const std
 /// the caller.
 meshing::LabelSurface read_label_surface(const std::string& path);
 
+/// True if `read_label_surface` reads `path` by its extension (any case).
+bool is_surface_path(const std::string& path);
+
 /// Writes OUTDIR/interfaces.vtp and OUTDIR/label_<id>.<ext> for every label != 0 in the
 /// mesh and every format; creates OUTDIR. Returns the paths written. Colours from `labels`.
 std::vector<std::string> write_output_meshes(const meshing::InterfaceMesh& m,
