@@ -90,5 +90,9 @@ TEST(InputKinds, AFileOfNoKnownKindIsNamedWithTheAcceptedKinds) {
   std::ofstream(d / "m.stl") << "solid m\nendsolid m\n";
   r = run_cli("slice " + q(d / "m.stl") + " " + q(d / "v.nrrd") + " --planes orthogonal -o " + q(d / "fr"));
   expect_one_line_error(r, 1, {"v.nrrd", "a label volume among several sources"}, "slice mesh + volume");
+  // Sections without a single region: the core's error gets the file's name.
+  std::ofstream(d / "empty.csl") << "CSLC\n1 2\n1 0 0 0 0 1 -2\n";
+  r = run_cli("-q reconstruct " + q(d / "empty.csl") + " -o " + q(d / "rec"));
+  expect_one_line_error(r, 1, {"empty.csl: field 'box'", "nothing to reconstruct"}, "reconstruct no regions");
   fs::remove_all(d);
 }

@@ -65,9 +65,16 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   if (margin_set) opt.margin_mm = a.margin;
   std::optional<core::StageDump> dump;
   if (!a.stages_dir.empty()) dump.emplace();
-  const core::Reconstruction r =
-      core::reconstruct(s, opt, stderr_progress(), dump ? &*dump : nullptr,
-                        {a.front_time >= 0 ? std::optional<double>(a.front_time) : std::nullopt});
+  const core::Reconstruction r = [&] {
+    try {
+      return core::reconstruct(s, opt, stderr_progress(), dump ? &*dump : nullptr,
+                               {a.front_time >= 0 ? std::optional<double>(a.front_time) : std::nullopt});
+    } catch (const InputError& e) {
+      // The core sees sections, not files ("input: field 'box': nothing to reconstruct").
+      if (!e.file.empty()) throw;
+      throw InputError(a.input, e.section_id, e.field, e.problem, e.hint);
+    }
+  }();
 
   sections::SectionSet used = s;
   used.box = r.box.box;
