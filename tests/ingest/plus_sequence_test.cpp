@@ -101,3 +101,35 @@ TEST(PlusSequence, LabelledSequenceGivesOneSectionPerValidFrameAndNotesSkippedOn
   // A missing config file or a broken matrix names the file.
   EXPECT_THROW(sections_from_plus_sequence((dir / "seg.igs.mha").string(), (dir / "none.json").string()), InputError);
 }
+
+TEST(PlusSequence, PosesOnlyAndPlaceholderSequencesAreNamedNotTracedToNothing) {
+  // Found by the session-9 sweep: ingesting a poses-only recording said "ITK ERROR:
+  // MetaImageIO: Unknown component type"; slicing along the curvilinear simulator's poses
+  // took its 1x1 placeholder images as the frame size and wrote 15 one-pixel frames.
+  const fs::path us = fs::path(XSECT_SHARED_DATA) / "ultrasound_plus";
+  const fs::path poses_only = us / "SlidingProbeTrackingData.igs.mha";
+  const fs::path placeholders = us / "UsSimulatorOutputSpinePhantom2CurvilinearBaselineNoUS.igs.mha";
+  if (!fs::exists(poses_only) || !fs::exists(placeholders)) GTEST_SKIP() << "no PLUS data";
+  const fs::path d = test::fresh_dir("plus_no_images");
+  const std::string cfg = std::string(XSECT_TESTDATA) + "/ingest/SpinePhantomFreehand.plus-config.json";
+  auto r = test::run_cli("ingest '" + poses_only.string() + "' --plus-config '" + cfg + "' -o '" +
+                         (d / "s.json").string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("SlidingProbeTrackingData.igs.mha: field 'DimSize': the sequence holds poses but no "
+                       "images (DimSize 0 0 85)"),
+            std::string::npos)
+      << r.err;
+  // A closed box around the poses to slice (the mesh does not matter for the size check).
+  std::ofstream(d / "box.obj") << "v -500 -500 -500\nv 500 -500 -500\nv 500 500 -500\nv -500 500 -500\n"
+                                  "v -500 -500 500\nv 500 -500 500\nv 500 500 500\nv -500 500 500\n"
+                                  "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+                                  "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  const std::string slice = "-q slice '" + (d / "box.obj").string() + "' --planes 'tracked:" +
+                            placeholders.string() + "' --plus-config '" + cfg + "' -o '" + (d / "fr").string() + "'";
+  r = test::run_cli(slice);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("the sequence's images are 1x1 placeholders"), std::string::npos) << r.err;
+  r = test::run_cli(slice + " --size 40x30");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "fr" / "frames.frames.json"));
+}

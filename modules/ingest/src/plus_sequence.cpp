@@ -211,6 +211,11 @@ sections::SectionSet sections_from_plus_sequence(const std::string& path, const 
                                                  std::vector<MergedIsland>* islands) {
   const PlusConfig cfg = read_plus_config(config_path);
   const PlusSequencePoses poses = read_plus_sequence_poses(path, cfg, notes);
+  if (poses.size[0] < 1 || poses.size[1] < 1)  // ITK would say "Unknown component type"
+    throw InputError(path, std::nullopt, "DimSize",
+                     "the sequence holds poses but no images (DimSize " + std::to_string(poses.size[0]) + " " +
+                         std::to_string(poses.size[1]) + " " + std::to_string(poses.size[2]) + "): nothing to trace",
+                     "simulate frames along its poses: xsect slice MESHES --planes tracked:SEQ --plus-config CFG --size WxH");
   const LabelVolume vol = read_label_volume(path);
   if (vol.size[0] != poses.size[0] || vol.size[1] != poses.size[1] || vol.size[2] != poses.size[2])
     throw InputError(path, std::nullopt, "DimSize", "header and pixel data disagree on the size");

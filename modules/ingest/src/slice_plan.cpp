@@ -177,7 +177,7 @@ std::vector<FramePose> plan_frames(const Box3& box, double default_spacing, cons
     }
     case PlaneFamily::tracked: {
       if (opt.tracked_sequence.empty() || opt.plus_config.empty())
-        throw InputError("", std::nullopt, "--plus-config",
+        throw InputError(opt.tracked_sequence, std::nullopt, "--plus-config",
                          "tracked planes need the sequence (tracked:FILE) and --plus-config CFG.json");
       if (opt.spacing_mm > 0)
         throw InputError(opt.plus_config, std::nullopt, "--spacing",
@@ -189,6 +189,12 @@ std::vector<FramePose> plan_frames(const Box3& box, double default_spacing, cons
       if (w < 1 || ht < 1)
         throw InputError(opt.tracked_sequence, std::nullopt, "DimSize",
                          "the sequence holds no images, so the frame size is unknown",
+                         "give --size WxH (the scan converter's OutputImageSizePixel)");
+      // PLUS simulators store 1x1 placeholder images with their poses: frames of one pixel
+      // would be sliced and traced to nothing, silently.
+      if (opt.width <= 0 && seq.size[0] == 1 && seq.size[1] == 1)
+        throw InputError(opt.tracked_sequence, std::nullopt, "DimSize",
+                         "the sequence's images are 1x1 placeholders, so the frame size is unknown",
                          "give --size WxH (the scan converter's OutputImageSizePixel)");
       double max_cos = 0;
       for (const PlusFrame& pf : seq.frames) {
