@@ -154,13 +154,22 @@ void add_legend(vtkRenderer* ren, const std::vector<LegendEntry>& entries) {
   vtkNew<vtkLegendBoxActor> legend;
   const int n = static_cast<int>(entries.size());
   legend->SetNumberOfEntries(n);
+  // vtkLegendBoxActor shrinks the text of every entry until the longest fits the box: mesh
+  // file stems of 40+ characters (the ultrasound models) made all names unreadably small.
+  // Long names keep their start and end; the box widens with the longest.
+  constexpr std::size_t kMaxChars = 34;
+  std::size_t longest = 0;
   for (int i = 0; i < n; ++i) {
+    std::string name = entries[i].name;
+    if (name.size() > kMaxChars) name = name.substr(0, 8) + "..." + name.substr(name.size() - (kMaxChars - 11));
+    longest = std::max(longest, name.size());
     double c[3] = {entries[i].color[0], entries[i].color[1], entries[i].color[2]};
-    legend->SetEntry(i, square.Get(), entries[i].name.c_str(), c);
+    legend->SetEntry(i, square.Get(), name.c_str(), c);
   }
+  const double width = std::clamp(0.008 * double(longest) + 0.03, 0.17, 0.3);
   legend->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  legend->GetPositionCoordinate()->SetValue(0.82, 0.02);
-  legend->GetPosition2Coordinate()->SetValue(0.17, std::min(0.96, 0.035 * n + 0.02));
+  legend->GetPositionCoordinate()->SetValue(0.99 - width, 0.02);
+  legend->GetPosition2Coordinate()->SetValue(width, std::min(0.96, 0.035 * n + 0.02));
   legend->UseBackgroundOn();
   legend->SetBackgroundColor(1, 1, 1);
   legend->SetBackgroundOpacity(0.8);
