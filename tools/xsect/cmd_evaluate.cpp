@@ -33,7 +33,7 @@ xsect::eval::VoxelGrid grid_of_volume(const xsect::ingest::LabelVolume& v, const
                                       const std::string& field) {
   if (v.file_dimension != 3 || !v.has_header_geometry)
     throw xsect::InputError(path, std::nullopt, field,
-                            "must be a 3D label volume with geometry (NIfTI, NRRD, MetaImage), "
+                            "must be a 3D label volume with geometry (NIfTI, NRRD, MetaImage, INRIMAGE), "
                             "has " + std::to_string(v.file_dimension) + " dimensions");
   xsect::eval::VoxelGrid g;
   g.size = v.size;
@@ -175,7 +175,7 @@ xsect::cli::Register reg_evaluate{45, [](CLI::App& app) -> std::function<int()> 
   c->footer(
       "Rasterises OUTDIR/interfaces.vtp (one closed surface per label) on the truth grid and\n"
       "compares voxel labels. TRUTH is a phantom truth.json (grid: its box at --spacing) or\n"
-      "a 3D label volume (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd; its own grid) or closed\n"
+      "a 3D label volume (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .inr, .inr.gz; its own grid) or closed\n"
       "meshes (.stl, .ply, .obj, .vtp, .off; label = order, the last containing a voxel wins; grid:\n"
       "their bounding box at --spacing). Prints a\n"
       "table and writes the report to --json FILE or OUTDIR/evaluation.json.\n"

@@ -102,7 +102,7 @@ xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
       "ingest",
       "label images -> sections: a frames manifest (*.frames.json: 2D label images with\n"
       "image-to-world poses, docs/frames-json.md) or a 3D label volume (NIfTI, NRRD,\n"
-      "MetaImage) sliced along one index axis (docs/ingest.md)");
+      "MetaImage, INRIMAGE) sliced along one index axis (docs/ingest.md)");
   auto a = std::make_shared<IngestArgs>();
   sc->add_option("input", a->input, "frames manifest (.json) or label volume")
       ->required()

@@ -210,7 +210,7 @@ Register reg{30, [](CLI::App& app) -> std::function<int()> {
       ->capture_default_str();
   rc->add_option("--labelmap", args->labelmap,
                  "also write OUTDIR/labelmap.nrrd: the labels on the grid of this 3D reference "
-                 "volume (NIfTI, NRRD, MetaImage), e.g. for 3D Slicer")
+                 "volume (NIfTI, NRRD, MetaImage, INRIMAGE), e.g. for 3D Slicer")
       ->check(CLI::ExistingFile);
   rc->add_option("--dump-stages", args->stages_dir,
                  "also write the geometry of every stage to DIR/stage_*.vtp (fronts, diagram "

@@ -65,8 +65,8 @@ int run(SliceArgs& a) {
     throw InputError(a.sources[0], std::nullopt, "", "not a label volume or a closed mesh (by its extension)",
                      "label volumes: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .inr, .inr.gz; meshes: "
                      ".stl, .ply, .obj, .vtp, .off");
-  cli::make_output_folder(a.output);  // before the sampling
   if (volume && !a.labels.empty()) throw CLI::ValidationError("--labels", "only for mesh sources");
+  cli::make_output_folder(a.output);  // before the sampling
 
   sections::ReadNotes notes;
   std::vector<ingest::FramePose> frames;
@@ -118,9 +118,9 @@ int run(SliceArgs& a) {
 xsect::cli::Register reg{15, [](CLI::App& app) -> std::function<int()> {
   auto* sc = app.add_subcommand(
       "slice",
-      "simulate a scanning protocol on a known object: a label volume (NIfTI, NRRD, MetaImage)\n"
-      "or closed labelled meshes (STL, PLY, OBJ, VTP, OFF) -> label frames, masks and\n"
-      "DIR/frames.frames.json for `xsect ingest` (docs/slice.md)");
+      "simulate a scanning protocol on a known object: a label volume (NIfTI, NRRD, MetaImage,\n"
+      "INRIMAGE) or closed labelled meshes (STL, PLY, OBJ, VTP, OFF) -> label frames, masks\n"
+      "and DIR/frames.frames.json for `xsect ingest` (docs/slice.md)");
   auto a = std::make_shared<SliceArgs>();
   sc->add_option("source", a->sources, "one label volume, or closed meshes (label = file order or --labels)")
       ->required()
