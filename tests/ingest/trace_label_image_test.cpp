@@ -288,3 +288,45 @@ TEST(TraceLabelImage, RejectsNegativeLabelsAndMismatchedMasks) {
   m.known.assign(3, 1);
   EXPECT_THROW(trace_label_image(m), InputError);
 }
+
+TEST(TraceLabelImage, SimplifyKnownDropsTheNotchesOfASlantedMaskEdgeOnlyThere) {
+  // A slanted mask edge (known where 3c < 2r + 20, like a fan's side) and a label square
+  // well inside it: the known region's boundary is a staircase of one-pixel notches.
+  LabelImage2D im;
+  im.width = 60, im.height = 60;
+  im.labels.assign(3600, 0);
+  im.known.assign(3600, 0);
+  for (int r = 0; r < 60; ++r)
+    for (int c = 0; c < 60; ++c) {
+      im.known[std::size_t(r) * 60 + c] = 3 * c < 2 * r + 20 ? 1 : 0;
+      if (c >= 3 && c < 9 && r >= 40 && r < 50) im.labels[std::size_t(r) * 60 + c] = 1;
+    }
+  auto ring_vertices = [](const std::vector<Polygon2WithHoles>& ps) {
+    std::size_t n = 0;
+    for (const auto& p : ps) n += p.outer.size();
+    return n;
+  };
+  TraceOptions half;
+  half.min_island_px = 0;
+  TraceOptions one = half;
+  one.simplify_known_px = 1.0;
+  const TracedImage a = trace_label_image(im, {}, half), b = trace_label_image(im, {}, one);
+  ASSERT_EQ(a.known.size(), 1u);
+  ASSERT_EQ(b.known.size(), 1u);
+  // 0.5 px keeps the notches (a digital line's corners lie up to 2/3 px off its chord) ...
+  EXPECT_GT(ring_vertices(a.known), 20u);
+  // ... 1 px drops most of them (measured 44 -> 18 vertices: the staircase of a 2/3 slope
+  // still reaches about 1 px off longer chords).
+  EXPECT_LT(2 * ring_vertices(b.known), ring_vertices(a.known));
+  // The label square does not touch the unknown pixels: its ring is the same, bit for bit.
+  ASSERT_EQ(a.regions.size(), 1u);
+  ASSERT_EQ(b.regions.size(), 1u);
+  EXPECT_EQ(a.regions[0].shape.outer, b.regions[0].shape.outer);
+  // The known area moves by less than the tolerance times the edge length (62 px long).
+  EXPECT_NEAR(poly_area(b.known[0]), poly_area(a.known[0]), 1.0 * 62);
+  // A non-finite tolerance is refused; a negative one means "as --simplify".
+  one.simplify_known_px = std::nan("");
+  EXPECT_THROW(trace_label_image(im, {}, one), InputError);
+  one.simplify_known_px = -1;
+  EXPECT_EQ(ring_vertices(trace_label_image(im, {}, one).known), ring_vertices(a.known));
+}

@@ -294,6 +294,8 @@ TracedImage trace_label_image(const LabelImage2D& img, const PixelGrid2D& grid,
     throw InputError("", std::nullopt, "labels", "label image too large (2^28 pixels per side)");
   if (!(opt.simplify_px >= 0) || !std::isfinite(opt.simplify_px))
     throw InputError("", std::nullopt, "simplify", "tolerance must be finite and >= 0");
+  if (!std::isfinite(opt.simplify_known_px))
+    throw InputError("", std::nullopt, "simplify-known", "tolerance must be finite");
 
   TracedImage out;
   Graph g{img.width, img.height, {}};
@@ -556,8 +558,11 @@ TracedImage trace_label_image(const LabelImage2D& img, const PixelGrid2D& grid,
   for (const Chain& c : chains) npts += c.pts.size() - 1;
   out.stats.corner_points = npts;
   const double tol = 2.0 * opt.simplify_px;
+  const double tol_known = opt.simplify_known_px >= 0 ? 2.0 * opt.simplify_known_px : tol;
   for (Chain& c : chains) {
-    if (tol > 0) simplify_chain(c, tol);
+    const bool known_edge = g.val[c.lpix] == kUnknown || g.val[c.rpix] == kUnknown;
+    const double t = known_edge ? tol_known : tol;
+    if (t > 0) simplify_chain(c, t);
   }
   for (int round = 0;; ++round) {
     XSECT_CHECK(round < 1000000, "simplification refinement does not converge");

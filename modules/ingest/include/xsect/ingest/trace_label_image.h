@@ -35,6 +35,13 @@ struct TraceOptions {
   /// pixel edges (ties: the smaller label), and reported in the notes. Default 4: drops
   /// 1–3 pixel specks of segmentation noise. 0 or 1 = keep everything.
   int min_island_px = 4;
+  /// --simplify-known PX (last, so aggregate initialisations {simplify, min_island} keep
+  /// their meaning): the tolerance for chains between a known and an unknown pixel (the
+  /// known region's boundary: a mask's edge, an ultrasound sector). It is a data extent, not
+  /// a label boundary, and a 0.5 px tolerance keeps the one-pixel notches where a slanted or
+  /// curved mask edge crosses pixel rows, each of which costs the reconstruction pieces.
+  /// < 0: simplify_px (the default, so nothing changes unless asked).
+  double simplify_known_px = -1;
 };
 
 /// Pixel spacing and the in-plane frame the output is expressed in: the (u, v) origin is
