@@ -93,6 +93,11 @@ void write_label_surface(const meshing::LabelSurface& s, MeshFormat f, const std
   XSECT_CHECK(false, "unknown MeshFormat");
 }
 
+bool is_surface_path(const std::string& path) {
+  const std::string ext = lower(fs::path(path).extension().string());
+  return ext == ".stl" || ext == ".ply" || ext == ".obj" || ext == ".vtp" || ext == ".off";
+}
+
 meshing::LabelSurface read_label_surface(const std::string& path) {
   const std::string ext = lower(fs::path(path).extension().string());
   std::error_code ec;
@@ -101,8 +106,9 @@ meshing::LabelSurface read_label_surface(const std::string& path) {
   if (ext == ".ply") return read_ply(path);
   if (ext == ".obj") return read_obj(path);
   if (ext == ".vtp") return read_surface_vtp(path);
+  if (ext == ".off") return read_off(path);
   fail(path, "", "unknown surface file extension '" + ext + "'",
-       "expected .stl, .ply, .obj or .vtp");
+       "expected .stl, .ply, .obj, .vtp or .off");
 }
 
 std::vector<std::string> write_output_meshes(const meshing::InterfaceMesh& m,
