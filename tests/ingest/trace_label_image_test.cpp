@@ -204,7 +204,9 @@ TEST(TraceLabelImage, MapsLatticeCornersToMillimetresWithTheSpacing) {
 }
 
 TEST(TraceLabelImage, MaskHoleBecomesAHoleOfTheKnownRegion) {
-  const auto t = trace_label_image(image({"0000", "0..0", "0000"}));
+  TraceOptions o;
+  o.simplify_known_px = 0.5;  // pixel-exact here (the default 1 px may cut a 2-pixel hole's corner)
+  const auto t = trace_label_image(image({"0000", "0..0", "0000"}), {}, o);
   ASSERT_EQ(t.known.size(), 1u);
   EXPECT_EQ(t.known[0].holes.size(), 1u);
   EXPECT_DOUBLE_EQ(poly_area(t.known[0]), 10.0);
@@ -308,6 +310,7 @@ TEST(TraceLabelImage, SimplifyKnownDropsTheNotchesOfASlantedMaskEdgeOnlyThere) {
   };
   TraceOptions half;
   half.min_island_px = 0;
+  half.simplify_known_px = 0.5;
   TraceOptions one = half;
   one.simplify_known_px = 1.0;
   const TracedImage a = trace_label_image(im, {}, half), b = trace_label_image(im, {}, one);
@@ -324,9 +327,39 @@ TEST(TraceLabelImage, SimplifyKnownDropsTheNotchesOfASlantedMaskEdgeOnlyThere) {
   EXPECT_EQ(a.regions[0].shape.outer, b.regions[0].shape.outer);
   // The known area moves by less than the tolerance times the edge length (62 px long).
   EXPECT_NEAR(poly_area(b.known[0]), poly_area(a.known[0]), 1.0 * 62);
-  // A non-finite tolerance is refused; a negative one means "as --simplify".
+  // A non-finite tolerance is refused; a negative one (the default) means twice --simplify.
   one.simplify_known_px = std::nan("");
   EXPECT_THROW(trace_label_image(im, {}, one), InputError);
   one.simplify_known_px = -1;
-  EXPECT_EQ(ring_vertices(trace_label_image(im, {}, one).known), ring_vertices(a.known));
+  EXPECT_EQ(ring_vertices(trace_label_image(im, {}, one).known), ring_vertices(b.known));
+}
+
+TEST(TraceLabelImage, AMaskEdgeCrossingPixelRowsKeepsNoNotchesAtTheDefault) {
+  // A fan-like mask: known where c >= r / 3 (a straight edge of slope 3 rows per column,
+  // traced as a staircase of one-pixel notches). At the defaults the label chains keep
+  // 0.5 px and the known region's boundary 1 px: the edge is one segment, the known ring a
+  // quadrilateral.
+  LabelImage2D im;
+  im.width = 40, im.height = 60;
+  for (int r = 0; r < im.height; ++r)
+    for (int c = 0; c < im.width; ++c) {
+      im.labels.push_back(1);
+      im.known.push_back(c >= r / 3 ? 1 : 0);
+    }
+  TraceOptions fine_opt;
+  fine_opt.simplify_known_px = 0.5;
+  const auto fine = trace_label_image(im, {}, fine_opt);
+  const auto t = trace_label_image(im);
+  ASSERT_EQ(t.known.size(), 1u);
+  ASSERT_EQ(fine.known.size(), 1u);
+  EXPECT_GE(fine.known[0].outer.size(), 20u) << "the staircase's notches at 0.5 px";
+  EXPECT_EQ(t.known[0].outer.size(), 4u);
+  double pixels = 0;  // within 1 px along the 60-row slanted edge
+  for (std::uint8_t k : im.known) pixels += k;
+  EXPECT_NEAR(poly_area(t.known[0]), pixels, 60.0);
+  expect_consistent_partition(t, true);
+  // --simplify 0 keeps every corner on the mask too.
+  TraceOptions zero;
+  zero.simplify_px = 0;
+  EXPECT_GT(trace_label_image(im, {}, zero).known[0].outer.size(), fine.known[0].outer.size());
 }

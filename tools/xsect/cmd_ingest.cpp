@@ -114,7 +114,7 @@ xsect::cli::Register reg{20, [](CLI::App& app) -> std::function<int()> {
       ->capture_default_str();
   sc->add_option("--simplify-known", a->opt.trace.simplify_known_px,
                  "tolerance for the known region's boundary (mask edges, ultrasound sectors), pixels; "
-                 "default: --simplify. 1 drops the one-pixel notches of slanted mask edges (docs/ingest.md)")
+                 "default: twice --simplify (1), which drops the one-pixel notches of slanted mask edges (docs/ingest.md)")
       ->check(CLI::NonNegativeNumber);
   sc->add_option("--min-island", a->opt.trace.min_island_px,
                  "merge label components smaller than this many pixels into their neighbour "

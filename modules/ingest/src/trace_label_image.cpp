@@ -558,7 +558,7 @@ TracedImage trace_label_image(const LabelImage2D& img, const PixelGrid2D& grid,
   for (const Chain& c : chains) npts += c.pts.size() - 1;
   out.stats.corner_points = npts;
   const double tol = 2.0 * opt.simplify_px;
-  const double tol_known = opt.simplify_known_px >= 0 ? 2.0 * opt.simplify_known_px : tol;
+  const double tol_known = opt.simplify_known_px >= 0 ? 2.0 * opt.simplify_known_px : 2.0 * tol;
   for (Chain& c : chains) {
     const bool known_edge = g.val[c.lpix] == kUnknown || g.val[c.rpix] == kUnknown;
     const double t = known_edge ? tol_known : tol;

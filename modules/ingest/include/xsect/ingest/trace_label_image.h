@@ -40,7 +40,9 @@ struct TraceOptions {
   /// known region's boundary: a mask's edge, an ultrasound sector). It is a data extent, not
   /// a label boundary, and a 0.5 px tolerance keeps the one-pixel notches where a slanted or
   /// curved mask edge crosses pixel rows, each of which costs the reconstruction pieces.
-  /// < 0: simplify_px (the default, so nothing changes unless asked).
+  /// < 0 (the default): 2 x simplify_px, 1 px at the default 0.5 (0 with --simplify 0: every
+  /// corner kept). Measured on five fan-frame cases (docs/ingest.md, "Pixel masks"): 4-13x
+  /// faster reconstructions, mean Dice +0.02 (from -0.010 to +0.079).
   double simplify_known_px = -1;
 };
 
