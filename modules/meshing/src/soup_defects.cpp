@@ -29,7 +29,9 @@ struct ExactSoup {
   std::vector<std::array<std::size_t, 3>> tris;
   std::vector<char> degenerate;
 
-  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t, bool weld) {
+  /// `only` (optional, per triangle): the triangles that will be tested; the others are
+  /// never looked at, so their degeneracy is not evaluated (left 0).
+  ExactSoup(const std::vector<Point3>& v, const std::vector<Tri>& t, bool weld, const std::vector<char>* only = nullptr) {
     std::vector<std::size_t> canon(v.size());
     if (weld) {
       std::vector<std::size_t> first;
@@ -47,6 +49,7 @@ struct ExactSoup {
     degenerate.resize(t.size(), 0);
     for (std::size_t i = 0; i < t.size(); ++i) {
       tris.push_back({canon[std::size_t(t[i][0])], canon[std::size_t(t[i][1])], canon[std::size_t(t[i][2])]});
+      if (only && !(*only)[i]) continue;
       const auto& c = tris.back();
       degenerate[i] = c[0] == c[1] || c[1] == c[2] || c[0] == c[2] ||
                       CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
@@ -331,16 +334,85 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     VertexIdentity identity, const std::optional<Vector3>& filter_direction) {
   std::vector<std::pair<std::int32_t, std::int32_t>> out;
   if (candidates.empty()) return out;
+  std::vector<char> is_candidate(t.size(), 0);
+  for (std::int32_t i : candidates) is_candidate[std::size_t(i)] = 1;
+  // The triangles that can meet a candidate: with few candidates (the guards' later rounds:
+  // a few halved vertices), a coarse grid over the vertices' box marks the cells the
+  // candidates' boxes cover, and only triangles whose boxes reach a marked cell are boxed,
+  // sorted and tested (a 3D prefix count answers "any marked cell in this range" at once).
+  // The cell of a coordinate is monotone in it, so two boxes that share a point share that
+  // point's cell: no pair is lost, the pairs found are the same. Measured 2026-12-14: 163
+  // of the 185 calls of the frog's 17-slice fairing had < 15% of the triangles as
+  // candidates, each sorting the boxes of all 124k triangles.
+  std::vector<char> near = is_candidate;
+  if (candidates.size() * 4 < t.size()) {
+    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    for (const Point3& p : v) {
+      const double c[3] = {p.x, p.y, p.z};
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+    }
+    bool finite = true;
+    for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(lo[k]) && std::isfinite(hi[k]);
+    if (finite) {
+      constexpr int n = 32;  // cells per axis
+      double scale[3];
+      for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? n / (hi[k] - lo[k]) : 0;
+      auto cell = [&](double x, int k) { return std::clamp(int(std::floor((x - lo[k]) * scale[k])), 0, n - 1); };
+      auto range = [&](const Tri& q, int r[6]) {
+        for (int k = 0; k < 3; ++k) {
+          double a = std::numeric_limits<double>::infinity(), b = -a;
+          for (std::int32_t c : q) {
+            const Point3& p = v[std::size_t(c)];
+            const double x = k == 0 ? p.x : k == 1 ? p.y : p.z;
+            a = std::min(a, x), b = std::max(b, x);
+          }
+          r[k] = cell(a, k), r[k + 3] = cell(b, k);
+        }
+      };
+      // Marked cells (difference array, then prefix sums twice: marks, then their count).
+      const int m = n + 1;
+      std::vector<std::int32_t> mark(std::size_t(m) * m * m, 0);
+      auto at = [&](int i, int j, int k) -> std::int32_t& { return mark[(std::size_t(i) * m + j) * m + k]; };
+      for (std::int32_t i : candidates) {
+        int r[6];
+        range(t[std::size_t(i)], r);
+        for (int a = r[0]; a <= r[3]; ++a)
+          for (int b = r[1]; b <= r[4]; ++b)
+            for (int c = r[2]; c <= r[5]; ++c) at(a + 1, b + 1, c + 1) = 1;
+      }
+      for (int a = 1; a < m; ++a)
+        for (int b = 1; b < m; ++b)
+          for (int c = 1; c < m; ++c)
+            at(a, b, c) += at(a - 1, b, c) + at(a, b - 1, c) + at(a, b, c - 1) - at(a - 1, b - 1, c) -
+                           at(a - 1, b, c - 1) - at(a, b - 1, c - 1) + at(a - 1, b - 1, c - 1);
+      auto any_marked = [&](const int r[6]) {
+        const int a0 = r[0], b0 = r[1], c0 = r[2], a1 = r[3] + 1, b1 = r[4] + 1, c1 = r[5] + 1;
+        return at(a1, b1, c1) - at(a0, b1, c1) - at(a1, b0, c1) - at(a1, b1, c0) + at(a0, b0, c1) +
+                   at(a0, b1, c0) + at(a1, b0, c0) - at(a0, b0, c0) >
+               0;
+      };
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        if (near[i]) continue;
+        int r[6];
+        range(t[i], r);
+        near[i] = any_marked(r) ? 1 : 0;
+      }
+    } else {
+      std::fill(near.begin(), near.end(), 1);
+    }
+  } else {
+    std::fill(near.begin(), near.end(), 1);
+  }
   // Epick: only predicates on the double coordinates are evaluated (no construction), and
   // its filtered predicates are exact, so the answer is that of Epeck without the lazy
   // exact points (this runs once per fairing step on the whole mesh).
-  const ExactSoup<CGAL::Epick> s(v, t, identity == VertexIdentity::equal_coordinates);
-  std::vector<char> is_candidate(t.size(), 0);
+  const ExactSoup<CGAL::Epick> s(v, t, identity == VertexIdentity::equal_coordinates, &near);
   bool any = false;
-  for (std::int32_t i : candidates) {
-    if (is_candidate[std::size_t(i)]) continue;
-    is_candidate[std::size_t(i)] = 1;
-    if (s.degenerate[std::size_t(i)]) out.emplace_back(i, i);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!is_candidate[i]) continue;
+    if (s.degenerate[i]) out.emplace_back(std::int32_t(i), std::int32_t(i));
     else any = true;
   }
   if (!any) return out;
@@ -360,23 +432,26 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
       along[i] = {lo, hi};
     }
   }
+  // Candidates among themselves (each pair once: a self search) and against the other
+  // near triangles (bipartite); searching the candidates against all triangles reported a
+  // pair of two candidates twice, which cost the guards' first rounds (every triangle a
+  // candidate) twice the box work.
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
-  std::vector<Box> moved, all;
-  all.reserve(t.size());
+  std::vector<Box> moved, rest;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (s.degenerate[i]) continue;
-    all.emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
-    if (is_candidate[i]) moved.push_back(all.back());
+    if (!near[i] || s.degenerate[i]) continue;
+    (is_candidate[i] ? moved : rest).emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
   }
-  CGAL::box_intersection_d(moved.begin(), moved.end(), all.begin(), all.end(), [&](const Box& a, const Box& b) {
-    const std::int32_t i = a.info(), j = b.info();
-    if (i == j) return;
-    if (is_candidate[std::size_t(j)] && j < i) return;  // a pair of two candidates is seen twice; keep it once
+  auto test = [&](const Box& a, const Box& b) {
+    const std::int32_t i = std::min(a.info(), b.info()), j = std::max(a.info(), b.info());
     if (!along.empty() && (along[std::size_t(i)].second < along[std::size_t(j)].first ||
                            along[std::size_t(j)].second < along[std::size_t(i)].first))
       return;  // disjoint extents along the filter direction: disjoint triangles
     if (improper_intersection(s, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
-  });
+  };
+  CGAL::box_self_intersection_d(moved.begin(), moved.end(), test);
+  if (!rest.empty()) CGAL::box_intersection_d(moved.begin(), moved.end(), rest.begin(), rest.end(), test);
+  std::sort(out.begin(), out.end());  // independent of the box search's order
   return out;
 }
 
