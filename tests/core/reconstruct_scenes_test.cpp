@@ -360,7 +360,7 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// as input (measured 2026-12-13; seed 288 failed the validator's winding rule of 2026-12-14
 /// until the rounding repair removed inverted pockets: Seed288InvertedPocketIsRepaired).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{1862, 2035};
+  static const std::set<unsigned> kFailing{1862};
   return kFailing.count(seed) > 0;
 }
 
@@ -531,20 +531,24 @@ TEST(ReconstructStress, Seeds652_1036AreValid) {
   for (unsigned s : {652u, 1036u}) stress(s, s + 1, false);
 }
 
-// Known failures, found 2026-12-14 (session 9) by running seeds 1331-2331 by hand (every
-// other seed valid or refused as input); the session-8 core fails them too. Seed 1862: 1
-// flipped triangle after rounding between labels 0 and 2 at (0.060187, 1.920488, -2.517951)
-// that neither a single edit nor the extended pass (cluster collapses, trials) repairs; the
-// validator passes (the report lists the defect). Seed 2035 (formerly a flipped triangle
-// and three intersecting pairs, labels 0|2 and 1|0 near (0.424, -1.695, -0.744)): the
-// extended pass removes those, but 2 pockets are left where labels 1 and 2 OVERLAP (label
-// 1's winding number 1 in front of a 0|2 triangle, label 2's 1 in front of a 1|0 one: an
-// excess, which the inverted-shell removal does not address); validator: "overlap ... the
-// labels overlap". docs/core.md, Known failures. Reproduce: XSECT_STRESS_DUMP=DIR with
+// Found 2026-12-14 (session 9) by running seeds 1331-2331 by hand (every other seed valid or
+// refused as input); the session-8 core fails them too.
+// Seed 2035 (formerly a flipped triangle and three intersecting pairs, labels 0|2 and 1|0
+// near (0.424, -1.695, -0.744), which the extended pass removes; then 2 pockets where labels
+// 1 and 2 overlapped: label 1's winding number 1 in front of a 0|2 triangle, label 2's 1 in
+// front of a 1|0 one, validator "the labels overlap"): a flat tetrahedron of label 0 (three
+// 0|2 faces, one 1|0 face; its fourth vertex 5.3e-19 mm on the wrong side of that face's
+// plane on the doubles) turned inside out; the winding rule does not count label 0, so its
+// inversion shows as 1 and 2 overlapping. Repaired by the hand-over of the part to label 1
+// (rounding.cpp, hand_overs()).
+TEST(ReconstructStress, Seed2035IsValid) { stress(2035, 2036, false); }
+
+// Known failure: seed 1862: 1 flipped triangle after rounding between labels 0 and 2 at
+// (0.060187, 1.920488, -2.517951) that neither a single edit nor the extended pass (cluster
+// collapses, trials) repairs; the validator passes (the report lists the defect).
+// docs/core.md, Known failures. Reproduce: XSECT_STRESS_DUMP=DIR with
 // --gtest_also_run_disabled_tests writes DIR/seed_N.json.
-TEST(ReconstructStress, DISABLED_Seeds1862_2035AreValid) {
-  for (unsigned s : {1862u, 2035u}) stress(s, s + 1, false);
-}
+TEST(ReconstructStress, DISABLED_Seed1862IsValid) { stress(1862, 1863, false); }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "internal/rounding.h"
@@ -147,6 +148,75 @@ TEST(Rounding, AFlatPocketIsFusedWhateverTheOrientationOfItsTwoFaces) {
     const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
     for (const auto& i : v.issues) ADD_FAILURE() << same << ": " << i.check << " " << i.where << ": " << i.message;
   }
+}
+
+
+/// Label 1 below the plane z = x + 1 and label 2 above it, both pyramids over a 10-gon of
+/// doubles on the plane (apexes e1 and e2), with a layer of label 0 between them: label 1's
+/// top is a fan around c1 on the plane (one group, 1 | 0), label 2's bottom a fan around c2,
+/// 1e-20 above the plane (0 | 2). The layer is a flat solid of 20 faces. c2's double
+/// (CGAL::to_double of the exact value: truncated, as ExactMesh::doubles says) lies below
+/// the plane: its x = 0.5 + 2^-53 is a double, its z = x + 1 + 1e-20 loses 2^-53 + 1e-20 (the
+/// ulp at 1.5 is 2^-52), so on the doubles the layer is inside out near c2: no triangle
+/// flipped against its own plane, none intersecting, but in front of label 2's bottom labels
+/// 1 and 2 overlap (stress seed 2035). The winding rule does not count label 0, so it sees
+/// an overlap, not an inverted part. Every vertex but c2 is an input contour vertex. No
+/// single edit, cluster collapse or trial (at most 8 repairs after its edit: 10 coincident
+/// pairs would need 10 fusions) repairs it.
+ExactMesh inverted_background_layer() {
+  const FT eps = FT(1) / FT(1e20), x0 = FT(0.5) + FT(std::ldexp(1.0, -53));
+  ExactMesh m;
+  constexpr int n = 10;  // rim vertices: doubles on the plane, around (0.5, 0.5)
+  for (int k = 0; k < n; ++k) {
+    // On a grid of 2^-20, so z = x + 1 is a double too.
+    const double u = std::ldexp(std::round(std::ldexp(0.5 + 0.75 * std::cos(2 * M_PI * k / n), 20)), -20);
+    const double v = std::ldexp(std::round(std::ldexp(0.5 + 0.5 * std::sin(2 * M_PI * k / n), 20)), -20);
+    m.points.emplace_back(u, v, u + 1);
+  }
+  m.points.emplace_back(0.25, 0.5, 1.25);            // c1 = 10, on the plane
+  m.points.emplace_back(x0, FT(0.5), x0 + 1 + eps);  // c2 = 11
+  m.points.emplace_back(1.2, 0.5, 0.7);              // e1 = 12
+  m.points.emplace_back(-0.2, 0.5, 2.3);             // e2 = 13
+  m.contour.assign(m.points.size(), 1);
+  m.contour[n + 1] = 0;  // c2 may vanish
+  const K::Point_3 in1(0.71, 0.5, 1.26), in2(0.29, 0.5, 1.74);
+  std::vector<std::array<int, 3>> top, bottom;
+  for (int k = 0; k < n; ++k) {
+    const int u = k, w = (k + 1) % n;
+    top.push_back({u, w, n});
+    bottom.push_back({u, w, n + 1});
+  }
+  add_group(m, top, 1, 0, in1);     // label 1's top: a fan around c1 (one plane)
+  for (auto t : bottom) add_group(m, {t}, 0, 2, in1);  // label 2's bottom: a fan around c2
+  for (int k = 0; k < n; ++k) {
+    const int u = k, w = (k + 1) % n;
+    add_group(m, {{u, w, n + 2}}, 1, 0, in1);  // label 1's sides
+    add_group(m, {{u, w, n + 3}}, 2, 0, in2);  // label 2's sides
+  }
+  return m;
+}
+
+TEST(Rounding, AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem) {
+  const ExactMesh m = inverted_background_layer();
+  // Exactly c2 is above the plane z = x + 1 (by 1e-20 in z); its doubles are below it.
+  EXPECT_GT(m.points[11].z() - m.points[11].x() - 1, 0);
+  const double cx = CGAL::to_double(m.points[11].x().exact()), cz = CGAL::to_double(m.points[11].z().exact());
+  EXPECT_LT(FT(cz) - FT(cx) - 1, 0);
+  RoundingReport rr;
+  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  EXPECT_EQ(rr.repairs, 1u);
+  // Handing the layer to label 1 (tried first: the lower label) would take label 1's top
+  // away and with it the contour vertex c1; it goes to label 2: label 2's bottom (and c2) is
+  // gone, label 1's top is between 1 and 2 now; label 1 keeps its surface.
+  ASSERT_EQ(out.triangles.size(), 30u);
+  int between = 0;
+  for (std::size_t i = 0; i < out.triangles.size(); ++i)
+    if (out.label_back[i] == 1 && out.label_front[i] == 2) ++between;
+  EXPECT_EQ(between, 10);
+  EXPECT_EQ(out.vertices.size(), 13u);
+  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
 }
 
 }  // namespace

@@ -104,6 +104,8 @@ class Repairer {
   static constexpr int kMaxPasses = 64;  // each pass repairs or stops; the count only falls
   static constexpr int kTrialSteps = 8;  // repairs after a trial edit (a search bound)
   static constexpr std::size_t kMaxShell = 16;  // triangles of a shell (shell(); a search bound)
+  static constexpr std::size_t kMaxParts = 8;   // closed sets tried per hand-over (a search bound)
+  static constexpr std::size_t kMaxPart = 32;   // triangles of a handed-over part (a search bound)
 
   /// A group's plane and labels: the exact mesh's groups, then groups the repair made (a
   /// fused pocket's triangle, fuse()), found again by (plane, front, back).
@@ -694,10 +696,35 @@ class Repairer {
   std::optional<Edit> shell(int k) const {
     const int g0 = group_[std::size_t(k)];
     const std::int32_t front = gm_[std::size_t(g0)].front, back = gm_[std::size_t(g0)].back;
+    const std::vector<std::vector<int>> sets = closed_sets(k, [&](int j) {
+      const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+      return G.front == front && G.back == back ? 1 : 0;
+    }, 1);
+    if (sets.empty()) return std::nullopt;
+    Edit ed;
+    ed.killed = sets.front();
+    ed.cost = 0;
+    ed.kind = 6;
+    return ed;
+  }
+
+  /// The first `count` sets of alive triangles (depth-first, canonical order, at most
+  /// kMaxShell triangles each) that contain k and are closed by themselves when each
+  /// triangle j is taken with orientation side(j) (+1 as it is, -1 reversed; 0: not allowed;
+  /// side(k) must be +1): every edge used once in each direction. The search goes across
+  /// the open edges.
+  std::vector<std::vector<int>> closed_sets(int k, const std::function<int(int)>& side, std::size_t count,
+                                            std::size_t max_size = kMaxShell) const {
+    std::vector<std::vector<int>> found;
     std::vector<int> set{k};
     std::map<std::pair<int, int>, int> open;  // directed edge -> count (+1 used, -1 reverse used)
-    auto use = [&](int j, int sign) {
+    // The corners of j in the orientation side(j).
+    auto oriented = [&](int j, int s) {
       const Tri& t = t_[std::size_t(j)];
+      return s > 0 ? t : Tri{t[0], t[2], t[1]};
+    };
+    auto use = [&](int j, int s, int sign) {
+      const Tri t = oriented(j, s);
       for (int e = 0; e < 3; ++e) {
         const int a = t[std::size_t(e)], b = t[std::size_t((e + 1) % 3)];
         auto key = a < b ? std::make_pair(a, b) : std::make_pair(b, a);
@@ -706,40 +733,87 @@ class Repairer {
         if (c == 0) open.erase(key);
       }
     };
-    use(k, 1);
+    use(k, 1, 1);
     int budget = 4096;  // search steps (a bound on the search, not on the geometry)
-    std::function<bool()> dfs = [&]() -> bool {
-      if (open.empty()) return true;
-      if (set.size() >= kMaxShell || --budget < 0) return false;
+    std::function<bool()> dfs = [&]() -> bool {  // true: enough found
+      if (open.empty()) {
+        found.push_back(set);
+        return found.size() >= count;
+      }
+      if (set.size() >= max_size || --budget < 0) return false;
       const auto [key, c] = *open.begin();
       if (c != 1 && c != -1) return false;
       // The edge is used a -> b; a triangle closing it uses b -> a.
       const int a = c > 0 ? key.first : key.second, b = c > 0 ? key.second : key.first;
-      std::vector<int> next;
+      std::vector<std::pair<int, int>> next;  // (triangle, side)
       for (int j : alive_incident(a)) {
         if (std::find(set.begin(), set.end(), j) != set.end()) continue;
-        const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
-        if (G.front != front || G.back != back) continue;
-        const Tri& t = t_[std::size_t(j)];
+        const int s = side(j);
+        if (s == 0) continue;
+        const Tri t = oriented(j, s);
         for (int e = 0; e < 3; ++e)
-          if (t[std::size_t(e)] == b && t[std::size_t((e + 1) % 3)] == a) next.push_back(j);
+          if (t[std::size_t(e)] == b && t[std::size_t((e + 1) % 3)] == a) next.emplace_back(j, s);
       }
       std::sort(next.begin(), next.end());
-      for (int j : next) {
+      for (const auto& [j, s] : next) {
         set.push_back(j);
-        use(j, 1);
+        use(j, s, 1);
         if (dfs()) return true;
-        use(j, -1);
+        use(j, s, -1);
         set.pop_back();
       }
       return false;
     };
-    if (!dfs()) return std::nullopt;
-    Edit ed;
-    ed.killed = set;
-    ed.cost = 0;
-    ed.kind = 6;
-    return ed;
+    dfs();
+    return found;
+  }
+
+  /// Hand-over of a thin part of label X to a neighbour (the pocket repair's last edit, for
+  /// an overlap: two labels covering one place, e.g. label 1's winding number 1 in front of
+  /// a 0 | 2 triangle). The part is a set of alive triangles with X on one side that contains
+  /// k and is closed by itself as X's surface (closed_set(); X is k's back or front label,
+  /// background 0 included: the winding rule does not count 0, so an inverted layer of 0
+  /// between labels 1 and 2 shows as 1 and 2 overlapping). For each label P on the other
+  /// side of its triangles (increasing), one edit gives the part to P: its triangles facing
+  /// P vanish, the others get P for X (same corners, same plane). Every surface stays closed:
+  /// X loses a closed surface, P's changes by one (the part's, as X's), the other labels'
+  /// are unchanged. Stress seed 2035 (docs/core.md, rounding): a layer of 0 between a 1 | 0
+  /// and a 0 | 2 sheet, inverted by the doubles. Kind 7, cost 0; tried only once every
+  /// other pocket edit failed everywhere, when the violations fall.
+  std::vector<Edit> hand_overs(int k) const {
+    std::vector<Edit> out;
+    const GroupMeta& G0 = gm_[std::size_t(group_[std::size_t(k)])];
+    for (const std::int32_t x : {G0.back, G0.front}) {
+      // X's surface: a triangle with X behind as it is, with X in front reversed.
+      auto side_of = [&](int j) {
+        const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+        return G.back == x ? 1 : G.front == x ? -1 : 0;
+      };
+      const int sk = side_of(k);
+      for (const std::vector<int>& set : closed_sets(k, [&](int j) { return side_of(j) * sk; }, kMaxParts, kMaxPart)) {
+        std::set<std::int32_t> others;
+        for (int j : set) {
+          const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+          others.insert(G.back == x ? G.front : G.back);
+        }
+        // A part between two labels at least: a closed set facing one label only is that
+        // label's surface (e.g. a whole component of it in X), not a part of X between others.
+        if (others.size() < 2) continue;
+        for (const std::int32_t p : others) {
+          Edit ed;
+          ed.killed = set;
+          for (int j : set) {
+            const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+            const std::int32_t front = G.front == x ? p : G.front, back = G.back == x ? p : G.back;
+            if (front != back) ed.added.push_back({t_[std::size_t(j)], group_with(G.plane, front, back, G.owner)});
+          }
+          ed.cost = 0;
+          ed.kind = 7;
+          out.push_back(std::move(ed));
+        }
+      }
+    }
+    return out;
   }
 
   /// Candidate edits for the defective triangles `ks` (one bad triangle, or a pair).
@@ -925,8 +999,21 @@ class Repairer {
       // shell (shell()), the cluster collapses (clusters()), then trials of the candidates
       // (trial(): kept when the defect count did not rise and the violations fell, after a
       // shell removal if need be).
-      for (int extended = 0; extended < 2 && !any; ++extended)
+      // Last (level 2), once nothing else helps anywhere: the hand-over of a thin part of a
+      // label to a neighbour (hand_overs(): overlaps).
+      for (int extended = 0; extended < 3 && !any; ++extended)
         for (std::size_t i = 0; i < left.size() && !any; ++i) {
+          if (extended == 2) {
+            const std::size_t n = left.size();
+            std::vector<std::pair<int, meshing::WindingViolation>> after;
+            for (const Edit& e : hand_overs(left[i].first))
+              if (try_edit(e, [&] { after = pockets(); return after.size() < n; })) {
+                any = true;
+                break;
+              }
+            if (any) left = std::move(after);
+            continue;
+          }
           std::vector<int> ks{left[i].first};
           for (const auto& [k, v] : left)
             if (std::find(ks.begin(), ks.end(), k) == ks.end())
