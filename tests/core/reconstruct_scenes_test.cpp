@@ -359,8 +359,9 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// DISABLED_ regression tests below (docs/core.md). Seeds 1-600 all passed or were refused
 /// as input (measured 2026-12-13; seed 288 failed the validator's winding rule of 2026-12-14
 /// until the rounding repair removed inverted pockets: Seed288InvertedPocketIsRepaired).
+/// None since 2026-12-14 (session 9: 1862 and 2035 fixed; seeds 1-2831 valid or refused).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{1862};
+  static const std::set<unsigned> kFailing{};
   return kFailing.count(seed) > 0;
 }
 
@@ -543,12 +544,13 @@ TEST(ReconstructStress, Seeds652_1036AreValid) {
 // (rounding.cpp, hand_overs()).
 TEST(ReconstructStress, Seed2035IsValid) { stress(2035, 2036, false); }
 
-// Known failure: seed 1862: 1 flipped triangle after rounding between labels 0 and 2 at
-// (0.060187, 1.920488, -2.517951) that neither a single edit nor the extended pass (cluster
-// collapses, trials) repairs; the validator passes (the report lists the defect).
-// docs/core.md, Known failures. Reproduce: XSECT_STRESS_DUMP=DIR with
-// --gtest_also_run_disabled_tests writes DIR/seed_N.json.
-TEST(ReconstructStress, DISABLED_Seed1862IsValid) { stress(1862, 1863, false); }
+// Seed 1862 (formerly 1 flipped triangle after rounding between labels 0 and 2 at
+// (0.060187, 1.920488, -2.517951); the validator passed, the report listed the defect): the
+// repair's own collapse of a 0.29 mm edge (vertex 63 onto 53) lowered the count by 2 but
+// flipped triangle (58, 53, 88), 0.012 mm², against its group's plane (53 is 0.19 mm off
+// it), which no edit repaired afterwards. A collapse may no longer leave a triangle it moves
+// flipped or degenerate (rounding.cpp, try_edit()); the seed is valid with no defect.
+TEST(ReconstructStress, Seed1862LeavesNoDefect) { stress(1862, 1863, false); }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.

@@ -338,6 +338,14 @@ class Repairer {
   /// holds after applying it (else it is taken back).
   bool try_edit(const Edit& e, const std::function<bool()>& better = {}, bool force = false) {
     if (drops_contour_vertex(e) || uncovers_contour_edge(e)) return false;  // before the exact counts
+    // A collapse may not leave a triangle it moves flipped or degenerate against its own
+    // plane, even where the count falls: a collapse of real length moves a vertex off the
+    // plane of the triangles it drags along (stress seed 1862: 0.29 mm, vertex 63 onto 53,
+    // repaired three defects and flipped a 0.012 mm² triangle whose group's plane 53 is
+    // 0.19 mm from), a defect of the repair's own that no edit repairs afterwards.
+    if (!force && e.kind == 3)
+      for (const auto& [t, g] : e.added)
+        if (sign_of(t, g) != CGAL::POSITIVE) return false;
     std::vector<std::pair<Tri, int>> before;
     CGAL::Bbox_3 region;
     for (int k : e.killed) {
@@ -771,7 +779,7 @@ class Repairer {
   /// Hand-over of a thin part of label X to a neighbour (the pocket repair's last edit, for
   /// an overlap: two labels covering one place, e.g. label 1's winding number 1 in front of
   /// a 0 | 2 triangle). The part is a set of alive triangles with X on one side that contains
-  /// k and is closed by itself as X's surface (closed_set(); X is k's back or front label,
+  /// k and is closed by itself as X's surface (closed_sets(); X is k's back or front label,
   /// background 0 included: the winding rule does not count 0, so an inverted layer of 0
   /// between labels 1 and 2 shows as 1 and 2 overlapping). For each label P on the other
   /// side of its triangles (increasing), one edit gives the part to P: its triangles facing
