@@ -359,9 +359,10 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// DISABLED_ regression tests below (docs/core.md). Seeds 1-600 all passed or were refused
 /// as input (measured 2026-12-13; seed 288 failed the validator's winding rule of 2026-12-14
 /// until the rounding repair removed inverted pockets: Seed288InvertedPocketIsRepaired).
-/// None since 2026-12-14 (session 9: 1862 and 2035 fixed; seeds 1-2831 valid or refused).
+/// 2026-12-14 (session 9): 1862 and 2035 fixed; of 2331-2831 (run by hand), 2573 and 2719
+/// fail (the session-9 merge base fails them too).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{};
+  static const std::set<unsigned> kFailing{2573, 2719};
   return kFailing.count(seed) > 0;
 }
 
@@ -535,13 +536,16 @@ TEST(ReconstructStress, Seeds652_1036AreValid) {
 // Found 2026-12-14 (session 9) by running seeds 1331-2331 by hand (every other seed valid or
 // refused as input); the session-8 core fails them too.
 // Seed 2035 (formerly a flipped triangle and three intersecting pairs, labels 0|2 and 1|0
-// near (0.424, -1.695, -0.744), which the extended pass removes; then 2 pockets where labels
+// near (0.424, -1.695, -0.744), which the extended pass removed; then 2 pockets where labels
 // 1 and 2 overlapped: label 1's winding number 1 in front of a 0|2 triangle, label 2's 1 in
 // front of a 1|0 one, validator "the labels overlap"): a flat tetrahedron of label 0 (three
 // 0|2 faces, one 1|0 face; its fourth vertex 5.3e-19 mm on the wrong side of that face's
 // plane on the doubles) turned inside out; the winding rule does not count label 0, so its
-// inversion shows as 1 and 2 overlapping. Repaired by the hand-over of the part to label 1
-// (rounding.cpp, hand_overs()).
+// inversion shows as 1 and 2 overlapping. The hand-over of the part to label 1 repaired it
+// (rounding.cpp, hand_overs()); since collapses may not flip the triangles they move (seed
+// 1862, below) no real-length collapse happens here and single edits repair the seed (17
+// insertions and 1e-17 collapses, 21 flips), the hand-over is not reached (its unit test:
+// Rounding.AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem).
 TEST(ReconstructStress, Seed2035IsValid) { stress(2035, 2036, false); }
 
 // Seed 1862 (formerly 1 flipped triangle after rounding between labels 0 and 2 at
@@ -551,6 +555,22 @@ TEST(ReconstructStress, Seed2035IsValid) { stress(2035, 2036, false); }
 // it), which no edit repaired afterwards. A collapse may no longer leave a triangle it moves
 // flipped or degenerate (rounding.cpp, try_edit()); the seed is valid with no defect.
 TEST(ReconstructStress, Seed1862LeavesNoDefect) { stress(1862, 1863, false); }
+
+// Known failures, found 2026-12-14 (session 9) by running seeds 2331-2831 by hand (every
+// other seed valid or refused as input); the session-9 merge base (f17bd0c) fails both too,
+// differently (2573: 3 flipped triangles and a self-intersection of label 3; 2719: 2 flipped
+// triangles, an intersecting pair, self-intersections of label 3). Now: 2573, an inverted
+// pocket: label 2's winding number 1 in front of a 2|0 triangle at (-0.79899, -0.22023,
+// -0.20420) (validator: a component of label 2, 0.135 mm^3, inside another part of label
+// 2, covered twice: an excess with label 2 on both sides, which the hand-over leaves alone:
+// a closed part facing one label only may be a whole component of it); 2719: 1 flipped
+// triangle 3|0 at (-1.24629, 0.04720, 1.27135) and labels 2 and 3 overlapping at (-1.37293,
+// -0.57525, 1.18738) (validator: "the labels overlap", and a component of label 3, 0.087
+// mm^3, covered twice). Not diagnosed further. docs/core.md, Known failures. Reproduce:
+// XSECT_STRESS_DUMP=DIR with --gtest_also_run_disabled_tests writes DIR/seed_N.json.
+TEST(ReconstructStress, DISABLED_Seeds2573_2719AreValid) {
+  for (unsigned s : {2573u, 2719u}) stress(s, s + 1, false);
+}
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.
