@@ -543,9 +543,9 @@ TEST(ReconstructStress, Seeds652_1036AreValid) {
 // plane on the doubles) turned inside out; the winding rule does not count label 0, so its
 // inversion shows as 1 and 2 overlapping. The hand-over of the part to label 1 repaired it
 // (rounding.cpp, hand_overs()); since collapses may not flip the triangles they move (seed
-// 1862, below) no real-length collapse happens here and single edits repair the seed (17
-// insertions and 1e-17 collapses, 21 flips), the hand-over is not reached (its unit test:
-// Rounding.AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem).
+// 1862, below) no real-length collapse happens here and single edits repair the seed (15
+// edge insertions, two collapses of 2.8e-17 mm, 21 flips): the hand-over is not reached
+// (its unit test: Rounding.AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem).
 TEST(ReconstructStress, Seed2035IsValid) { stress(2035, 2036, false); }
 
 // Seed 1862 (formerly 1 flipped triangle after rounding between labels 0 and 2 at

@@ -28,7 +28,9 @@
 // the doubles, turned inside out: no triangle flipped against its own plane, none
 // intersecting) by the validator's winding rule (meshing::winding_violations), repaired by
 // the same candidates, then by removing an inverted closed shell (shell()), cluster
-// collapses and trials (see repair_pockets).
+// collapses and trials, and last by handing a thin part of a label, closed by itself, to a
+// neighbour (hand_overs(): an inverted layer of 0 between two labels shows as an overlap)
+// (see repair_pockets). A single collapse may not flip or degenerate a triangle it moves.
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
