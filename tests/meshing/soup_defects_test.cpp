@@ -58,34 +58,43 @@ std::set<std::pair<std::int32_t, std::int32_t>> oracle_pairs(const std::vector<P
   return out;
 }
 
+/// A random lattice scene: distinct points, a 4 x 4 lattice on one of four planes (z = 1:
+/// projections along x and y degenerate; y = 1; oblique; tilted about y) chosen by
+/// `scene % 4`, a few lattice points off it, and up to 12 random triangles on them.
+struct LatticeScene {
+  std::vector<Point3> pts;
+  std::vector<Tri> tris;
+};
+LatticeScene lattice_scene(xsect::test::Lcg& rng, int scene) {
+  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
+  LatticeScene sc;
+  std::set<std::tuple<double, double, double>> seen;
+  auto push = [&](double x, double y, double z) {
+    if (seen.emplace(x, y, z).second) sc.pts.push_back({x, y, z});
+  };
+  const int plane = scene % 4;
+  for (int k = 0; k < 10; ++k) {
+    const double a = pick(4), b = pick(4);
+    if (plane == 0) push(a, b, 1);
+    else if (plane == 1) push(a, 1, b);
+    else if (plane == 2) push(a, b, a + b - 2);
+    else push(a, b, 0.5 * a);
+  }
+  for (int k = 0; k < 3; ++k) push(pick(4), pick(4), pick(4));
+  const int n = int(sc.pts.size());
+  for (int k = 0; k < 12; ++k) {
+    Tri t{pick(n), pick(n), pick(n)};
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+    sc.tris.push_back(t);
+  }
+  return sc;
+}
+
 TEST(SoupDefects, AgreeWithExactIntersectionSetsOnDegenerateRandomSoups) {
   xsect::test::Lcg rng{12345};
-  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
   std::size_t intersecting = 0, total_pairs = 0;
   for (int scene = 0; scene < 400; ++scene) {
-    // Distinct points: a 4 x 4 lattice on one of a few planes (axis-aligned or oblique),
-    // plus a few lattice points off it.
-    std::vector<Point3> pts;
-    std::set<std::tuple<double, double, double>> seen;
-    auto push = [&](double x, double y, double z) {
-      if (seen.emplace(x, y, z).second) pts.push_back({x, y, z});
-    };
-    const int plane = scene % 4;
-    for (int k = 0; k < 10; ++k) {
-      const double a = pick(4), b = pick(4);
-      if (plane == 0) push(a, b, 1);              // z = 1: projections along x and y degenerate
-      else if (plane == 1) push(a, 1, b);         // y = 1
-      else if (plane == 2) push(a, b, a + b - 2); // oblique
-      else push(a, b, 0.5 * a);                   // tilted about y
-    }
-    for (int k = 0; k < 3; ++k) push(pick(4), pick(4), pick(4));
-    std::vector<Tri> tris;
-    const int n = int(pts.size());
-    for (int k = 0; k < 12; ++k) {
-      Tri t{pick(n), pick(n), pick(n)};
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-      tris.push_back(t);
-    }
+    const auto [pts, tris] = lattice_scene(rng, scene);
     const auto d = xsect::meshing::find_soup_defects(pts, tris);
     const auto expect = oracle_pairs(pts, tris, d.degenerate);
     const std::set<std::pair<std::int32_t, std::int32_t>> got(d.intersecting.begin(), d.intersecting.end());
@@ -217,31 +226,10 @@ TEST(SoupDefects, AFilterDirectionNeverChangesTheDefectsFound) {
   // (the oblique plane's normal (1, 1, -1), the tilted one's (0.5, 0, -1), z): triangles in
   // one plane have the same extent along it, touching triangles touch in it.
   xsect::test::Lcg rng{9876};
-  auto pick = [&](int n) { return std::min(n - 1, int((rng() + 1) / 2 * n)); };
   const std::vector<xsect::Vector3> dirs{{1, 1, -1}, {0.5, 0, -1}, {0, 0, 1}, {0.3, -0.7, 0.2}};
   std::size_t found = 0;
   for (int scene = 0; scene < 300; ++scene) {
-    std::vector<Point3> pts;
-    std::set<std::tuple<double, double, double>> seen;
-    auto push = [&](double x, double y, double z) {
-      if (seen.emplace(x, y, z).second) pts.push_back({x, y, z});
-    };
-    const int plane = scene % 4;
-    for (int k = 0; k < 10; ++k) {
-      const double a = pick(4), b = pick(4);
-      if (plane == 0) push(a, b, 1);
-      else if (plane == 1) push(a, 1, b);
-      else if (plane == 2) push(a, b, a + b - 2);
-      else push(a, b, 0.5 * a);
-    }
-    for (int k = 0; k < 3; ++k) push(pick(4), pick(4), pick(4));
-    std::vector<Tri> tris;
-    const int n = int(pts.size());
-    for (int k = 0; k < 12; ++k) {
-      Tri t{pick(n), pick(n), pick(n)};
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-      tris.push_back(t);
-    }
+    const auto [pts, tris] = lattice_scene(rng, scene);
     const auto full = xsect::meshing::find_soup_defects(pts, tris);
     const Pairs expect(full.intersecting.begin(), full.intersecting.end());
     std::set<std::int32_t> deg0;
@@ -284,3 +272,35 @@ TEST(SoupDefects, AFilterDirectionKeepsPairsThatTouchWhereRoundingSeparatesTheir
 }
 
 }  // namespace
+
+TEST(SoupDefects, FewCandidatesFindTheSamePairsAsTheWholeSearch) {
+  // One or two candidates among up to 12 triangles (fewer than a quarter: the search boxes
+  // only the triangles reaching the grid cells the candidates cover): exactly the pairs of
+  // the whole search that hold a candidate, and the candidates' degeneracies.
+  xsect::test::Lcg rng{4242};
+  std::size_t found = 0;
+  for (int scene = 0; scene < 300; ++scene) {
+    const auto [pts, tris] = lattice_scene(rng, scene);
+    const auto full = xsect::meshing::find_soup_defects(pts, tris);
+    for (std::int32_t c = 0; c < std::int32_t(tris.size()); ++c)
+      for (std::int32_t c2 : {c, std::int32_t((c + 5) % std::max<std::size_t>(tris.size(), 1))}) {
+        const std::vector<std::int32_t> cand = c == c2 ? std::vector<std::int32_t>{c} : std::vector<std::int32_t>{c, c2};
+        Pairs expect;
+        for (const auto& [i, j] : full.intersecting)
+          if (std::find(cand.begin(), cand.end(), i) != cand.end() || std::find(cand.begin(), cand.end(), j) != cand.end())
+            expect.emplace(i, j);
+        Pairs got;
+        std::set<std::int32_t> deg, deg_expect;
+        for (std::int32_t k : cand)
+          if (full.degenerate[std::size_t(k)]) deg_expect.insert(k);
+        for (auto [i, j] : xsect::meshing::find_soup_defects_of(pts, tris, cand, xsect::meshing::VertexIdentity::equal_coordinates)) {
+          if (i == j) deg.insert(i);
+          else got.emplace(std::min(i, j), std::max(i, j));
+        }
+        ASSERT_EQ(got, expect) << "scene " << scene << " candidate " << c << " " << c2;
+        ASSERT_EQ(deg, deg_expect) << "scene " << scene;
+        found += expect.size();
+      }
+  }
+  EXPECT_GT(found, 300u);  // the scenes must hold pairs
+}
