@@ -51,9 +51,12 @@ enum class VertexIdentity {
 
 /// The defects involving the triangles in `candidates` only: (t, t) for a degenerate
 /// candidate t, (t, u) for a candidate t meeting any non-degenerate triangle u improperly
-/// (same predicate as find_soup_defects; a pair of two candidates is reported once). Used by
-/// the fairing guard after moving a few vertices. Exact predicates on the doubles (Epick:
-/// no construction is made). O(T log T + K) for K candidate pairs.
+/// (same predicate as find_soup_defects; a pair of two candidates is reported once; the
+/// list is sorted). Used by the fairing guard after moving a few vertices. Exact predicates
+/// on the doubles (Epick: no construction is made). O(T log T + K) for K candidate pairs;
+/// with fewer candidates than a quarter of the triangles, only the triangles whose boxes
+/// reach a cell (of a 32^3 grid over the vertices) that a candidate's box covers are boxed
+/// and tested, O(T + T' log T' + K) for T' of them (the pairs are the same).
 /// `filter_direction` e (optional, any nonzero double vector): a box pair whose triangles'
 /// extents along e (p·e bounded outward for rounding) are disjoint is rejected before the
 /// exact test. Triangles thin along e and stacked along it (a dense sweep of nearly parallel
