@@ -566,7 +566,12 @@ TEST(ReconstructStress, Seed1862LeavesNoDefect) { stress(1862, 1863, false); }
 // a closed part facing one label only may be a whole component of it); 2719: 1 flipped
 // triangle 3|0 at (-1.24629, 0.04720, 1.27135) and labels 2 and 3 overlapping at (-1.37293,
 // -0.57525, 1.18738) (validator: "the labels overlap", and a component of label 3, 0.087
-// mm^3, covered twice). Not diagnosed further. docs/core.md, Known failures. Reproduce:
+// mm^3, covered twice). Diagnosed on the mesh (session 9, h/round9c; docs/core.md, Known
+// failures): both are flat tetrahedra (4 triangles closed by themselves, 3e-21..3e-19 mm^3
+// on the doubles) at vertices where 2-3 distinct exact points round to one double; every
+// edit that removes or hands over such a tetrahedron is refused because two of its edges
+// carry input contour edges (2573: 125-34 through 103, 41-21 through 36) that no other
+// mesh path covers. Not repaired yet. Reproduce:
 // XSECT_STRESS_DUMP=DIR with --gtest_also_run_disabled_tests writes DIR/seed_N.json.
 TEST(ReconstructStress, DISABLED_Seeds2573_2719AreValid) {
   for (unsigned s : {2573u, 2719u}) stress(s, s + 1, false);
