@@ -14,6 +14,7 @@
 #include "validate_internal.h"
 #include "xsect/common/errors.h"
 #include "xsect/io/mesh_io.h"
+#include "xsect/meshing/label_stats.h"
 #include "xsect/meshing/soup_defects.h"
 #include "xsect/meshing/triangle_components.h"
 #include "xsect/meshing/volume_sign.h"
@@ -36,13 +37,9 @@ using detail::IssueSink;
 bool check_total_volume(const LabelSurface& s, const std::string& where, IssueSink& sink) {
   const int sign = meshing::volume_sign(s.vertices, s.triangles);
   if (sign > 0) return true;
-  double approx = 0;  // for the message only
-  for (const Tri& t : s.triangles) {
-    const Point3 &a = s.vertices[std::size_t(t[0])], &b = s.vertices[std::size_t(t[1])], &c = s.vertices[std::size_t(t[2])];
-    approx += a.x * (b.y * c.z - b.z * c.y) - a.y * (b.x * c.z - b.z * c.x) + a.z * (b.x * c.y - b.y * c.x);
-  }
+  const double approx = meshing::label_stats(s).volume_mm3;  // doubles, for the message only
   sink.add("volume", where, where,
-           std::string("enclosed volume is ") + (sign == 0 ? "zero" : "negative") + " (" + std::to_string(approx / 6) +
+           std::string("enclosed volume is ") + (sign == 0 ? "zero" : "negative") + " (" + std::to_string(approx) +
                " mm^3): surface inverted or empty");
   return false;
 }
