@@ -327,6 +327,71 @@ std::pair<double, double> projection_interval(const Point3& p, const Vector3& e)
   return {h - err, h + err};
 }
 
+/// Per triangle: 1 if its box may meet a candidate's box (every candidate is such a
+/// triangle). With few candidates (the guards' later rounds: a few halved vertices), a coarse
+/// grid over the vertices' box marks the cells the candidates' boxes cover, and a triangle
+/// is near when its box reaches a marked cell (a 3D prefix count of the marks answers "any
+/// marked cell in this range" at once). The cell of a coordinate is monotone in it, so two
+/// boxes that share a point share that point's cell: no pair is lost. With many candidates
+/// (or non-finite coordinates) every triangle is near. Measured 2026-12-14: 163 of the 185
+/// calls of the frog's 17-slice fairing had < 15% of the triangles as candidates, each
+/// sorting the boxes of all 124k triangles.
+std::vector<char> triangles_near_candidates(const std::vector<Point3>& v, const std::vector<Tri>& t,
+                                            const std::vector<std::int32_t>& candidates,
+                                            const std::vector<char>& is_candidate) {
+  if (candidates.size() * 4 >= t.size()) return std::vector<char>(t.size(), 1);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+  for (const Point3& p : v) {
+    const double c[3] = {p.x, p.y, p.z};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+  }
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(lo[k]) || !std::isfinite(hi[k])) return std::vector<char>(t.size(), 1);
+  constexpr int n = 32;  // cells per axis
+  double scale[3];
+  for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? n / (hi[k] - lo[k]) : 0;
+  auto cell = [&](double x, int k) { return std::clamp(int(std::floor((x - lo[k]) * scale[k])), 0, n - 1); };
+  auto range = [&](const Tri& q, int r[6]) {  // cells of q's box: low corner r[0..2], high r[3..5]
+    for (int k = 0; k < 3; ++k) {
+      double a = inf, b = -inf;
+      for (std::int32_t c : q) {
+        const Point3& p = v[std::size_t(c)];
+        const double x = k == 0 ? p.x : k == 1 ? p.y : p.z;
+        a = std::min(a, x), b = std::max(b, x);
+      }
+      r[k] = cell(a, k), r[k + 3] = cell(b, k);
+    }
+  };
+  // Marks at (i + 1, j + 1, k + 1), then their prefix count (a zero border at index 0).
+  const int m = n + 1;
+  std::vector<std::int32_t> count(std::size_t(m) * m * m, 0);
+  auto at = [&](int i, int j, int k) -> std::int32_t& { return count[(std::size_t(i) * m + j) * m + k]; };
+  for (std::int32_t i : candidates) {
+    int r[6];
+    range(t[std::size_t(i)], r);
+    for (int a = r[0]; a <= r[3]; ++a)
+      for (int b = r[1]; b <= r[4]; ++b)
+        for (int c = r[2]; c <= r[5]; ++c) at(a + 1, b + 1, c + 1) = 1;
+  }
+  for (int a = 1; a < m; ++a)
+    for (int b = 1; b < m; ++b)
+      for (int c = 1; c < m; ++c)
+        at(a, b, c) += at(a - 1, b, c) + at(a, b - 1, c) + at(a, b, c - 1) - at(a - 1, b - 1, c) -
+                       at(a - 1, b, c - 1) - at(a, b - 1, c - 1) + at(a - 1, b - 1, c - 1);
+  std::vector<char> near = is_candidate;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (near[i]) continue;
+    int r[6];
+    range(t[i], r);
+    const int a0 = r[0], b0 = r[1], c0 = r[2], a1 = r[3] + 1, b1 = r[4] + 1, c1 = r[5] + 1;
+    near[i] = at(a1, b1, c1) - at(a0, b1, c1) - at(a1, b0, c1) - at(a1, b1, c0) + at(a0, b0, c1) + at(a0, b1, c0) +
+                      at(a1, b0, c0) - at(a0, b0, c0) >
+              0;
+  }
+  return near;
+}
+
 }  // namespace
 
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
@@ -336,75 +401,8 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   if (candidates.empty()) return out;
   std::vector<char> is_candidate(t.size(), 0);
   for (std::int32_t i : candidates) is_candidate[std::size_t(i)] = 1;
-  // The triangles that can meet a candidate: with few candidates (the guards' later rounds:
-  // a few halved vertices), a coarse grid over the vertices' box marks the cells the
-  // candidates' boxes cover, and only triangles whose boxes reach a marked cell are boxed,
-  // sorted and tested (a 3D prefix count answers "any marked cell in this range" at once).
-  // The cell of a coordinate is monotone in it, so two boxes that share a point share that
-  // point's cell: no pair is lost, the pairs found are the same. Measured 2026-12-14: 163
-  // of the 185 calls of the frog's 17-slice fairing had < 15% of the triangles as
-  // candidates, each sorting the boxes of all 124k triangles.
-  std::vector<char> near = is_candidate;
-  if (candidates.size() * 4 < t.size()) {
-    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                    std::numeric_limits<double>::infinity()};
-    double hi[3] = {-lo[0], -lo[1], -lo[2]};
-    for (const Point3& p : v) {
-      const double c[3] = {p.x, p.y, p.z};
-      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
-    }
-    bool finite = true;
-    for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(lo[k]) && std::isfinite(hi[k]);
-    if (finite) {
-      constexpr int n = 32;  // cells per axis
-      double scale[3];
-      for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? n / (hi[k] - lo[k]) : 0;
-      auto cell = [&](double x, int k) { return std::clamp(int(std::floor((x - lo[k]) * scale[k])), 0, n - 1); };
-      auto range = [&](const Tri& q, int r[6]) {
-        for (int k = 0; k < 3; ++k) {
-          double a = std::numeric_limits<double>::infinity(), b = -a;
-          for (std::int32_t c : q) {
-            const Point3& p = v[std::size_t(c)];
-            const double x = k == 0 ? p.x : k == 1 ? p.y : p.z;
-            a = std::min(a, x), b = std::max(b, x);
-          }
-          r[k] = cell(a, k), r[k + 3] = cell(b, k);
-        }
-      };
-      // Marked cells (difference array, then prefix sums twice: marks, then their count).
-      const int m = n + 1;
-      std::vector<std::int32_t> mark(std::size_t(m) * m * m, 0);
-      auto at = [&](int i, int j, int k) -> std::int32_t& { return mark[(std::size_t(i) * m + j) * m + k]; };
-      for (std::int32_t i : candidates) {
-        int r[6];
-        range(t[std::size_t(i)], r);
-        for (int a = r[0]; a <= r[3]; ++a)
-          for (int b = r[1]; b <= r[4]; ++b)
-            for (int c = r[2]; c <= r[5]; ++c) at(a + 1, b + 1, c + 1) = 1;
-      }
-      for (int a = 1; a < m; ++a)
-        for (int b = 1; b < m; ++b)
-          for (int c = 1; c < m; ++c)
-            at(a, b, c) += at(a - 1, b, c) + at(a, b - 1, c) + at(a, b, c - 1) - at(a - 1, b - 1, c) -
-                           at(a - 1, b, c - 1) - at(a, b - 1, c - 1) + at(a - 1, b - 1, c - 1);
-      auto any_marked = [&](const int r[6]) {
-        const int a0 = r[0], b0 = r[1], c0 = r[2], a1 = r[3] + 1, b1 = r[4] + 1, c1 = r[5] + 1;
-        return at(a1, b1, c1) - at(a0, b1, c1) - at(a1, b0, c1) - at(a1, b1, c0) + at(a0, b0, c1) +
-                   at(a0, b1, c0) + at(a1, b0, c0) - at(a0, b0, c0) >
-               0;
-      };
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        if (near[i]) continue;
-        int r[6];
-        range(t[i], r);
-        near[i] = any_marked(r) ? 1 : 0;
-      }
-    } else {
-      std::fill(near.begin(), near.end(), 1);
-    }
-  } else {
-    std::fill(near.begin(), near.end(), 1);
-  }
+  // Only triangles that can meet a candidate are boxed, sorted and tested.
+  const std::vector<char> near = triangles_near_candidates(v, t, candidates, is_candidate);
   // Epick: only predicates on the double coordinates are evaluated (no construction), and
   // its filtered predicates are exact, so the answer is that of Epeck without the lazy
   // exact points (this runs once per fairing step on the whole mesh).
@@ -423,6 +421,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   if (filter_direction) {
     along.resize(t.size());
     for (std::size_t i = 0; i < t.size(); ++i) {
+      if (!near[i]) continue;  // never tested
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (std::int32_t c : t[i]) {
         const auto [l, h] = projection_interval(v[std::size_t(c)], *filter_direction);
