@@ -430,6 +430,85 @@ TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuard
   EXPECT_GT(st.max_move_mm, 0.0);  // it did smooth
 }
 
+/// The miniature sweep of FairDenseSweep above (16 parallel frames 2.4 um apart along `n`,
+/// sliding 0.8 mm each within their plane, a vessel of r = 3 mm), but the block (label 1) is
+/// a band across the image (v in [2, 13]), clipped by the image's ends along u, as the
+/// tracked sweep's gel block is: its 0|1 interface is seen, with corners that slide with
+/// the frames. `n_out`: the frames' normal; `first_origin`: the first frame's origin.
+sections::SectionSet dense_sweep_sections(Vector3& n_out, Point3& first_origin) {
+  sections::SectionSet s0;
+  s0.labels = {{1, "block", {0.8, 0.8, 0.6}}, {2, "vessel", {0.8, 0.1, 0.1}}};
+  const Vector3 u{0.982439, 0.184963, 0.0245397}, v0{-0.186569, 0.975520, 0.116414};
+  const Vector3 v = v0 - dot(v0, u) * u;
+  const Vector3 vv = (1.0 / norm(v)) * v;
+  const Vector3 n = cross(u, vv);
+  const Point3 centre{50, 0, 10};
+  const double pi = 3.14159265358979323846;
+  for (int k = 0; k < 16; ++k) {
+    sections::Section sec;
+    sec.id = "f" + std::to_string(k);
+    const double slide = 0.8 * k - 6, lift = 0.0024 * k;
+    sec.origin = centre + (slide - 10) * u + (-7.5) * vv + lift * n;
+    sec.u = u;
+    sec.v = vv;
+    const Ring2 image{{0, 0}, {20, 0}, {20, 15}, {0, 15}};
+    sec.known = std::vector<Polygon2WithHoles>{{image, {}}};
+    Ring2 vessel;
+    const Point2 c{10 - slide, 7.5};
+    for (int j = 0; j < 20; ++j) {
+      const double a = 2 * pi * (j + 0.37 * k) / 20;
+      vessel.push_back({c.x + 3 * std::cos(a), c.y + 3 * std::sin(a)});
+    }
+    Ring2 hole(vessel.rbegin(), vessel.rend());
+    const Ring2 block{{0, 2}, {20, 2}, {20, 13}, {0, 13}};  // wider than the image along u
+    sec.regions.push_back({1, {block, {hole}}});
+    sec.regions.push_back({2, {vessel, {}}});
+    s0.sections.push_back(sec);
+  }
+  sections::validate_sections(s0, "dense sweep");
+  n_out = n;
+  first_origin = s0.sections.front().origin;
+  return s0;
+}
+
+// Beyond every frame of a sweep (docs/fairing.md, Known failures "Dense freehand sweep: light
+// is less accurate than exact"): the exact partition closes the block and the vessel by caps
+// a few mm off the frames, which span 0.036 mm here (0.09 mm on the tracked sweep). A cap
+// vertex's two nearest contour vertices lie on two frames um apart and far from it, with its
+// projection between them, so it got the "between two sections" ball dist(p, [qa, qb]) —
+// tens of mm on the tracked sweep, where one vertex moved 19.5 mm and the gel block lost
+// Dice (0.6223 -> 0.6168). A vertex outside the range the section planes cover along their
+// normal is beyond every section: an open cap, which stays (measured 2026-12-14 on this
+// input: before, such vertices moved up to 2.17 mm; now 0, the largest move of any vertex
+// 0.035 mm).
+TEST(FairDenseSweep, CapVerticesBeyondEveryFrameStayWhereTheExactPartitionPutThem) {
+  Vector3 n;
+  Point3 o0;
+  const sections::SectionSet s0 = dense_sweep_sections(n, o0);
+  const core::Reconstruction rec = core::reconstruct(s0);
+  sections::SectionSet s = s0;
+  s.box = rec.box.box;
+  const meshing::InterfaceMesh& m = rec.interfaces;
+  ASSERT_TRUE(eval::validate_interface_mesh(m, &s).ok());
+  const FairingResult r = fair_checked(m, s, FairOptions{}, "dense sweep caps");
+  std::vector<char> used(r.mesh.vertices.size(), 0);
+  for (const auto& q : r.mesh.triangles)
+    for (const std::int32_t x : q) used[std::size_t(x)] = 1;
+  const double span = 0.0024 * 15, margin = 0.01;  // mm along n; the frames' own span is 0.036
+  std::size_t beyond = 0;
+  double max_move = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const double h = dot(m.vertices[i] - o0, n);
+    if (!used[i] || (h > -margin && h < span + margin)) continue;
+    ++beyond;
+    max_move = std::max(max_move, norm(r.mesh.vertices[i] - m.vertices[i]));
+    EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << "vertex " << i << ", " << h << " mm off the first frame";
+  }
+  std::printf("[ measured ] dense sweep: %zu vertices beyond every frame, max move %.4f mm; all: max move %.4f mm\n",
+              beyond, max_move, r.stats.max_move_mm);
+  EXPECT_GT(beyond, 20u);
+}
+
 TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
   namespace fs = std::filesystem;
   const fs::path d = test::fresh_dir("reconstruct_fair");

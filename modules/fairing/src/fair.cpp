@@ -283,6 +283,30 @@ bool cap_closed(const Point3& qa, const Point3& p, std::size_t ka, const section
   return false;
 }
 
+/// Widens [lo, hi] by the range of x·n over the part of section `sec`'s plane inside `box`
+/// (unchanged when the plane misses the box). A linear function on the convex polygon
+/// plane ∩ box takes its extremes at the polygon's corners, which lie on the box's edges.
+/// Doubles: a step bound, not a decision.
+void widen_by_plane_extent(const sections::Section& sec, const Box3& box, const Vector3& n, double& lo, double& hi) {
+  const Vector3 sn = sec.normal();
+  auto corner = [&](int k) {
+    return Point3{(k & 1) ? box.max.x : box.min.x, (k & 2) ? box.max.y : box.min.y, (k & 4) ? box.max.z : box.min.z};
+  };
+  auto take = [&](const Point3& x) {
+    lo = std::min(lo, dot(x, n));
+    hi = std::max(hi, dot(x, n));
+  };
+  for (int a = 0; a < 8; ++a)
+    for (int bit = 1; bit < 8; bit <<= 1) {
+      if (a & bit) continue;  // each of the 12 edges once, from its corner with the bit clear
+      const Point3 u = corner(a), w = corner(a | bit);
+      const double du = dot(u - sec.origin, sn), dw = dot(w - sec.origin, sn);
+      if (du == 0) take(u);
+      if (dw == 0) take(w);
+      if ((du < 0 && dw > 0) || (du > 0 && dw < 0)) take(u + (du / (du - dw)) * (w - u));
+    }
+}
+
 /// Distance from p to the nearest known region of any section.
 double known_distance(const Point3& p, const sections::SectionSet& s) {
   double dmin = std::numeric_limits<double>::infinity();
@@ -306,8 +330,10 @@ struct MoveBall {
 /// another section: the exact partition's deviation from the straight interpolation of the
 /// two contours (staircase, spike) is what smoothing may remove; a wall already straight
 /// between its contours (a prism) stays. Beyond the contours (p not between qa and qb along
-/// qa→qb: a cap toward the box or an empty section), or on an interface seen by at most one
-/// section, p may move cap_move_fraction × its distance to the nearest known region.
+/// qa→qb: a cap toward the box or an empty section), beyond every section's plane (outside
+/// the range the planes cover inside the box along their principal normal), or on an
+/// interface seen by at most one section, p may move cap_move_fraction × its distance to
+/// the nearest known region.
 /// Doubles only: this bounds step lengths; validity stays the exact guard's decision.
 /// Cost: O(V·(S + known-region edges)) distances + per (pair, section) an x-sorted nearest-point
 /// sweep (+ O(S) ray tests per cap vertex with closed_cap_fraction). Options that reshape the
@@ -320,6 +346,19 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
   for (std::size_t i = 0; i < V; ++i) radius[i].centre = m.vertices[i];
   if (opt.max_move_fraction <= 0 || S == 0) return radius;
   auto known_dist = [&](const Point3& p) { return known_distance(p, s); };
+  // The range [slo, shi] the section planes cover inside the box along their principal
+  // normal: a vertex outside it is beyond every section, a cap whichever two contour vertices
+  // are nearest (a sweep of nearly coplanar frames: the nearest two may lie on two frames µm
+  // apart, ~50 mm away, with the vertex's projection between them; docs/fairing.md).
+  const std::optional<Vector3> pn = detail::principal_section_normal(s);
+  double slo = std::numeric_limits<double>::infinity(), shi = -slo;
+  if (pn) {
+    const Box3 box = box_for(m, s);
+    for (const auto& sec : s.sections) widen_by_plane_extent(sec, box, *pn, slo, shi);
+  }
+  auto beyond_every_section = [&](const Point3& p) {
+    return pn && (dot(p, *pn) < slo || dot(p, *pn) > shi);
+  };
     // Contour vertices (fixed on a section), grouped by the label pair of their incident
     // triangles and the section plane they are on: a vertex is bounded by the contours of
     // its own interface, not by a neighbouring label's.
@@ -386,10 +425,10 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
         const Point3 ab = qb - qa;
         const double L2 = dot(ab, ab);
         const double t = L2 > 0 ? dot(p - qa, ab) / L2 : -1.0;
-        if (t < 0 || t > 1) {
-          // Beyond the contours (a cap toward the box or an empty section): bounded by
-          // its distance to the nearest known region; the ray test starts at the last
-          // contour vertex before p (qa beyond qa, qb beyond qb).
+        if (t < 0 || t > 1 || beyond_every_section(p)) {
+          // Beyond the contours (a cap toward the box or an empty section), or beyond every
+          // section's plane: bounded by its distance to the nearest known region; the ray
+          // test starts at the last contour vertex before p (qa beyond qa, qb beyond qb).
           const bool cl = t < 0 ? closed(qa, ka) : closed(qb, kb);
           radius[i].radius = (cl ? opt.closed_cap_fraction : opt.cap_move_fraction) * known_dist(p);
           continue;
