@@ -227,22 +227,35 @@ INSTANTIATE_TEST_SUITE_P(
                       SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::light, Variant::target}),
     case_name);
 
-// One sphere, the default light, is NOT closer to the truth on fan frames (docs/fairing.md
-// "Known failures"; the orthogonal case passes since 2026-12-14: OneSphereOrthogonal above):
-// - fan 14, light: Dice 0.71768 -> 0.72102, mean 1.6407 -> 1.6259 mm, 95% 5.2440 -> 5.3151 mm
-//   (worse by one voxel-distance step: the 95% rank falls in the part of the sphere no frame
-//   sees, where the open caps stay; measured 2026-12-14); full: 0.71896, mean 1.6379 mm,
-//   95% 5.3151 mm (worse);
+// One sphere on fan frames (r = 10 mm, 24 segments, 0.5 mm grid), the default light and
+// full: closer to the truth than the exact partition at 10, 14 and 20 frames (measured
+// 2026-12-14 on main afdaa78 by h/fairacc; the 14-frame case was a known failure until then,
+// 95% 5.2440 -> 5.3151 mm, fixed since by the side rule's sliding steps, h/fairspeed):
+// 10 frames 0.71242 -> 0.71661 / 1.6577 -> 1.6500 mm / 5.5227 -> 5.5227 mm; 14 frames light
+// 0.71768 -> 0.72002 / 1.6407 -> 1.6281 mm / 5.2440 -> 5.2440 mm, full 0.71891 / 1.6384 mm /
+// 5.2440 mm; 20 frames 0.74468 -> 0.74605 / 1.5083 -> 1.4931 mm / 5.2202 -> 5.1478 mm.
+INSTANTIATE_TEST_SUITE_P(OneSphereFan, FairSphere,
+                         ::testing::Values(SphereCase{eval::PlaneFamily::fan, 10, FairLevel::light},
+                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light},
+                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::full},
+                                           SphereCase{eval::PlaneFamily::fan, 20, FairLevel::light}),
+                         [](const ::testing::TestParamInfo<SphereCase>& i) {
+                           return case_name(i) + "_" + std::to_string(i.param.count) + "_frames";
+                         });
+
+// One sphere, the default light, is NOT closer to the truth (docs/fairing.md "Known
+// failures"; the orthogonal case passes since 2026-12-14: OneSphereOrthogonal above):
+// - fan 6 frames, light: Dice 0.73112 -> 0.73511, mean 1.5484 -> 1.5613 mm (worse), 95%
+//   5.2440 -> 5.2202 mm (measured 2026-12-14, main afdaa78);
 // - fan 14, light with the target surface (opt-in --fair-target 2): valid since the nesting
 //   guard (FanTargetSurfaceStaysValid below; it was invalid before: label 1's outer surface
 //   passed a 6-triangle label-0 bubble of the exact partition within one step), but not
-//   closer in HD95: Dice 0.71768 -> 0.73575, mean 1.6407 -> 1.5535 mm, 95% 5.2440 -> 5.5000
-//   mm (worse; measured 2026-12-14, h/fguard).
+//   closer in HD95: Dice 0.71768 -> 0.73379, mean 1.6407 -> 1.5636 mm, 95% 5.2440 -> 5.5000
+//   mm (worse; measured 2026-12-14, main afdaa78).
 // The four-sphere phantom's families (FourSpheres below, and the default sizes in
 // docs/fairing.md) are improved in all three measures.
 INSTANTIATE_TEST_SUITE_P(DISABLED_OneSphereNotImproved, FairSphere,
-                         ::testing::Values(SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light},
-                                           SphereCase{eval::PlaneFamily::fan, 14, FairLevel::full},
+                         ::testing::Values(SphereCase{eval::PlaneFamily::fan, 6, FairLevel::light},
                                            SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light, Variant::target}),
                          case_name);
 
