@@ -360,9 +360,10 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// as input (measured 2026-12-13; seed 288 failed the validator's winding rule of 2026-12-14
 /// until the rounding repair removed inverted pockets: Seed288InvertedPocketIsRepaired).
 /// 2026-12-14 (session 9): 1862 and 2035 fixed; of 2331-2831 (run by hand), 2573 and 2719
-/// fail (the session-9 merge base fails them too).
+/// failed (the session-9 merge base fails them too); fixed in session 10
+/// (Seeds2573_2719AreValid). None known now.
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{2573, 2719};
+  static const std::set<unsigned> kFailing{};
   return kFailing.count(seed) > 0;
 }
 
@@ -556,24 +557,18 @@ TEST(ReconstructStress, Seed2035IsValid) { stress(2035, 2036, false); }
 // flipped or degenerate (rounding.cpp, try_edit()); the seed is valid with no defect.
 TEST(ReconstructStress, Seed1862LeavesNoDefect) { stress(1862, 1863, false); }
 
-// Known failures, found 2026-12-14 (session 9) by running seeds 2331-2831 by hand (every
-// other seed valid or refused as input); the session-9 merge base (f17bd0c) fails both too,
-// differently (2573: 3 flipped triangles and a self-intersection of label 3; 2719: 2 flipped
-// triangles, an intersecting pair, self-intersections of label 3). Now: 2573, an inverted
-// pocket: label 2's winding number 1 in front of a 2|0 triangle at (-0.79899, -0.22023,
-// -0.20420) (validator: a component of label 2, 0.135 mm^3, inside another part of label
-// 2, covered twice: an excess with label 2 on both sides, which the hand-over leaves alone:
-// a closed part facing one label only may be a whole component of it); 2719: 1 flipped
-// triangle 3|0 at (-1.24629, 0.04720, 1.27135) and labels 2 and 3 overlapping at (-1.37293,
-// -0.57525, 1.18738) (validator: "the labels overlap", and a component of label 3, 0.087
-// mm^3, covered twice). Diagnosed on the mesh (session 9, h/round9c; docs/core.md, Known
-// failures): both are flat tetrahedra (4 triangles closed by themselves, 3e-21..3e-19 mm^3
-// on the doubles) at vertices where 2-3 distinct exact points round to one double; every
-// edit that removes or hands over such a tetrahedron is refused because two of its edges
-// carry input contour edges (2573: 125-34 through 103, 41-21 through 36) that no other
-// mesh path covers. Not repaired yet. Reproduce:
-// XSECT_STRESS_DUMP=DIR with --gtest_also_run_disabled_tests writes DIR/seed_N.json.
-TEST(ReconstructStress, DISABLED_Seeds2573_2719AreValid) {
+// Found 2026-12-14 (session 9) by running seeds 2331-2831 by hand (every other seed valid or
+// refused as input); kept as DISABLED_ until session 10. Both scenes have two sections
+// through one origin whose normals differ by ~1e-16 (r0/r2 in 2573, r0/r1 in 2719), whose
+// contours cross each other. The session-9 core left 2573 an inverted pocket (label 2
+// covered twice) and 2719 a flipped triangle and labels 2 and 3 overlapping: flat
+// tetrahedra, inside out on the doubles, whose removal would uncover input contour edges.
+// In 2573 the tetrahedron came from the rounding repair itself: the sliver (34, 40, 103) of
+// a wall, flipped on the doubles (40 is 2e-17 mm from 34-103), was repaired by the collapse
+// of 40 onto 103, 0.215 mm. An edge insertion that fails alone is now tried as a trial before
+// any costlier collapse (rounding.cpp, repair_pass()): 2573 gets no collapse at all, and
+// both seeds are valid with no defect. Without that change both fail (docs/core.md).
+TEST(ReconstructStress, Seeds2573_2719AreValid) {
   for (unsigned s : {2573u, 2719u}) stress(s, s + 1, false);
 }
 

@@ -865,6 +865,17 @@ class Repairer {
   /// One pass over the defects found at its start; returns whether anything was repaired.
   /// `extended`: with the cluster collapses among the candidates, and each candidate that
   /// does not lower the count by itself tried as a trial (trial()).
+  /// Before a collapse (kind 3), each cheaper edge insertion (kind 1) that failed as a single
+  /// edit is tried as a trial (trial(): the insertion applied, then the defects among the
+  /// triangles it made repaired by single edits), kept only when the count fell and none of
+  /// the triangles made is left defective. An insertion moves its vertex by its distance from
+  /// the edge, a collapse by the edge's length, dragging every triangle of the vertex along.
+  /// Stress seed 2573: the sliver (34, 40, 103) of a wall, flipped on the doubles, whose
+  /// vertex 40 lies 2e-17 mm from 34-103, was repaired by the collapse of 40 onto 103 (0.215
+  /// mm; 40's triangles lie on five planes), which made a flat tetrahedron, inside out, that
+  /// no edit could remove without uncovering two input contour edges; the insertion of 40
+  /// into 34-103 and two flips repair the sliver in place. Where a single insertion or an
+  /// edit cheaper than the collapse succeeds, nothing changes.
   bool repair_pass(const Defects& d, bool extended = false) {
     std::vector<std::vector<int>> work;
     for (int k : d.bad) work.push_back({k});
@@ -874,11 +885,24 @@ class Repairer {
       bool stale = false;
       for (int k : ks) stale |= !alive_[std::size_t(k)];
       if (stale) continue;  // changed by an earlier repair: seen again next pass
-      for (const Edit& e : candidates(ks, extended)) {
-        if (try_edit(e) || (extended && trial(e, [](long delta) { return delta < 0; }))) {
+      const std::vector<Edit> edits = candidates(ks, extended);
+      std::vector<const Edit*> insertions;  // failed single edge insertions, by cost, not yet trialled
+      for (const Edit& e : edits) {
+        bool done = false;
+        if (!extended && e.kind == 3) {
+          for (const Edit* f : insertions) {
+            const std::size_t first = t_.size();
+            done = f->cost < e.cost &&
+                   trial(*f, [&](long delta) { return delta < 0 && defects_since(first).empty(); });
+            if (done) break;
+          }
+          insertions.clear();
+        }
+        if (done || try_edit(e) || (extended && trial(e, [](long delta) { return delta < 0; }))) {
           any = true;
           break;
         }
+        if (!extended && e.kind == 1) insertions.push_back(&e);
       }
     }
     return any;
