@@ -565,9 +565,10 @@ TEST(ReconstructStress, Seed1862LeavesNoDefect) { stress(1862, 1863, false); }
 // tetrahedra, inside out on the doubles, whose removal would uncover input contour edges.
 // In 2573 the tetrahedron came from the rounding repair itself: the sliver (34, 40, 103) of
 // a wall, flipped on the doubles (40 is 2e-17 mm from 34-103), was repaired by the collapse
-// of 40 onto 103, 0.215 mm. An edge insertion that fails alone is now tried as a trial before
-// any costlier collapse (rounding.cpp, repair_pass()): 2573 gets no collapse at all, and
-// both seeds are valid with no defect. Without that change both fail (docs/core.md).
+// of 40 onto 103, 0.215 mm. Where the repair leaves defects it now runs again with edge
+// insertions that fail alone tried as trials before any costlier collapse (rounding.cpp,
+// round_exact_mesh(), repair_pass()): 2573 then gets no collapse at all, and both seeds are
+// valid with no defect. Without that second run both fail (docs/core.md).
 TEST(ReconstructStress, Seeds2573_2719AreValid) {
   for (unsigned s : {2573u, 2719u}) stress(s, s + 1, false);
 }

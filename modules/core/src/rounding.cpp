@@ -31,6 +31,9 @@
 // collapses and trials, and last by handing a thin part of a label, closed by itself, to a
 // neighbour (hand_overs(): an inverted layer of 0 between two labels shows as an overlap)
 // (see repair_pockets). A single collapse may not flip or degenerate a triangle it moves.
+// Where defects remain, the whole repair runs again from the exact mesh with one more rule
+// (an edge insertion that fails alone is tried as a trial before any costlier collapse:
+// repair_pass(), round_exact_mesh()), kept when it leaves fewer defects.
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
@@ -77,7 +80,9 @@ struct Edit {
 
 class Repairer {
  public:
-  Repairer(const ExactMesh& em, RoundingReport& rr, int threads) : em_(em), rr_(rr), threads_(threads) {}
+  /// `insertion_trials`: the second run's rule (repair_pass(); round_exact_mesh()).
+  Repairer(const ExactMesh& em, RoundingReport& rr, int threads, bool insertion_trials = false)
+      : em_(em), rr_(rr), threads_(threads), insertion_trials_(insertion_trials) {}
 
   meshing::InterfaceMesh run() {
     to_doubles();
@@ -136,6 +141,7 @@ class Repairer {
   const ExactMesh& em_;
   RoundingReport& rr_;
   int threads_ = 1;
+  bool insertion_trials_ = false;
   std::vector<Point3> v_;
   std::vector<K::Point_3> kp_;
   std::vector<Tri> t_;
@@ -865,17 +871,17 @@ class Repairer {
   /// One pass over the defects found at its start; returns whether anything was repaired.
   /// `extended`: with the cluster collapses among the candidates, and each candidate that
   /// does not lower the count by itself tried as a trial (trial()).
-  /// Before a collapse (kind 3), each cheaper edge insertion (kind 1) that failed as a single
-  /// edit is tried as a trial (trial(): the insertion applied, then the defects among the
-  /// triangles it made repaired by single edits), kept only when the count fell and none of
-  /// the triangles made is left defective. An insertion moves its vertex by its distance from
-  /// the edge, a collapse by the edge's length, dragging every triangle of the vertex along.
+  /// With `insertion_trials_` (the second run, round_exact_mesh()): before a collapse (kind
+  /// 3), each cheaper edge insertion (kind 1) that failed as a single edit is tried as a
+  /// trial (trial(): the insertion applied, then the defects among the triangles it made
+  /// repaired by single edits), kept only when the count fell and none of the triangles made
+  /// is left defective. An insertion moves its vertex by its distance from the edge, a
+  /// collapse by the edge's length, dragging every triangle of the vertex along.
   /// Stress seed 2573: the sliver (34, 40, 103) of a wall, flipped on the doubles, whose
   /// vertex 40 lies 2e-17 mm from 34-103, was repaired by the collapse of 40 onto 103 (0.215
   /// mm; 40's triangles lie on five planes), which made a flat tetrahedron, inside out, that
   /// no edit could remove without uncovering two input contour edges; the insertion of 40
-  /// into 34-103 and two flips repair the sliver in place. Where a single insertion or an
-  /// edit cheaper than the collapse succeeds, nothing changes.
+  /// into 34-103 and two flips repair the sliver in place.
   bool repair_pass(const Defects& d, bool extended = false) {
     std::vector<std::vector<int>> work;
     for (int k : d.bad) work.push_back({k});
@@ -889,7 +895,7 @@ class Repairer {
       std::vector<const Edit*> insertions;  // failed single edge insertions, by cost, not yet trialled
       for (const Edit& e : edits) {
         bool done = false;
-        if (!extended && e.kind == 3) {
+        if (insertion_trials_ && !extended && e.kind == 3) {
           for (const Edit* f : insertions) {
             const std::size_t first = t_.size();
             done = f->cost < e.cost &&
@@ -902,7 +908,7 @@ class Repairer {
           any = true;
           break;
         }
-        if (!extended && e.kind == 1) insertions.push_back(&e);
+        if (insertion_trials_ && !extended && e.kind == 1) insertions.push_back(&e);
       }
     }
     return any;
@@ -1146,7 +1152,21 @@ class Repairer {
 }  // namespace
 
 meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr, int threads) {
-  return Repairer(em, rr, threads).run();
+  RoundingReport first = rr;
+  meshing::InterfaceMesh out = Repairer(em, first, threads).run();
+  if (!first.defects.empty()) {
+    // Defects left: the repair again from the exact mesh, with edge insertions tried as
+    // trials before collapses (repair_pass()); its result is kept when it leaves fewer. A
+    // mesh the first run repairs keeps its output.
+    RoundingReport second = rr;
+    meshing::InterfaceMesh other = Repairer(em, second, threads, /*insertion_trials=*/true).run();
+    if (second.defects.size() < first.defects.size()) {
+      rr = std::move(second);
+      return other;
+    }
+  }
+  rr = std::move(first);
+  return out;
 }
 
 }  // namespace xsect::core::internal

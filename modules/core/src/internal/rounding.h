@@ -50,7 +50,9 @@ struct RoundingReport {
 /// Converts `m` to doubles (nearest) and repairs what the rounding broke. Triangles are
 /// oriented back -> front (InterfaceMesh convention); owner = the group's owner. `threads`:
 /// the full-mesh defect searches (box search and exact tests, in slabs) and the orientation
-/// tests run on the pool (same result).
+/// tests run on the pool (same result). Where the repair leaves defects it runs once more
+/// with edge insertions tried as trials before collapses, and the run that leaves fewer
+/// defects is returned (its report in `report`).
 meshing::InterfaceMesh round_exact_mesh(const ExactMesh& m, RoundingReport& report, int threads = 1);
 
 }  // namespace xsect::core::internal
