@@ -24,7 +24,10 @@ include(cmake/xsect_dependencies.cmake)
 include(cmake/xsect_testing.cmake)
 
 set(XSECT_TESTDATA ${CMAKE_SOURCE_DIR}/testdata)
-get_filename_component(XSECT_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+# The team's shared real data (../shared/data beside the checkout; tests that need it skip,
+# saying so, when it is absent). -DXSECT_SHARED_DATA=DIR points a clone elsewhere at it.
+get_filename_component(XSECT_SHARED_DATA_DEFAULT ${CMAKE_SOURCE_DIR}/../shared/data ABSOLUTE)
+set(XSECT_SHARED_DATA ${XSECT_SHARED_DATA_DEFAULT} CACHE PATH "folder of the shared real data (INDEX.md)")
 
 # Dependencies flow one way: common -> sections -> ingest -> core -> meshing -> io -> eval.
 add_subdirectory(modules/common)

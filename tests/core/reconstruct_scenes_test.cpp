@@ -618,6 +618,11 @@ TEST(ReconstructData, SideBishopCslIsValid) { shared_file("contours_csl/SideBish
 
 TEST(ReconstructData, SLOW_AllCslAndContourFilesAreValid) {
   if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";
+  int present = 0;
+  for (const char* dir : {"contours_csl", "contours_ctr"})
+    present += std::filesystem::exists(std::filesystem::path(XSECT_SHARED_DATA) / dir) ? 1 : 0;
+  // Not a silent pass: without the shared data nothing here is checked.
+  if (present == 0) GTEST_SKIP() << XSECT_SHARED_DATA << " has no contours_csl or contours_ctr (cmake -DXSECT_SHARED_DATA=DIR)";
   for (const char* dir : {"contours_csl", "contours_ctr"}) {
     const std::filesystem::path d = std::filesystem::path(XSECT_SHARED_DATA) / dir;
     if (!std::filesystem::exists(d)) continue;
