@@ -361,10 +361,10 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// until the rounding repair removed inverted pockets: Seed288InvertedPocketIsRepaired).
 /// 2026-12-14 (session 9): 1862 and 2035 fixed; of 2331-2831 (run by hand), 2573 and 2719
 /// failed (the session-9 merge base fails them too); fixed in session 10
-/// (Seeds2573_2719AreValid). Session 10, seeds 2900-12000 run by hand: 9291 fails (main at
-/// afdaa78 too; DISABLED_Seed9291IsValid).
+/// (Seeds2573_2719AreValid). Session 10, seeds 2900-12000 run by hand: 9291 failed (main at
+/// afdaa78 too); fixed by the rounding's third run (Seed9291IsValid).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{9291};
+  static const std::set<unsigned> kFailing{};
   return kFailing.count(seed) > 0;
 }
 
@@ -574,15 +574,17 @@ TEST(ReconstructStress, Seeds2573_2719AreValid) {
   for (unsigned s : {2573u, 2719u}) stress(s, s + 1, false);
 }
 
-// Known failure, found 2026-12-14 (session 10) by running seeds 2900-12000 by hand (every
-// other seed valid or refused as input; main at afdaa78 fails it the same way): three
-// sections r0, r1, r2 through one origin with normals ~1e-16 apart, and a fourth. One
-// inverted pocket: label 3's winding number -1 in front of a 3|0 triangle at (0.19507,
-// -1.15792, 1.34107) (validator: a component of label 3, 0.341 mm^3, inverted). The second
-// repair run (insertion trials) leaves one pocket too, elsewhere, so the first is kept.
-// Not diagnosed further (docs/core.md, Known failures). Reproduce: XSECT_STRESS_DUMP=DIR
-// with --gtest_also_run_disabled_tests writes DIR/seed_9291.json.
-TEST(ReconstructStress, DISABLED_Seed9291IsValid) { stress(9291, 9292, false); }
+// Found 2026-12-14 (session 10) by running seeds 2900-12000 by hand (main at afdaa78 fails
+// it too): three sections r0, r1, r2 through one origin with normals ~1e-16 apart, and a
+// fourth. Both repair runs left one inverted pocket (label 3's winding number -1 in front
+// of a 3|0 triangle at (0.19507, -1.15792, 1.34107)): in each, the insertion of a contour
+// vertex into a triangle of the bottom of label 3's ~1.8e-17 mm layer (4e-18 mm from its
+// plane) repaired an intersecting pair and turned the layer's end inside out, a closed part
+// whose removal would uncover an input contour edge. The third run (rounding.cpp,
+// round_exact_mesh(), Repairer::adds_pocket()), where no single edit may add a winding-rule
+// violation, refuses that insertion and is valid with no defect (docs/core.md). Without the
+// third run the seed fails. Reproduce: XSECT_STRESS_DUMP=DIR writes DIR/seed_9291.json.
+TEST(ReconstructStress, Seed9291IsValid) { stress(9291, 9292, false); }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.

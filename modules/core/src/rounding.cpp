@@ -33,7 +33,9 @@
 // (see repair_pockets). A single collapse may not flip or degenerate a triangle it moves.
 // Where defects remain, the whole repair runs again from the exact mesh with one more rule
 // (an edge insertion that fails alone is tried as a trial before any costlier collapse:
-// repair_pass(), round_exact_mesh()), kept when it leaves fewer defects.
+// repair_pass(), round_exact_mesh()), kept when it leaves fewer defects; where both leave
+// defects, a third run in which no single edit may add a decided winding-rule violation
+// (adds_pocket()).
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
@@ -80,9 +82,11 @@ struct Edit {
 
 class Repairer {
  public:
-  /// `insertion_trials`: the second run's rule (repair_pass(); round_exact_mesh()).
-  Repairer(const ExactMesh& em, RoundingReport& rr, int threads, bool insertion_trials = false)
-      : em_(em), rr_(rr), threads_(threads), insertion_trials_(insertion_trials) {}
+  /// `insertion_trials`: the second run's rule (repair_pass(); round_exact_mesh());
+  /// `pocket_guard`: the third run's (try_edit(); round_exact_mesh()).
+  Repairer(const ExactMesh& em, RoundingReport& rr, int threads, bool insertion_trials = false,
+           bool pocket_guard = false)
+      : em_(em), rr_(rr), threads_(threads), insertion_trials_(insertion_trials), pocket_guard_(pocket_guard) {}
 
   meshing::InterfaceMesh run() {
     to_doubles();
@@ -142,6 +146,7 @@ class Repairer {
   RoundingReport& rr_;
   int threads_ = 1;
   bool insertion_trials_ = false;
+  bool pocket_guard_ = false;
   std::vector<Point3> v_;
   std::vector<K::Point_3> kp_;
   std::vector<Tri> t_;
@@ -368,6 +373,7 @@ class Repairer {
         others.push_back(int(i));
     const std::size_t after_count = local_count(e.added, others), before_count = local_count(before, others);
     if (!force && (better ? after_count > before_count : after_count >= before_count)) return false;
+    if (pocket_guard_ && !force && !better && adds_pocket(e)) return false;
     last_delta_ = long(after_count) - long(before_count);
     // Vertices the edit puts on a contour edge it touches (e.g. one inserted into it) are
     // on that edge from now on, for later checks.
@@ -388,6 +394,32 @@ class Repairer {
     ++rr_.repairs;
     if (e.kind == 3 || e.kind == 5) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
     return true;
+  }
+
+  /// The third run's rule (round_exact_mesh()): whether applying `e` raises the number of
+  /// decided violations of the winding rule (meshing::winding_violations; those it cannot
+  /// decide, kWindingUndecided, e.g. where triangles still intersect, are not counted).
+  /// Stress seed 9291: a thin layer of label 3 (~1.8e-17 mm) between two near-coincident
+  /// section planes, capped by two other planes at a contour vertex whose double is 1 ulp
+  /// from another vertex; the insertion of that vertex into a triangle of the layer's
+  /// bottom (4e-18 mm from its plane) repaired an intersecting pair and turned the layer's
+  /// end inside out (label 3's winding number -1), a closed part whose removal would
+  /// uncover an input contour edge. With the rule that insertion is refused and the pair
+  /// is repaired otherwise. Two winding-rule evaluations per edit that passes the counts.
+  bool adds_pocket(const Edit& e) {
+    auto decided = [&] {
+      std::size_t n = 0;
+      for (const auto& [k, v] : pockets()) n += v.winding != meshing::kWindingUndecided;
+      return n;
+    };
+    const std::size_t before = decided();
+    for (int k : e.killed) alive_[std::size_t(k)] = 0;
+    const std::size_t first_added = t_.size();
+    for (const auto& [t, g] : e.added) add(t, g);
+    const std::size_t after = decided();
+    for (std::size_t i = first_added; i < t_.size(); ++i) alive_[i] = 0;  // taken back (they stay, dead)
+    for (int k : e.killed) alive_[std::size_t(k)] = 1;
+    return after > before;
   }
 
   /// Whether `e` leaves an input contour vertex without any triangle (a collapse onto it
@@ -1161,8 +1193,20 @@ meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr,
     RoundingReport second = rr;
     meshing::InterfaceMesh other = Repairer(em, second, threads, /*insertion_trials=*/true).run();
     if (second.defects.size() < first.defects.size()) {
-      rr = std::move(second);
-      return other;
+      first = std::move(second);
+      out = std::move(other);
+    }
+    if (!first.defects.empty()) {
+      // Still defects: a third run in which no single edit may add a violation of the
+      // winding rule (Repairer::adds_pocket()); kept when it leaves fewer. Meshes the first
+      // or second run repairs keep their output.
+      RoundingReport third = rr;
+      meshing::InterfaceMesh guarded =
+          Repairer(em, third, threads, /*insertion_trials=*/false, /*pocket_guard=*/true).run();
+      if (third.defects.size() < first.defects.size()) {
+        rr = std::move(third);
+        return guarded;
+      }
     }
   }
   rr = std::move(first);
