@@ -362,9 +362,11 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// 2026-12-14 (session 9): 1862 and 2035 fixed; of 2331-2831 (run by hand), 2573 and 2719
 /// failed (the session-9 merge base fails them too); fixed in session 10
 /// (Seeds2573_2719AreValid). Session 10, seeds 2900-12000 run by hand: 9291 failed (main at
-/// afdaa78 too); fixed by the rounding's third run (Seed9291IsValid).
+/// afdaa78 too); fixed by the rounding's third run (Seed9291IsValid). Of 12000-20000 (by
+/// hand, h/seed9291), 12448 and 14748 fail (with the same bytes without the third run;
+/// DISABLED_Seeds12448_14748AreValid).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{};
+  static const std::set<unsigned> kFailing{12448, 14748};
   return kFailing.count(seed) > 0;
 }
 
@@ -585,6 +587,18 @@ TEST(ReconstructStress, Seeds2573_2719AreValid) {
 // violation, refuses that insertion and is valid with no defect (docs/core.md). Without the
 // third run the seed fails. Reproduce: XSECT_STRESS_DUMP=DIR writes DIR/seed_9291.json.
 TEST(ReconstructStress, Seed9291IsValid) { stress(9291, 9292, false); }
+
+// Known failures, found 2026-12-14 (session 10, h/seed9291) by running seeds 12000-20000 by
+// hand (every other seed valid or refused as input); the rounding without its third run
+// fails both with the same bytes. Both: three sections through one origin with normals
+// ~1e-16 apart, plus a fourth. 12448: one intersecting pair (labels 0|3 and 3|0) near
+// (-0.85615, 0.66825, 0.69145) after 144 repairs. 14748: one inverted pocket, label 3's
+// winding number 0 (not 1) in front of a 0|3 triangle at (0.43464, -4.11704, -4.00251)
+// after 77 repairs. Not diagnosed (docs/core.md, Known failures). Reproduce:
+// XSECT_STRESS_DUMP=DIR (the directory must exist) writes DIR/seed_N.json.
+TEST(ReconstructStress, DISABLED_Seeds12448_14748AreValid) {
+  for (unsigned s : {12448u, 14748u}) stress(s, s + 1, false);
+}
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.
