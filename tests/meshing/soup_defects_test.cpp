@@ -304,3 +304,100 @@ TEST(SoupDefects, FewCandidatesFindTheSamePairsAsTheWholeSearch) {
   }
   EXPECT_GT(found, 300u);  // the scenes must hold pairs
 }
+
+namespace {
+
+/// Two stacked height fields on a 1/8 lattice (flat patches, coplanar neighbours, nearly
+/// touching sheets), three large triangles across them (cells far larger than the median
+/// triangle), on n × n vertices each.
+LatticeScene stacked_sheets(xsect::test::Lcg& rng, int n) {
+  LatticeScene sc;
+  auto lat = [&](double range) { return std::floor((rng() + 1) / 2 * range * 8) / 8; };
+  for (int sheet = 0; sheet < 2; ++sheet)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) sc.pts.push_back({double(i) + sheet * 0.5, double(j), sheet * 0.75 + lat(0.5)});
+  for (int sheet = 0; sheet < 2; ++sheet)
+    for (int i = 0; i + 1 < n; ++i)
+      for (int j = 0; j + 1 < n; ++j) {
+        const std::int32_t a = sheet * n * n + i * n + j, b = a + n, c = a + n + 1, d = a + 1;
+        sc.tris.push_back({a, b, c});
+        sc.tris.push_back({a, c, d});
+      }
+  const std::int32_t base = std::int32_t(sc.pts.size());
+  sc.pts.push_back({-0.3, -0.2, 0.4});
+  sc.pts.push_back({double(n) + 0.1, 0.3, 0.5});
+  sc.pts.push_back({0.2, double(n) + 0.2, 0.45});
+  sc.pts.push_back({double(n) * 0.5, double(n) * 0.5, 3.0});
+  sc.tris.push_back({base, base + 1, base + 2});
+  sc.tris.push_back({base, base + 1, base + 3});
+  sc.tris.push_back({base + 1, base + 2, base + 3});
+  return sc;
+}
+
+}  // namespace
+
+TEST(SoupDefectIndex, FindsTheSamePairsAsTheWholeSearchOverRandomMoves) {
+  // The fairing guard's use: a sequence of calls, each after a few (or, now and then, half
+  // of all) vertices moved, with the moved vertices' triangles as candidates. Every call must
+  // give exactly the pairs of the whole search (find_soup_defects: box_self_intersection_d
+  // over all triangles; no two vertices ever coincide, so its welding changes nothing) that
+  // hold a candidate, and the candidates' degeneracies — through the incremental updates
+  // (a triangle moved once, several times, made degenerate and back) and the rebuilds.
+  xsect::test::Lcg rng{31337};
+  auto pick = [&](std::size_t n) { return std::min(n - 1, std::size_t((rng() + 1) / 2 * double(n))); };
+  std::size_t found = 0, degenerate = 0, calls = 0, rebuilds = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    LatticeScene sc = stacked_sheets(rng, 9 + 2 * trial);
+    const std::vector<std::optional<xsect::Vector3>> filters{std::nullopt, xsect::Vector3{0.1, -0.2, 1}};
+    const std::optional<xsect::Vector3> filter = filters[std::size_t(trial) % 2];
+    xsect::meshing::SoupDefectIndex index(sc.tris, filter);
+    std::vector<std::vector<std::int32_t>> tris_of(sc.pts.size());
+    for (std::size_t t = 0; t < sc.tris.size(); ++t)
+      for (std::int32_t x : sc.tris[t]) tris_of[std::size_t(x)].push_back(std::int32_t(t));
+    for (int round = 0; round < 60; ++round) {
+      std::vector<Point3> v = sc.pts;
+      std::set<std::int32_t> moved;
+      const std::size_t count = round == 0 ? 0 : round % 15 == 0 ? v.size() / 2 : 1 + pick(6);
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::int32_t x = std::int32_t(pick(v.size()));
+        if (rng() < -0.8 && !tris_of[std::size_t(x)].empty()) {  // onto a neighbour's edge: degenerate
+          const Tri& q = sc.tris[std::size_t(tris_of[std::size_t(x)][0])];
+          const std::int32_t a = q[0] == x ? q[1] : q[0], b = q[2] == x ? q[1] : q[2];
+          v[std::size_t(x)] = 0.5 * (v[std::size_t(a)] + v[std::size_t(b)]);
+        } else {
+          v[std::size_t(x)] = v[std::size_t(x)] + Point3{(rng() * 6) / 8, (rng() * 6) / 8, std::floor(rng() * 4) / 8};
+        }
+        moved.insert(x);
+      }
+      const std::vector<std::size_t> ids = xsect::meshing::equal_coordinate_ids(v);
+      if (*std::max_element(ids.begin(), ids.end()) + 1 != v.size())
+        continue;  // two vertices coincide: the whole search would weld them (skip the move)
+      sc.pts = v;
+      std::vector<std::int32_t> cand;
+      for (std::int32_t x : moved) cand.insert(cand.end(), tris_of[std::size_t(x)].begin(), tris_of[std::size_t(x)].end());
+      if (round == 0)
+        for (std::size_t t = 0; t < sc.tris.size(); ++t) cand.push_back(std::int32_t(t));
+      std::sort(cand.begin(), cand.end());
+      cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+      const auto full = xsect::meshing::find_soup_defects(v, sc.tris);
+      std::vector<std::pair<std::int32_t, std::int32_t>> expect;
+      for (std::int32_t c : cand)
+        if (full.degenerate[std::size_t(c)]) expect.emplace_back(c, c);
+      for (const auto& [i, j] : full.intersecting)
+        if (std::binary_search(cand.begin(), cand.end(), std::int32_t(i)) ||
+            std::binary_search(cand.begin(), cand.end(), std::int32_t(j)))
+          expect.emplace_back(std::int32_t(i), std::int32_t(j));
+      std::sort(expect.begin(), expect.end());
+      ASSERT_EQ(index.defects_of(v, cand), expect) << "trial " << trial << " round " << round;
+      ASSERT_EQ(xsect::meshing::find_soup_defects_of(v, sc.tris, cand, xsect::meshing::VertexIdentity::index, filter), expect)
+          << "trial " << trial << " round " << round;
+      ++calls;
+      for (const auto& [i, j] : expect) (i == j ? degenerate : found) += 1;
+    }
+    rebuilds += index.rebuilds();
+  }
+  EXPECT_GT(found, 200u);          // the moves make intersections
+  EXPECT_GT(degenerate, 5u);       // and degenerate triangles
+  EXPECT_LT(rebuilds, calls / 4);  // most calls were incremental
+  EXPECT_GT(rebuilds, 6u);         // and the half-of-all moves rebuilt it
+}

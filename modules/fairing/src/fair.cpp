@@ -557,7 +557,13 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::vector<std::int32_t> start, nb;
     // triangles around each vertex (CSR)
     std::vector<std::int32_t> tstart(V + 1, 0), tv(3 * m.triangles.size());
+    // The guard's box grid, exact points and degeneracies, kept between its rounds and steps
+    // and updated for the moved vertices' triangles only (meshing::SoupDefectIndex: the
+    // triangles of every vertex placed since its last call are that call's candidates, as
+    // it requires); made anew for every triangulation.
+    std::optional<meshing::SoupDefectIndex> guard_index;
     auto build_adjacency = [&] {
+      guard_index.reset();
       vertex_neighbours(V, m.triangles, start, nb);
       std::fill(tstart.begin(), tstart.end(), 0);
       for (const Tri& q : m.triangles)
@@ -930,7 +936,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-        for (const auto& [a, b] : meshing::find_soup_defects_of(trial, m.triangles, cand, kIdentity, thin_axis))
+        if (!guard_index) guard_index.emplace(m.triangles, thin_axis);
+        for (const auto& [a, b] : guard_index->defects_of(trial, cand))
           for (std::int32_t t : {a, b})
             for (std::int32_t v : m.triangles[t])
               if (scale[v] > 0) bad_vertices.push_back(v);

@@ -14,6 +14,7 @@
 #include <limits>
 #include <optional>
 #include <tuple>
+#include <unordered_map>
 
 namespace xsect::meshing {
 
@@ -54,6 +55,12 @@ struct ExactSoup {
       degenerate[i] = c[0] == c[1] || c[1] == c[2] || c[0] == c[2] ||
                       CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
     }
+  }
+  /// Degeneracy of triangle i from its current points (ids by index: no welding).
+  bool is_degenerate(std::size_t i) const {
+    const auto& c = tris[i];
+    return c[0] == c[1] || c[1] == c[2] || c[0] == c[2] ||
+           CGAL::collinear(points[c[0]], points[c[1]], points[c[2]]);
   }
   typename K::Triangle_3 triangle(std::size_t i) const {
     return {points[tris[i][0]], points[tris[i][1]], points[tris[i][2]]};
@@ -392,6 +399,172 @@ std::vector<char> triangles_near_candidates(const std::vector<Point3>& v, const 
   return near;
 }
 
+
+using Box6 = std::array<double, 6>;  ///< lo x y z, hi x y z
+
+Box6 box_of(const std::vector<Point3>& v, const Tri& q) {
+  const Point3 &a = v[std::size_t(q[0])], &b = v[std::size_t(q[1])], &c = v[std::size_t(q[2])];
+  return {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z}),
+          std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})};
+}
+
+bool boxes_meet(const Box6& a, const Box6& c) {  // closed boxes, as box_intersection_d's default
+  return !(a[0] > c[3] || c[0] > a[3] || a[1] > c[4] || c[1] > a[4] || a[2] > c[5] || c[2] > a[5]);
+}
+
+/// The guard's uniform grid: cell of coordinate x along axis k = floor((x - lo_k) / h),
+/// clamped to [0, 2^21 - 1] — monotone in x, so two boxes that share a point share that
+/// point's cell, and the cell of the lowest corner of two meeting boxes' intersection (the
+/// componentwise max of their low corners) lies in the cell ranges of both: a pair is taken
+/// in that one cell only, so never twice. Vertices may leave the box the grid was made for
+/// (the clamped cells still hold them). Cell size and origin decide the cost, never the pairs.
+struct CellGrid {
+  static constexpr std::int64_t kMax = (std::int64_t(1) << 21) - 1;
+  double lo[3] = {0, 0, 0};
+  double h = 1;
+  std::int64_t cell(double x, int k) const {
+    return std::int64_t(std::clamp(std::floor((x - lo[k]) / h), 0.0, double(kMax)));
+  }
+  std::array<std::int32_t, 6> range(const Box6& b) const {
+    std::array<std::int32_t, 6> r;
+    for (int k = 0; k < 3; ++k) r[k] = std::int32_t(cell(b[k], k)), r[k + 3] = std::int32_t(cell(b[k + 3], k));
+    return r;
+  }
+  static std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+    return (std::uint64_t(i) << 42) | (std::uint64_t(j) << 21) | std::uint64_t(k);
+  }
+  /// The key of the cell where boxes a and c (which meet) are paired.
+  std::uint64_t pair_key(const Box6& a, const Box6& c) const {
+    return key(cell(std::max(a[0], c[0]), 0), cell(std::max(a[1], c[1]), 1), cell(std::max(a[2], c[2]), 2));
+  }
+  static double cells_of(const std::array<std::int32_t, 6>& r) {  // a double: may exceed 2^63
+    return double(r[3] - r[0] + 1) * double(r[4] - r[1] + 1) * double(r[5] - r[2] + 1);
+  }
+  template <class F>
+  static void for_each_cell(const std::array<std::int32_t, 6>& r, F&& f) {
+    for (std::int64_t i = r[0]; i <= r[3]; ++i)
+      for (std::int64_t j = r[1]; j <= r[4]; ++j)
+        for (std::int64_t k = r[2]; k <= r[5]; ++k) f(key(i, j, k));
+  }
+};
+
+/// A grid for `boxes`: h = the median of their largest extents, doubled until they cover at
+/// most 16 cells each on average (a few huge boxes, a wide spread of sizes). Nothing when a
+/// coordinate is not finite or the entries would exceed 2^31 (the caller uses
+/// box_intersection_d then). `total`: the entries.
+std::optional<CellGrid> choose_grid(const std::vector<Box6>& boxes, std::size_t& total) {
+  const std::size_t n = boxes.size();
+  CellGrid g;
+  double hi[3];
+  for (int k = 0; k < 3; ++k) g.lo[k] = std::numeric_limits<double>::infinity(), hi[k] = -g.lo[k];
+  std::vector<double> extent(n);
+  for (std::size_t a = 0; a < n; ++a) {
+    const Box6& b = boxes[a];
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(b[k]) || !std::isfinite(b[k + 3])) return std::nullopt;
+      g.lo[k] = std::min(g.lo[k], b[k]);
+      hi[k] = std::max(hi[k], b[k + 3]);
+    }
+    extent[a] = std::max({b[3] - b[0], b[4] - b[1], b[5] - b[2]});
+  }
+  if (n == 0) {
+    for (int k = 0; k < 3; ++k) g.lo[k] = 0;
+    total = 0;
+    return g;
+  }
+  std::nth_element(extent.begin(), extent.begin() + std::ptrdiff_t(n / 2), extent.end());
+  const double span = std::max({hi[0] - g.lo[0], hi[1] - g.lo[1], hi[2] - g.lo[2]});
+  g.h = extent[n / 2];
+  if (!(g.h > 0)) g.h = span > 0 ? span / 64 : 1;
+  g.h = std::max(g.h, span / double(CellGrid::kMax - 2));
+  if (!std::isfinite(g.h) || !(g.h > 0)) return std::nullopt;
+  double sum = 0;
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    sum = 0;
+    for (const Box6& b : boxes) sum += CellGrid::cells_of(g.range(b));
+    if (sum <= 16.0 * double(n)) break;
+    g.h *= 2;
+  }
+  if (!(sum < 2147483648.0)) return std::nullopt;  // 32-bit entry offsets
+  total = std::size_t(sum);
+  return g;
+}
+
+/// One triangle in one cell, with a copy of its box (the pair loops read entries in sequence:
+/// reading boxes and filter extents through the triangle index was most of their time).
+struct Entry {
+  Box6 box;
+  std::pair<double, double> along;  ///< extent along the filter direction (unbounded without one)
+  std::uint64_t key;
+  std::int32_t tri;
+  std::int32_t candidate;
+};
+
+/// Entries bucketed by a hash of their cell (one counting sort): a bucket holds every entry
+/// of its cells (and, rarely, of other cells: compare keys).
+struct Buckets {
+  int bits = 0;
+  std::vector<std::uint32_t> start;
+  std::vector<Entry> e;
+  std::size_t of(std::uint64_t key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> (64 - bits)); }
+  /// Triangles `tris` with boxes `boxes` (same order), `total` entries on grid g.
+  void build(const CellGrid& g, const std::vector<std::int32_t>& tris, const std::vector<Box6>& boxes,
+             const std::vector<std::pair<double, double>>& along, const std::vector<char>& is_candidate,
+             std::size_t total) {
+    bits = 1;
+    while ((std::size_t(1) << bits) < total) ++bits;
+    const std::size_t nb = std::size_t(1) << bits;
+    start.assign(nb + 1, 0);
+    for (const Box6& b : boxes) CellGrid::for_each_cell(g.range(b), [&](std::uint64_t k) { ++start[of(k) + 1]; });
+    for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
+    e.resize(total);
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    for (std::size_t a = 0; a < tris.size(); ++a) {
+      const std::int32_t t = tris[a];
+      const std::int32_t cand = is_candidate.empty() ? 0 : is_candidate[std::size_t(t)];
+      const std::pair<double, double> al = along.empty() ? std::pair<double, double>{-inf, inf} : along[std::size_t(t)];
+      CellGrid::for_each_cell(g.range(boxes[a]), [&](std::uint64_t k) { e[fill[of(k)]++] = Entry{boxes[a], al, k, t, cand}; });
+    }
+  }
+  /// test(i, j) once for every pair of entries' triangles whose boxes meet, of which one at
+  /// least is a candidate, and whose extents along the filter direction meet.
+  template <class Test>
+  void all_pairs(const CellGrid& g, Test&& test) const {
+    const std::size_t nb = start.empty() ? 0 : start.size() - 1;
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::uint32_t end = start[b + 1];
+      for (std::uint32_t p = start[b]; p < end; ++p) {
+        const Entry& P = e[p];
+        for (std::uint32_t q = p + 1; q < end; ++q) {
+          const Entry& Q = e[q];
+          if (Q.key != P.key || !(P.candidate | Q.candidate)) continue;  // another cell; two unmoved
+          if (!boxes_meet(P.box, Q.box) || g.pair_key(P.box, Q.box) != P.key) continue;
+          if (P.along.second < Q.along.first || Q.along.second < P.along.first) continue;  // disjoint along it
+          test(P.tri, Q.tri);
+        }
+      }
+    }
+  }
+};
+
+/// Per triangle of `t` marked in `which`: its extent along e, bounded outward.
+std::vector<std::pair<double, double>> extents_along(const std::vector<Point3>& v, const std::vector<Tri>& t,
+                                                     const Vector3& e, const std::vector<char>* which) {
+  std::vector<std::pair<double, double>> along(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (which && !(*which)[i]) continue;  // never tested
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::int32_t c : t[i]) {
+      const auto [l, h] = projection_interval(v[std::size_t(c)], e);
+      lo = std::min(lo, l);
+      hi = std::max(hi, h);
+    }
+    along[i] = {lo, hi};
+  }
+  return along;
+}
+
 }  // namespace
 
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
@@ -418,40 +591,190 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   // test, not as a fourth box dimension (that made the box search itself ~12% slower on
   // the oblique phantom, where it rejects little; measured 2026-12-14).
   std::vector<std::pair<double, double>> along;
-  if (filter_direction) {
-    along.resize(t.size());
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      if (!near[i]) continue;  // never tested
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (std::int32_t c : t[i]) {
-        const auto [l, h] = projection_interval(v[std::size_t(c)], *filter_direction);
-        lo = std::min(lo, l);
-        hi = std::max(hi, h);
-      }
-      along[i] = {lo, hi};
-    }
-  }
-  // Candidates among themselves (each pair once: a self search) and against the other
-  // near triangles (bipartite); searching the candidates against all triangles reported a
-  // pair of two candidates twice, which cost the guards' first rounds (every triangle a
-  // candidate) twice the box work.
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
-  std::vector<Box> moved, rest;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (!near[i] || s.degenerate[i]) continue;
-    (is_candidate[i] ? moved : rest).emplace_back(s.bbox(i), static_cast<std::int32_t>(i));
-  }
-  auto test = [&](const Box& a, const Box& b) {
-    const std::int32_t i = std::min(a.info(), b.info()), j = std::max(a.info(), b.info());
-    if (!along.empty() && (along[std::size_t(i)].second < along[std::size_t(j)].first ||
-                           along[std::size_t(j)].second < along[std::size_t(i)].first))
-      return;  // disjoint extents along the filter direction: disjoint triangles
+  if (filter_direction) along = extents_along(v, t, *filter_direction, &near);
+  auto exact_test = [&](std::int32_t a, std::int32_t b) {
+    const std::int32_t i = std::min(a, b), j = std::max(a, b);
     if (improper_intersection(s, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
   };
-  CGAL::box_self_intersection_d(moved.begin(), moved.end(), test);
-  if (!rest.empty()) CGAL::box_intersection_d(moved.begin(), moved.end(), rest.begin(), rest.end(), test);
+  std::vector<std::int32_t> boxed;  // near, not degenerate: the triangles a pair may hold
+  std::vector<Box6> boxes;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (near[i] && !s.degenerate[i]) {
+      boxed.push_back(std::int32_t(i));
+      boxes.push_back(box_of(v, t[i]));
+    }
+  // The pairs of meeting boxes with a candidate, from the grid (CellGrid); box_intersection_d
+  // (its sorts were ~40% of the frog's fairing, perf 2026-12-14) only when the grid cannot
+  // hold the boxes.
+  std::size_t total = 0;
+  if (const std::optional<CellGrid> g = choose_grid(boxes, total)) {
+    Buckets bk;
+    bk.build(*g, boxed, boxes, along, is_candidate, total);
+    bk.all_pairs(*g, exact_test);
+  } else {
+    // Candidates among themselves (each pair once: a self search) and against the other
+    // near triangles (bipartite).
+    using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
+    std::vector<Box> moved, rest;
+    for (std::int32_t i : boxed) (is_candidate[std::size_t(i)] ? moved : rest).emplace_back(s.bbox(std::size_t(i)), i);
+    auto test = [&](const Box& x, const Box& y) {
+      const std::int32_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
+      if (!along.empty() && (along[std::size_t(i)].second < along[std::size_t(j)].first ||
+                             along[std::size_t(j)].second < along[std::size_t(i)].first))
+        return;  // disjoint extents along the filter direction: disjoint triangles
+      exact_test(i, j);
+    };
+    CGAL::box_self_intersection_d(moved.begin(), moved.end(), test);
+    if (!rest.empty()) CGAL::box_intersection_d(moved.begin(), moved.end(), rest.begin(), rest.end(), test);
+  }
   std::sort(out.begin(), out.end());  // independent of the box search's order
   return out;
 }
+
+struct SoupDefectIndex::Impl {
+  std::vector<Tri> t;
+  std::optional<Vector3> filter;
+  std::optional<ExactSoup<CGAL::Epick>> soup;  ///< points and degeneracy as at the last call
+  std::optional<CellGrid> grid;                ///< none: box_intersection_d (non-finite input)
+  Buckets base;                                ///< every non-degenerate triangle at the last rebuild
+  std::vector<char> stale;                     ///< its base entries are out of date
+  std::vector<char> in_overlay;                ///< it is in `overlay`, with cells range[t]
+  std::unordered_map<std::uint64_t, std::vector<std::int32_t>> overlay;  ///< updated since
+  std::size_t updated = 0;                     ///< triangles updated since the last rebuild
+  std::vector<Box6> box;                       ///< as at the last call
+  std::vector<std::array<std::int32_t, 6>> range;
+  std::vector<std::pair<double, double>> along;
+  std::vector<char> is_candidate;
+  std::size_t rebuilds = 0;
+
+  void rebuild(const std::vector<Point3>& v) {
+    ++rebuilds;
+    soup.emplace(v, t, /*weld=*/false);
+    const std::size_t T = t.size();
+    box.resize(T);
+    for (std::size_t i = 0; i < T; ++i) box[i] = box_of(v, t[i]);
+    if (filter) along = extents_along(v, t, *filter, nullptr);
+    std::vector<std::int32_t> boxed;
+    std::vector<Box6> boxes;
+    for (std::size_t i = 0; i < T; ++i)
+      if (!soup->degenerate[i]) {
+        boxed.push_back(std::int32_t(i));
+        boxes.push_back(box[i]);
+      }
+    std::size_t total = 0;
+    grid = choose_grid(boxes, total);
+    stale.assign(T, 0);
+    in_overlay.assign(T, 0);
+    overlay.clear();
+    updated = 0;
+    base = Buckets{};
+    if (!grid) return;
+    range.resize(T);
+    for (std::size_t i = 0; i < T; ++i) range[i] = grid->range(box[i]);
+    base.build(*grid, boxed, boxes, along, is_candidate, total);
+  }
+
+  std::vector<std::pair<std::int32_t, std::int32_t>> defects_of(const std::vector<Point3>& v,
+                                                                const std::vector<std::int32_t>& cand) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> out;
+    if (cand.empty()) return out;
+    const std::size_t T = t.size();
+    is_candidate.resize(T, 0);
+    for (std::int32_t i : cand) is_candidate[std::size_t(i)] = 1;
+    auto exact_test = [&](std::int32_t a, std::int32_t b) {
+      const std::int32_t i = std::min(a, b), j = std::max(a, b);
+      if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
+    };
+    const bool full = !soup || !grid || 4 * (updated + cand.size()) >= T;
+    if (full) {
+      rebuild(v);  // base entries carry the candidate marks
+      for (std::int32_t i : cand)
+        if (soup->degenerate[std::size_t(i)]) out.emplace_back(i, i);
+      if (grid) {
+        base.all_pairs(*grid, exact_test);
+      } else {  // non-finite coordinates: box_intersection_d, as find_soup_defects_of
+        for (std::int32_t i : cand) is_candidate[std::size_t(i)] = 0;
+        out = find_soup_defects_of(v, t, cand, VertexIdentity::index, filter);
+        return out;
+      }
+    } else {
+      for (std::int32_t i : cand)
+        for (std::int32_t x : t[std::size_t(i)]) soup->points[std::size_t(x)] = {v[std::size_t(x)].x, v[std::size_t(x)].y, v[std::size_t(x)].z};
+      for (std::int32_t i : cand) {
+        const std::size_t ti = std::size_t(i);
+        soup->degenerate[ti] = soup->is_degenerate(ti);
+        if (soup->degenerate[ti]) out.emplace_back(i, i);
+        box[ti] = box_of(v, t[ti]);
+        if (filter) {
+          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+          for (std::int32_t c : t[ti]) {
+            const auto [l, h] = projection_interval(v[std::size_t(c)], *filter);
+            lo = std::min(lo, l);
+            hi = std::max(hi, h);
+          }
+          along[ti] = {lo, hi};
+        }
+        if (in_overlay[ti])
+          CellGrid::for_each_cell(range[ti], [&](std::uint64_t k) {
+            std::vector<std::int32_t>& c = overlay[k];
+            const auto at = std::find(c.begin(), c.end(), i);  // always there: entered with range[ti]
+            if (at != c.end()) {
+              *at = c.back();
+              c.pop_back();
+            }
+          });
+        else
+          ++updated;
+        stale[ti] = 1;
+        in_overlay[ti] = !soup->degenerate[ti];
+        range[ti] = grid->range(box[ti]);
+        if (in_overlay[ti]) CellGrid::for_each_cell(range[ti], [&](std::uint64_t k) { overlay[k].push_back(i); });
+      }
+      // Each candidate against the triangles in its cells: a pair of two candidates from the
+      // smaller one only, a pair in the cell of its intersection's lowest corner only.
+      constexpr double inf = std::numeric_limits<double>::infinity();
+      for (std::int32_t i : cand) {
+        const std::size_t ti = std::size_t(i);
+        if (soup->degenerate[ti]) continue;
+        const Box6& A = box[ti];
+        const std::pair<double, double> ai = filter ? along[ti] : std::pair<double, double>{-inf, inf};
+        auto visit = [&](std::int32_t u, const Box6& C, const std::pair<double, double>& au, std::uint64_t k) {
+          if (u == i || (is_candidate[std::size_t(u)] && u < i)) return;
+          if (!boxes_meet(A, C) || grid->pair_key(A, C) != k) return;
+          if (ai.second < au.first || au.second < ai.first) return;  // disjoint along the filter direction
+          exact_test(i, u);
+        };
+        CellGrid::for_each_cell(range[ti], [&](std::uint64_t k) {
+          const std::size_t b = base.of(k);
+          for (std::uint32_t p = base.start[b]; p < base.start[b + 1]; ++p) {
+            const Entry& E = base.e[p];
+            if (E.key == k && !stale[std::size_t(E.tri)]) visit(E.tri, E.box, E.along, k);
+          }
+          const auto it = overlay.find(k);
+          if (it != overlay.end())
+            for (std::int32_t u : it->second)
+              visit(u, box[std::size_t(u)], filter ? along[std::size_t(u)] : std::pair<double, double>{-inf, inf}, k);
+        });
+      }
+    }
+    for (std::int32_t i : cand) is_candidate[std::size_t(i)] = 0;
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+};
+
+SoupDefectIndex::SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->t = std::move(t);
+  impl_->filter = filter_direction;
+}
+SoupDefectIndex::~SoupDefectIndex() = default;
+SoupDefectIndex::SoupDefectIndex(SoupDefectIndex&&) noexcept = default;
+SoupDefectIndex& SoupDefectIndex::operator=(SoupDefectIndex&&) noexcept = default;
+std::vector<std::pair<std::int32_t, std::int32_t>> SoupDefectIndex::defects_of(const std::vector<Point3>& v,
+                                                                               const std::vector<std::int32_t>& candidates) {
+  return impl_->defects_of(v, candidates);
+}
+std::size_t SoupDefectIndex::rebuilds() const { return impl_->rebuilds; }
 
 }  // namespace xsect::meshing

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -65,5 +66,33 @@ enum class VertexIdentity {
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
     VertexIdentity identity, const std::optional<Vector3>& filter_direction = std::nullopt);
+
+/// find_soup_defects_of (vertex identity by index) for a sequence of calls on one
+/// triangulation whose vertices move a few at a time between calls (the fairing guard's
+/// rounds: after the first round of a step only the halved vertices move). Keeps the grid of
+/// the triangles' boxes (as find_soup_defects_of's), the exact points and each triangle's
+/// degeneracy between calls and updates them for the candidates only, so a call with C
+/// candidates costs O(C · the triangles near them) instead of O(T). A call with at least a
+/// quarter of the triangles as candidates (or after that many were updated) rebuilds it
+/// (O(T), as find_soup_defects_of). Same result as find_soup_defects_of(v, t, candidates,
+/// VertexIdentity::index, filter_direction), call by call (unit test
+/// `SoupDefectIndex.FindsTheSamePairsAsTheWholeSearchOverRandomMoves`).
+/// \pre at every call, every triangle with a vertex whose coordinates differ from those at
+/// the previous call is a candidate (the first call may have any positions).
+class SoupDefectIndex {
+ public:
+  SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction);
+  ~SoupDefectIndex();
+  SoupDefectIndex(SoupDefectIndex&&) noexcept;
+  SoupDefectIndex& operator=(SoupDefectIndex&&) noexcept;
+  std::vector<std::pair<std::int32_t, std::int32_t>> defects_of(const std::vector<Point3>& v,
+                                                                const std::vector<std::int32_t>& candidates);
+  /// Calls so far that rebuilt the index (for the guard's statistics and the tests).
+  std::size_t rebuilds() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace xsect::meshing
