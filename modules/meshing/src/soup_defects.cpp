@@ -185,6 +185,10 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
     const EP& w = P[ti[shared_i[1]]];
     const EP& a = P[ti[3 - shared_i[0] - shared_i[1]]];
     const EP& b = P[tj[3 - shared_j[0] - shared_j[1]]];
+    // Certified non-coplanar (the double filter proves it; no verdict falls through): they
+    // meet in the edge only. Most pairs of a curved surface; 196k of the 1.1M pairs of a
+    // full guard round on the frog (every 8th slice).
+    if (certified_orientation(u, w, a, b) != 0) return false;
     const auto pr = common_projection<K>(u, w, a, u, w, b);
     if (pr.axis >= 0 && pr.op != pr.oq) return false;
     return CGAL::coplanar(u, w, a, b) && CGAL::coplanar_orientation(u, w, a, b) == CGAL::POSITIVE;
@@ -196,6 +200,14 @@ bool improper_intersection(const ExactSoup<K>& s, std::size_t i, std::size_t j) 
   const EP& b = P[ti[(shared_i[0] + 2) % 3]];
   const EP& c = P[tj[(shared_j[0] + 1) % 3]];
   const EP& d = P[tj[(shared_j[0] + 2) % 3]];
+  // One triangle's far vertices certified strictly on one side of the other's plane: the
+  // one lies in an open half-space but for v, so they meet in v only (no edge along another
+  // either). 710k of the 1.1M pairs of a full guard round on the frog share one vertex.
+  const auto off_plane = [](const EP& p0, const EP& p1, const EP& p2, const EP& q0, const EP& q1) {
+    const int s0 = certified_orientation(p0, p1, p2, q0);
+    return s0 != 0 && certified_orientation(p0, p1, p2, q1) == s0;
+  };
+  if (off_plane(v, a, b, c, d) || off_plane(v, c, d, a, b)) return false;
   {
     // A projection in which both triangles are non-degenerate maps no point of either
     // other than v onto v's image (that would need a segment along the axis in it), so if
