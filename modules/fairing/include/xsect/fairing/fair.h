@@ -263,11 +263,13 @@ std::size_t winding_rule_fallback(const meshing::InterfaceMesh& input, meshing::
 ///                       (the reconstruct output's sections.json)
 /// \pre `m` is valid (eval::validate_interface_mesh passes); then so is the result, and
 ///      every vertex with a fixed constraint keeps its exact double coordinates.
-/// Cost: per step O(V + T) for the Laplacian, O(V·S) exact side tests, plus a
-/// box_intersection_d pass of the moved triangles against all (O(T log T + pairs·exact
-/// predicate; pairs whose extents along the sections' principal normal are disjoint are
-/// rejected before the test, so the needles between nearly parallel frames cost no exact
-/// test); `iterations`×2 steps.
+/// Cost: per step O(V + T) for the Laplacian, O(V·S) exact side tests, plus the guard's
+/// search of the moved triangles' pairs (meshing::SoupDefectIndex: a uniform grid of the
+/// triangles' boxes kept across the guard's rounds and steps; O(T + pairs·exact predicate)
+/// in a step's first round, where most triangles move, O(moved · their neighbours) in the
+/// rounds after it; pairs whose extents along the sections' principal normal are disjoint
+/// are rejected before the test, so the needles between nearly parallel frames cost no
+/// exact test); `iterations`×2 steps.
 /// Limitations: uniform (umbrella) weights; remeshing flips and collapses only inside one
 /// interface patch and never touches a sliver whose vertices are all fixed (the exact
 /// partition's slivers at junction curves and contours stay); the guard undoes steps, so a

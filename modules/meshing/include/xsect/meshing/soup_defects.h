@@ -54,10 +54,14 @@ enum class VertexIdentity {
 /// candidate t, (t, u) for a candidate t meeting any non-degenerate triangle u improperly
 /// (same predicate as find_soup_defects; a pair of two candidates is reported once; the
 /// list is sorted). Used by the fairing guard after moving a few vertices. Exact predicates
-/// on the doubles (Epick: no construction is made). O(T log T + K) for K candidate pairs;
-/// with fewer candidates than a quarter of the triangles, only the triangles whose boxes
-/// reach a cell (of a 32^3 grid over the vertices) that a candidate's box covers are boxed
-/// and tested, O(T + T' log T' + K) for T' of them (the pairs are the same).
+/// on the doubles (Epick: no construction is made). The pairs of meeting boxes come from a
+/// uniform grid (cell size: the median of the triangles' largest box extents; each pair
+/// taken in the one cell holding the lowest corner of the boxes' intersection), O(T + the
+/// entries sharing a cell + K) for K candidate pairs (box_intersection_d's sorts before:
+/// the 22 full guard rounds of the frog's fairing, every 8th slice, 13.4–15.6 s with it,
+/// 9.6–9.8 s with the grid, exact tests included; docs/fairing.md). With fewer candidates than a quarter of
+/// the triangles, only the triangles whose boxes reach a cell (of a 32^3 grid over the
+/// vertices) that a candidate's box covers are entered (the pairs are the same).
 /// `filter_direction` e (optional, any nonzero double vector): a box pair whose triangles'
 /// extents along e (p·e bounded outward for rounding) are disjoint is rejected before the
 /// exact test. Triangles thin along e and stacked along it (a dense sweep of nearly parallel
