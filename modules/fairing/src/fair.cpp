@@ -733,6 +733,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     auto here = [&](std::int32_t j) -> const Point3& { return m.vertices[j]; };
     for (int step = 0; step <= steps; ++step) {
       if (opt.remesh && (step == relax_begin || step == relax_end)) {
+        guard_index.reset();  // for the new triangulation; its memory is not kept through the remeshing
         flip_stage();
         build_adjacency();
       }
