@@ -1,5 +1,6 @@
 // xsect::meshing exact soup defects (soup_defects.h). Intersections are tested on the
-// triangle soup (box_intersection_d for candidate pairs, exact predicates for each pair), not
+// triangle soup (box_intersection_d, or a uniform grid for the guard's candidates, for candidate
+// pairs; exact predicates for each pair), not
 // through Polygon_mesh_processing: label surfaces and the interface mesh may be non-manifold
 // at edges and vertices, which a halfedge mesh cannot hold.
 #include "xsect/meshing/soup_defects.h"
@@ -586,7 +587,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   if (candidates.empty()) return out;
   std::vector<char> is_candidate(t.size(), 0);
   for (std::int32_t i : candidates) is_candidate[std::size_t(i)] = 1;
-  // Only triangles that can meet a candidate are boxed, sorted and tested.
+  // Only triangles that can meet a candidate are entered and tested.
   const std::vector<char> near = triangles_near_candidates(v, t, candidates, is_candidate);
   // Epick: only predicates on the double coordinates are evaluated (no construction), and
   // its filtered predicates are exact, so the answer is that of Epeck without the lazy
