@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -53,10 +54,14 @@ enum class VertexIdentity {
 /// candidate t, (t, u) for a candidate t meeting any non-degenerate triangle u improperly
 /// (same predicate as find_soup_defects; a pair of two candidates is reported once; the
 /// list is sorted). Used by the fairing guard after moving a few vertices. Exact predicates
-/// on the doubles (Epick: no construction is made). O(T log T + K) for K candidate pairs;
-/// with fewer candidates than a quarter of the triangles, only the triangles whose boxes
-/// reach a cell (of a 32^3 grid over the vertices) that a candidate's box covers are boxed
-/// and tested, O(T + T' log T' + K) for T' of them (the pairs are the same).
+/// on the doubles (Epick: no construction is made). The pairs of meeting boxes come from a
+/// uniform grid (cell size: the median of the triangles' largest box extents; each pair
+/// taken in the one cell holding the lowest corner of the boxes' intersection), O(T + the
+/// entries sharing a cell + K) for K candidate pairs (box_intersection_d's sorts before:
+/// the 22 full guard rounds of the frog's fairing, every 8th slice, 13.4–15.6 s with it,
+/// 9.6–9.8 s with the grid, exact tests included; docs/fairing.md). With fewer candidates than a quarter of
+/// the triangles, only the triangles whose boxes reach a cell (of a 32^3 grid over the
+/// vertices) that a candidate's box covers are entered (the pairs are the same).
 /// `filter_direction` e (optional, any nonzero double vector): a box pair whose triangles'
 /// extents along e (p·e bounded outward for rounding) are disjoint is rejected before the
 /// exact test. Triangles thin along e and stacked along it (a dense sweep of nearly parallel
@@ -65,5 +70,33 @@ enum class VertexIdentity {
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
     VertexIdentity identity, const std::optional<Vector3>& filter_direction = std::nullopt);
+
+/// find_soup_defects_of (vertex identity by index) for a sequence of calls on one
+/// triangulation whose vertices move a few at a time between calls (the fairing guard's
+/// rounds: after the first round of a step only the halved vertices move). Keeps the grid of
+/// the triangles' boxes (as find_soup_defects_of's), the exact points and each triangle's
+/// degeneracy between calls and updates them for the candidates only, so a call with C
+/// candidates costs O(C · the triangles near them) instead of O(T). A call with at least a
+/// quarter of the triangles as candidates (or after that many were updated) rebuilds it
+/// (O(T), as find_soup_defects_of). Same result as find_soup_defects_of(v, t, candidates,
+/// VertexIdentity::index, filter_direction), call by call (unit test
+/// `SoupDefectIndex.FindsTheSamePairsAsTheWholeSearchOverRandomMoves`).
+/// \pre at every call, every triangle with a vertex whose coordinates differ from those at
+/// the previous call is a candidate (the first call may have any positions).
+class SoupDefectIndex {
+ public:
+  SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction);
+  ~SoupDefectIndex();
+  SoupDefectIndex(SoupDefectIndex&&) noexcept;
+  SoupDefectIndex& operator=(SoupDefectIndex&&) noexcept;
+  std::vector<std::pair<std::int32_t, std::int32_t>> defects_of(const std::vector<Point3>& v,
+                                                                const std::vector<std::int32_t>& candidates);
+  /// Calls so far that rebuilt the index (for the guard's statistics and the tests).
+  std::size_t rebuilds() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace xsect::meshing
