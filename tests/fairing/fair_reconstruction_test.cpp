@@ -379,20 +379,21 @@ TEST(FairShells, TenParallelSlicesFairedAtLeastAsAccurateAsContourInterpolationA
   fs::remove_all(dir);
 }
 
-// A freehand sweep in miniature (docs/fairing.md, Known failures "Slow on a dense freehand
-// sweep": the tracked ultrasound sweep of docs/slice.md, 85 frames within 0.09 mm): 16
-// parallel frames ~2.4 um apart along a tilted normal, sliding 0.8 mm per frame within their
-// plane, each showing a vessel (label 2, a circle of r = 3 mm as 20 vertices at a per-frame
-// phase, like a pixel outline) in a block filling the image (label 1). Between the frames
-// every triangle is a needle. The smoothing steps then crossed section planes at almost
-// every try, and each crossing was tested for intersections with the needles of the other
-// layers, which blamed its neighbours too: 3.0 halvings per free vertex and step on the
-// sweep, 0.69 steps in 1 undone. The fairing must stay valid, and the guard's work bounded:
-// below 0.5 halvings and 0.1 undone steps per free vertex and step (measured on this input,
-// 2026-12-14: 2.26 and 0.54 before the side rule went first and crossing steps slid along
-// the planes, 0.027 and 0.001 with it, 5.3 s -> 1.6 s; on the sweep 3.0 / 0.69 -> 0.23 /
-// 0.02).
-TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuardWork) {
+/// Which region of the image is the block (label 1) in dense_sweep_sections.
+enum class DenseSweepBlock {
+  whole_image,  ///< the block fills the image: its 0|1 interface is the box
+  band,         ///< a band across the image (v in [2, 13]), clipped by the image's ends along
+                ///< u, as the tracked sweep's gel block is: its 0|1 interface is seen, with
+                ///< corners that slide with the frames
+};
+
+/// A miniature of the tracked sweep (docs/fairing.md, "Dense freehand sweep"): 16 parallel
+/// frames 2.4 um apart along their normal, sliding 0.8 mm each within their plane, each a
+/// 20 x 15 mm image fully known, with a vessel (label 2, r = 3 mm, 20 vertices, rotated from
+/// frame to frame) that stays where it is in the world inside the block (label 1).
+/// `n_out` / `first_origin` (optional): the frames' normal and the first frame's origin.
+sections::SectionSet dense_sweep_sections(DenseSweepBlock block, Vector3* n_out = nullptr,
+                                          Point3* first_origin = nullptr) {
   sections::SectionSet s0;
   s0.labels = {{1, "block", {0.8, 0.8, 0.6}}, {2, "vessel", {0.8, 0.1, 0.1}}};
   const Vector3 u{0.982439, 0.184963, 0.0245397}, v0{-0.186569, 0.975520, 0.116414};
@@ -400,9 +401,8 @@ TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuard
   const Vector3 vv = (1.0 / norm(v)) * v;
   const Vector3 n = cross(u, vv);
   const Point3 centre{50, 0, 10};  // the vessel's axis passes through it along n
-  const int frames = 16;
   const double pi = 3.14159265358979323846;
-  for (int k = 0; k < frames; ++k) {
+  for (int k = 0; k < 16; ++k) {
     sections::Section sec;
     sec.id = "f" + std::to_string(k);
     const double slide = 0.8 * k - 6, lift = 0.0024 * k;  // in-plane along u; across along n
@@ -418,11 +418,33 @@ TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuard
       vessel.push_back({c.x + 3 * std::cos(a), c.y + 3 * std::sin(a)});
     }
     Ring2 hole(vessel.rbegin(), vessel.rend());
-    sec.regions.push_back({1, {image, {hole}}});
+    const Ring2 band{{0, 2}, {20, 2}, {20, 13}, {0, 13}};
+    sec.regions.push_back({1, {block == DenseSweepBlock::band ? band : image, {hole}}});
     sec.regions.push_back({2, {vessel, {}}});
     s0.sections.push_back(sec);
   }
   sections::validate_sections(s0, "dense sweep");
+  if (n_out) *n_out = n;
+  if (first_origin) *first_origin = s0.sections.front().origin;
+  return s0;
+}
+
+// A freehand sweep in miniature (docs/fairing.md, Known failures "Slow on a dense freehand
+// sweep": the tracked ultrasound sweep of docs/slice.md, 85 frames within 0.09 mm): 16
+// parallel frames ~2.4 um apart along a tilted normal, sliding 0.8 mm per frame within their
+// plane, each showing a vessel (label 2, a circle of r = 3 mm as 20 vertices at a per-frame
+// phase, like a pixel outline) in a block filling the image (label 1). Between the frames
+// every triangle is a needle. The smoothing steps then crossed section planes at almost
+// every try, and each crossing was tested for intersections with the needles of the other
+// layers, which blamed its neighbours too: 3.0 halvings per free vertex and step on the
+// sweep, 0.69 steps in 1 undone. The fairing must stay valid, and the guard's work bounded:
+// below 0.5 halvings and 0.1 undone steps per free vertex and step (measured on this input,
+// 2026-12-14: 2.26 and 0.54 before the side rule went first and crossing steps slid along
+// the planes, 0.027 and 0.001 with it, 5.3 s -> 1.6 s; on the sweep 3.0 / 0.69 -> 0.23 /
+// 0.02).
+TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuardWork) {
+  const int frames = 16;
+  const sections::SectionSet s0 = dense_sweep_sections(DenseSweepBlock::whole_image);
   const core::Reconstruction rec = core::reconstruct(s0);
   sections::SectionSet s = s0;
   s.box = rec.box.box;
@@ -443,47 +465,6 @@ TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuard
   EXPECT_GT(st.max_move_mm, 0.0);  // it did smooth
 }
 
-/// The miniature sweep of FairDenseSweep above (16 parallel frames 2.4 um apart along `n`,
-/// sliding 0.8 mm each within their plane, a vessel of r = 3 mm), but the block (label 1) is
-/// a band across the image (v in [2, 13]), clipped by the image's ends along u, as the
-/// tracked sweep's gel block is: its 0|1 interface is seen, with corners that slide with
-/// the frames. `n_out`: the frames' normal; `first_origin`: the first frame's origin.
-sections::SectionSet dense_sweep_sections(Vector3& n_out, Point3& first_origin) {
-  sections::SectionSet s0;
-  s0.labels = {{1, "block", {0.8, 0.8, 0.6}}, {2, "vessel", {0.8, 0.1, 0.1}}};
-  const Vector3 u{0.982439, 0.184963, 0.0245397}, v0{-0.186569, 0.975520, 0.116414};
-  const Vector3 v = v0 - dot(v0, u) * u;
-  const Vector3 vv = (1.0 / norm(v)) * v;
-  const Vector3 n = cross(u, vv);
-  const Point3 centre{50, 0, 10};
-  const double pi = 3.14159265358979323846;
-  for (int k = 0; k < 16; ++k) {
-    sections::Section sec;
-    sec.id = "f" + std::to_string(k);
-    const double slide = 0.8 * k - 6, lift = 0.0024 * k;
-    sec.origin = centre + (slide - 10) * u + (-7.5) * vv + lift * n;
-    sec.u = u;
-    sec.v = vv;
-    const Ring2 image{{0, 0}, {20, 0}, {20, 15}, {0, 15}};
-    sec.known = std::vector<Polygon2WithHoles>{{image, {}}};
-    Ring2 vessel;
-    const Point2 c{10 - slide, 7.5};
-    for (int j = 0; j < 20; ++j) {
-      const double a = 2 * pi * (j + 0.37 * k) / 20;
-      vessel.push_back({c.x + 3 * std::cos(a), c.y + 3 * std::sin(a)});
-    }
-    Ring2 hole(vessel.rbegin(), vessel.rend());
-    const Ring2 block{{0, 2}, {20, 2}, {20, 13}, {0, 13}};  // wider than the image along u
-    sec.regions.push_back({1, {block, {hole}}});
-    sec.regions.push_back({2, {vessel, {}}});
-    s0.sections.push_back(sec);
-  }
-  sections::validate_sections(s0, "dense sweep");
-  n_out = n;
-  first_origin = s0.sections.front().origin;
-  return s0;
-}
-
 // Beyond every frame of a sweep (docs/fairing.md, Known failures "Dense freehand sweep: light
 // is less accurate than exact"): the exact partition closes the block and the vessel by caps
 // a few mm off the frames, which span 0.036 mm here (0.09 mm on the tracked sweep). A cap
@@ -497,7 +478,7 @@ sections::SectionSet dense_sweep_sections(Vector3& n_out, Point3& first_origin) 
 TEST(FairDenseSweep, CapVerticesBeyondEveryFrameStayWhereTheExactPartitionPutThem) {
   Vector3 n;
   Point3 o0;
-  const sections::SectionSet s0 = dense_sweep_sections(n, o0);
+  const sections::SectionSet s0 = dense_sweep_sections(DenseSweepBlock::band, &n, &o0);
   const core::Reconstruction rec = core::reconstruct(s0);
   sections::SectionSet s = s0;
   s.box = rec.box.box;
