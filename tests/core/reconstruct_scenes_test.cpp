@@ -594,7 +594,10 @@ TEST(ReconstructStress, Seed9291IsValid) { stress(9291, 9292, false); }
 // ~1e-16 apart, plus a fourth. 12448: one intersecting pair (labels 0|3 and 3|0) near
 // (-0.85615, 0.66825, 0.69145) after 144 repairs. 14748: one inverted pocket, label 3's
 // winding number 0 (not 1) in front of a 0|3 triangle at (0.43464, -4.11704, -4.00251)
-// after 77 repairs. Not diagnosed (docs/core.md, Known failures). Reproduce:
+// after 77 repairs. Diagnosed, not fixed (docs/core.md, Known failures): 12448's pair (and
+// what 14748's third run leaves) is a coincident pair, same corners with swapped labels (a
+// zero-thickness layer of a label) completed by one of the repair's edits; its fusion is
+// refused by the contour rule (the pair alone carries an input contour edge). Reproduce:
 // XSECT_STRESS_DUMP=DIR (the directory must exist) writes DIR/seed_N.json.
 TEST(ReconstructStress, DISABLED_Seeds12448_14748AreValid) {
   for (unsigned s : {12448u, 14748u}) stress(s, s + 1, false);
