@@ -1,13 +1,14 @@
-// The persistent thread pool of parallel_for (internal/diagram_parallel.h).
+// The persistent thread pool of parallel_for (xsect/meshing/parallel.h), shared by the core
+// and the fairing.
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
 #include <thread>
 #include <vector>
 
-#include "internal/diagram_parallel.h"
+#include "xsect/meshing/parallel.h"
 
-namespace xsect::core::internal {
+namespace xsect::meshing {
 namespace {
 
 thread_local bool t_in_job = false;  // nested calls run on the caller alone
@@ -99,4 +100,4 @@ void run_on_pool(std::size_t helpers, void (*fn)(void*), void* ctx) {
   p.run(helpers, fn, ctx);
 }
 
-}  // namespace xsect::core::internal
+}  // namespace xsect::meshing
