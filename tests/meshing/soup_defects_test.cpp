@@ -336,7 +336,18 @@ LatticeScene stacked_sheets(xsect::test::Lcg& rng, int n) {
 
 }  // namespace
 
-TEST(SoupDefectIndex, FindsTheSamePairsAsTheWholeSearchOverRandomMoves) {
+/// The index on `threads` threads against the whole search, over random moves.
+void check_index_over_random_moves(int threads, std::size_t min_tris);
+
+TEST(SoupDefectIndex, FindsTheSamePairsAsTheWholeSearchOverRandomMoves) { check_index_over_random_moves(1, 0); }
+
+TEST(SoupDefectIndex, SameResultOnAnyThreadCount) {
+  // The pair loops, exact tests and updates in chunks on the pool: the same pairs, call by
+  // call (large scenes: the rebuilds' buckets and the half-of-all moves make many chunks).
+  check_index_over_random_moves(2, 3000);
+}
+
+void check_index_over_random_moves(int threads, std::size_t min_tris) {
   // The fairing guard's use: a sequence of calls, each after a few (or, now and then, half
   // of all) vertices moved, with the moved vertices' triangles as candidates. Every call must
   // give exactly the pairs of the whole search (find_soup_defects: box_self_intersection_d
@@ -348,9 +359,10 @@ TEST(SoupDefectIndex, FindsTheSamePairsAsTheWholeSearchOverRandomMoves) {
   std::size_t found = 0, degenerate = 0, calls = 0, rebuilds = 0;
   for (int trial = 0; trial < 6; ++trial) {
     LatticeScene sc = stacked_sheets(rng, 9 + 2 * trial);
+    for (int n = 9 + 2 * trial; sc.tris.size() < min_tris;) sc = stacked_sheets(rng, n += 8);
     const std::vector<std::optional<xsect::Vector3>> filters{std::nullopt, xsect::Vector3{0.1, -0.2, 1}};
     const std::optional<xsect::Vector3> filter = filters[std::size_t(trial) % 2];
-    xsect::meshing::SoupDefectIndex index(sc.tris, filter);
+    xsect::meshing::SoupDefectIndex index(sc.tris, filter, threads);
     std::vector<std::vector<std::int32_t>> tris_of(sc.pts.size());
     for (std::size_t t = 0; t < sc.tris.size(); ++t)
       for (std::int32_t x : sc.tris[t]) tris_of[std::size_t(x)].push_back(std::int32_t(t));

@@ -3,6 +3,7 @@
 // pairs; exact predicates for each pair), not
 // through Polygon_mesh_processing: label surfaces and the interface mesh may be non-manifold
 // at edges and vertices, which a halfedge mesh cannot hold.
+#include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -542,10 +543,15 @@ struct Buckets {
   }
   /// test(i, j) once for every pair of entries' triangles whose boxes meet, of which one at
   /// least is a candidate, and whose extents along the filter direction meet.
+  std::size_t buckets() const { return start.empty() ? 0 : start.size() - 1; }
   template <class Test>
   void all_pairs(const CellGrid& g, Test&& test) const {
-    const std::size_t nb = start.empty() ? 0 : start.size() - 1;
-    for (std::size_t b = 0; b < nb; ++b) {
+    pairs_in(g, 0, buckets(), test);
+  }
+  /// all_pairs restricted to the buckets [b0, b1) (a pair lies in one cell, so in one bucket).
+  template <class Test>
+  void pairs_in(const CellGrid& g, std::size_t b0, std::size_t b1, Test&& test) const {
+    for (std::size_t b = b0; b < b1; ++b) {
       const std::uint32_t end = start[b + 1];
       for (std::uint32_t p = start[b]; p < end; ++p) {
         const Entry& P = e[p];
@@ -659,14 +665,40 @@ struct SoupDefectIndex::Impl {
   std::vector<std::pair<double, double>> along;
   std::vector<char> is_candidate;
   std::size_t rebuilds = 0;
+  int threads = 1;  ///< per-triangle work, pair loops and exact tests on the pool (parallel.h)
+
+  /// body(c, lo, hi) for c in [0, chunks), [lo, hi) the c-th of `chunks` equal parts of
+  /// [0, n), on the pool. Chunk c's results go to slot c: the caller merges them in order.
+  template <class F>
+  void in_chunks(std::size_t n, std::size_t chunks, F&& body) const {
+    parallel_for(chunks, threads, [&](std::size_t c) { body(c, n * c / chunks, n * (c + 1) / chunks); });
+  }
+  std::size_t chunks_for(std::size_t n) const {
+    return threads <= 1 ? 1 : std::max<std::size_t>(1, std::min<std::size_t>(n / 64, 64 * std::size_t(threads)));
+  }
 
   void rebuild(const std::vector<Point3>& v) {
     ++rebuilds;
-    soup.emplace(v, t, /*weld=*/false);
     const std::size_t T = t.size();
+    // Points serially; the degeneracies (an exact collinearity test each), boxes and extents
+    // per triangle on the pool.
+    const std::vector<char> none(T, 0);
+    soup.emplace(v, t, /*weld=*/false, &none);
     box.resize(T);
-    for (std::size_t i = 0; i < T; ++i) box[i] = box_of(v, t[i]);
-    if (filter) along = extents_along(v, t, *filter, nullptr);
+    if (filter) along.resize(T);
+    parallel_for(T, threads, [&](std::size_t i) {
+      soup->degenerate[i] = soup->is_degenerate(i);
+      box[i] = box_of(v, t[i]);
+      if (filter) {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (std::int32_t c : t[i]) {
+          const auto [l, h] = projection_interval(v[std::size_t(c)], *filter);
+          lo = std::min(lo, l);
+          hi = std::max(hi, h);
+        }
+        along[i] = {lo, hi};
+      }
+    });
     std::vector<std::int32_t> boxed;
     std::vector<Box6> boxes;
     for (std::size_t i = 0; i < T; ++i)
@@ -683,8 +715,22 @@ struct SoupDefectIndex::Impl {
     base = Buckets{};
     if (!grid) return;
     range.resize(T);
-    for (std::size_t i = 0; i < T; ++i) range[i] = grid->range(box[i]);
+    parallel_for(T, threads, [&](std::size_t i) { range[i] = grid->range(box[i]); });
     base.build(*grid, boxed, boxes, along, is_candidate, total);
+  }
+
+  /// The pairs of base.all_pairs whose triangles meet improperly, buckets cut into chunks
+  /// on the pool; `out` gets them chunk by chunk (the caller sorts).
+  void base_defects(std::vector<std::pair<std::int32_t, std::int32_t>>& out) const {
+    const std::size_t nb = base.buckets(), nc = chunks_for(nb);
+    std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
+    in_chunks(nb, nc, [&](std::size_t c, std::size_t b0, std::size_t b1) {
+      base.pairs_in(*grid, b0, b1, [&](std::int32_t a, std::int32_t b) {
+        const std::int32_t i = std::min(a, b), j = std::max(a, b);
+        if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
+      });
+    });
+    for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
   }
 
   std::vector<std::pair<std::int32_t, std::int32_t>> defects_of(const std::vector<Point3>& v,
@@ -694,17 +740,13 @@ struct SoupDefectIndex::Impl {
     const std::size_t T = t.size();
     is_candidate.resize(T, 0);
     for (std::int32_t i : cand) is_candidate[std::size_t(i)] = 1;
-    auto exact_test = [&](std::int32_t a, std::int32_t b) {
-      const std::int32_t i = std::min(a, b), j = std::max(a, b);
-      if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) out.emplace_back(i, j);
-    };
     const bool full = !soup || !grid || 4 * (updated + cand.size()) >= T;
     if (full) {
       rebuild(v);  // base entries carry the candidate marks
       for (std::int32_t i : cand)
         if (soup->degenerate[std::size_t(i)]) out.emplace_back(i, i);
       if (grid) {
-        base.all_pairs(*grid, exact_test);
+        base_defects(out);
       } else {  // non-finite coordinates: box_intersection_d, as find_soup_defects_of
         for (std::int32_t i : cand) is_candidate[std::size_t(i)] = 0;
         out = find_soup_defects_of(v, t, cand, VertexIdentity::index, filter);
@@ -744,9 +786,18 @@ struct SoupDefectIndex::Impl {
         if (in_overlay[ti]) CellGrid::for_each_cell(range[ti], [&](std::uint64_t k) { overlay[k].push_back(i); });
       }
       // Each candidate against the triangles in its cells: a pair of two candidates from the
-      // smaller one only, a pair in the cell of its intersection's lowest corner only.
+      // smaller one only, a pair in the cell of its intersection's lowest corner only. The
+      // candidates in chunks on the pool (the index is only read here).
       constexpr double inf = std::numeric_limits<double>::infinity();
-      for (std::int32_t i : cand) {
+      const std::size_t nc = chunks_for(cand.size());
+      std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
+      in_chunks(cand.size(), nc, [&](std::size_t chunk, std::size_t c0, std::size_t c1) {
+      auto exact_test = [&](std::int32_t a, std::int32_t b) {
+        const std::int32_t i = std::min(a, b), j = std::max(a, b);
+        if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) found[chunk].emplace_back(i, j);
+      };
+      for (std::size_t ci = c0; ci < c1; ++ci) {
+        const std::int32_t i = cand[ci];
         const std::size_t ti = std::size_t(i);
         if (soup->degenerate[ti]) continue;
         const Box6& A = box[ti];
@@ -769,6 +820,8 @@ struct SoupDefectIndex::Impl {
               visit(u, box[std::size_t(u)], filter ? along[std::size_t(u)] : std::pair<double, double>{-inf, inf}, k);
         });
       }
+      });
+      for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
     }
     for (std::int32_t i : cand) is_candidate[std::size_t(i)] = 0;
     std::sort(out.begin(), out.end());
@@ -776,10 +829,11 @@ struct SoupDefectIndex::Impl {
   }
 };
 
-SoupDefectIndex::SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction)
+SoupDefectIndex::SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction, int threads)
     : impl_(std::make_unique<Impl>()) {
   impl_->t = std::move(t);
   impl_->filter = filter_direction;
+  impl_->threads = std::max(1, threads);
 }
 SoupDefectIndex::~SoupDefectIndex() = default;
 SoupDefectIndex::SoupDefectIndex(SoupDefectIndex&&) noexcept = default;

@@ -81,11 +81,16 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
 /// (O(T), as find_soup_defects_of). Same result as find_soup_defects_of(v, t, candidates,
 /// VertexIdentity::index, filter_direction), call by call (unit test
 /// `SoupDefectIndex.FindsTheSamePairsAsTheWholeSearchOverRandomMoves`).
+/// `threads` > 1: a rebuild's per-triangle work (exact degeneracy, box, extent, cells), its
+/// pair loops with their exact tests (the buckets cut into chunks) and an update's
+/// candidates' searches run on up to that many threads of the pool (parallel.h); the pairs
+/// of each chunk are collected apart and merged in chunk order before the sort, so the
+/// result does not depend on it (unit test `SoupDefectIndex.SameResultOnAnyThreadCount`).
 /// \pre at every call, every triangle with a vertex whose coordinates differ from those at
 /// the previous call is a candidate (the first call may have any positions).
 class SoupDefectIndex {
  public:
-  SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction);
+  SoupDefectIndex(std::vector<Tri> t, const std::optional<Vector3>& filter_direction, int threads = 1);
   ~SoupDefectIndex();
   SoupDefectIndex(SoupDefectIndex&&) noexcept;
   SoupDefectIndex& operator=(SoupDefectIndex&&) noexcept;
