@@ -337,6 +337,36 @@ INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
 // and 95% surface distance, valid, with every section vertex bit-identical. Measured
 // 2026-12-14 (main a9fe65a): exact 0.91411 / 0.6600 / 1.7154 mm, light 0.92437 / 0.6080 /
 // 1.5202 mm (docs/fairing.md).
+TEST(FairThreads, SameMeshAndGuardDecisionsOnOneTwoAndThreeThreads) {
+  // FairOptions::threads runs the guard's searches (meshing::SoupDefectIndex) on the pool;
+  // the faired mesh, bit for bit, and every guard decision must not depend on it.
+  eval::SpherePhantom ph = eval::default_sphere_phantom();
+  eval::SpherePhantomOptions po;
+  po.planes = eval::PlaneFamily::oblique;
+  po.count = 6;
+  const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
+  const core::Reconstruction rec = core::reconstruct(s0);
+  sections::SectionSet s = s0;
+  s.box = rec.box.box;
+  std::vector<FairingResult> r;
+  for (int threads : {1, 2, 3}) {
+    FairOptions o;
+    o.threads = threads;
+    r.push_back(fair_interface_mesh(rec.interfaces, s, o));
+  }
+  EXPECT_GT(r[0].stats.steps_halved, 0u);  // the guard had work to do
+  for (std::size_t k = 1; k < r.size(); ++k) {
+    EXPECT_EQ(r[k].mesh.vertices, r[0].mesh.vertices) << k + 1 << " threads";
+    EXPECT_EQ(r[k].mesh.triangles, r[0].mesh.triangles) << k + 1 << " threads";
+    EXPECT_EQ(r[k].mesh.label_front, r[0].mesh.label_front) << k + 1 << " threads";
+    EXPECT_EQ(r[k].mesh.label_back, r[0].mesh.label_back) << k + 1 << " threads";
+    EXPECT_EQ(r[k].stats.steps_halved, r[0].stats.steps_halved);
+    EXPECT_EQ(r[k].stats.steps_undone, r[0].stats.steps_undone);
+    EXPECT_EQ(r[k].stats.edges_flipped, r[0].stats.edges_flipped);
+    EXPECT_EQ(r[k].stats.edges_collapsed, r[0].stats.edges_collapsed);
+  }
+}
+
 TEST(FairShells, TenParallelSlicesFairedAtLeastAsAccurateAsContourInterpolationAndBetterThanExact) {
   namespace fs = std::filesystem;
   const fs::path dir = test::fresh_dir("fair_shells");

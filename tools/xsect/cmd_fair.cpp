@@ -1,9 +1,11 @@
 // `xsect fair OUTDIR [-o OUTDIR2] [--fair light|full] [--sections FILE]`: fairs a
 // reconstruction folder (DESIGN.md §3 step 7, docs/fairing.md) and writes the faired
 // meshes plus fairing.json.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "xsect/command.h"
@@ -285,6 +287,13 @@ Register reg{35, [](CLI::App& app) -> std::function<int()> {
   c->add_option("--sections", args->sections, "the sections the mesh interpolates (with its box)")
       ->check(CLI::ExistingFile);
   c->add_option("--format", args->formats, "label surface formats (default: those in OUTDIR)");
+  // Default: every core of the machine, as `xsect reconstruct` (the output does not depend on it).
+  args->opt.threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
+  c->add_option("--threads", args->opt.threads,
+                "worker threads of the fairing's guard (default: the machine's cores; the output "
+                "does not depend on it)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   c->add_flag("-q,--quiet", globals().quiet, "no progress or notes on stderr");
   return [args] { return run_fair(*args); };
 }};

@@ -82,6 +82,7 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   // (with the box), so contours and box faces are kept.
   fairing::FairOptions fair_opt = a.fair_opt;
   fair_opt.level = fairing::parse_fair_level(a.fair);
+  fair_opt.threads = a.opt.threads;  // --threads reaches the fairing's guard too
   const fairing::FairingResult faired =
       fairing::fair_interface_mesh(r.interfaces, used, fair_opt, stderr_progress());
   warn_if_fell_back(faired.stats);

@@ -976,7 +976,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
         std::sort(cand.begin(), cand.end());
         cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-        if (!guard_index) guard_index.emplace(m.triangles, thin_axis);
+        if (!guard_index) guard_index.emplace(m.triangles, thin_axis, opt.threads);
         for (const auto& [a, b] : guard_index->defects_of(trial, cand))
           for (std::int32_t t : {a, b})
             for (std::int32_t v : m.triangles[t])

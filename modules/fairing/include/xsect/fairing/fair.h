@@ -162,6 +162,10 @@ struct FairOptions {
   /// collapsed after the smoothing cut the smoothed surface, and nothing smoothed it again
   /// (one sphere, orthogonal 32 segments: worse than exact in all three measures).
   bool remesh_before = true;
+  /// --threads N: the guard's searches (meshing::SoupDefectIndex: per-triangle updates, pair
+  /// loops, exact tests) run on up to N threads of the pool; the result does not depend on
+  /// it (docs/fairing.md "Threads").
+  int threads = 1;
 };
 
 /// Per-vertex constraint, as decided by classify_vertices.
