@@ -28,7 +28,7 @@ struct SoupDefects {
 /// Vertices with equal coordinates count as one (a soup need not be welded). Candidate pairs
 /// come from CGAL::box_self_intersection_d on the triangles' bounding boxes, each decided by
 /// exact predicates. O(T log T + K) for K candidate pairs.
-/// With `parallel` (a loop runner such as the core's parallel_for: it must call body(i) once
+/// With `parallel` (a loop runner such as pool_loop of parallel.h: it must call body(i) once
 /// for every i in [0, n), on any threads), the boxes are cut into slabs along x (by rank of
 /// xmin, at most 64 of about 1,000 boxes or more each) and each slab's box search and exact
 /// tests run as one body; the result is the same.
