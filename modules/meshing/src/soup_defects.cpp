@@ -567,20 +567,23 @@ struct Buckets {
   }
 };
 
+/// Triangle q's extent along e, bounded outward (projection_interval of its corners).
+std::pair<double, double> extent_along(const std::vector<Point3>& v, const Tri& q, const Vector3& e) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::int32_t c : q) {
+    const auto [l, h] = projection_interval(v[std::size_t(c)], e);
+    lo = std::min(lo, l);
+    hi = std::max(hi, h);
+  }
+  return {lo, hi};
+}
+
 /// Per triangle of `t` marked in `which`: its extent along e, bounded outward.
 std::vector<std::pair<double, double>> extents_along(const std::vector<Point3>& v, const std::vector<Tri>& t,
                                                      const Vector3& e, const std::vector<char>* which) {
   std::vector<std::pair<double, double>> along(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (which && !(*which)[i]) continue;  // never tested
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::int32_t c : t[i]) {
-      const auto [l, h] = projection_interval(v[std::size_t(c)], e);
-      lo = std::min(lo, l);
-      hi = std::max(hi, h);
-    }
-    along[i] = {lo, hi};
-  }
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (!which || (*which)[i]) along[i] = extent_along(v, t[i], e);  // else never tested
   return along;
 }
 
@@ -689,15 +692,7 @@ struct SoupDefectIndex::Impl {
     parallel_for(T, threads, [&](std::size_t i) {
       soup->degenerate[i] = soup->is_degenerate(i);
       box[i] = box_of(v, t[i]);
-      if (filter) {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (std::int32_t c : t[i]) {
-          const auto [l, h] = projection_interval(v[std::size_t(c)], *filter);
-          lo = std::min(lo, l);
-          hi = std::max(hi, h);
-        }
-        along[i] = {lo, hi};
-      }
+      if (filter) along[i] = extent_along(v, t[i], *filter);
     });
     std::vector<std::int32_t> boxed;
     std::vector<Box6> boxes;
@@ -760,15 +755,7 @@ struct SoupDefectIndex::Impl {
         soup->degenerate[ti] = soup->is_degenerate(ti);
         if (soup->degenerate[ti]) out.emplace_back(i, i);
         box[ti] = box_of(v, t[ti]);
-        if (filter) {
-          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-          for (std::int32_t c : t[ti]) {
-            const auto [l, h] = projection_interval(v[std::size_t(c)], *filter);
-            lo = std::min(lo, l);
-            hi = std::max(hi, h);
-          }
-          along[ti] = {lo, hi};
-        }
+        if (filter) along[ti] = extent_along(v, t[ti], *filter);
         if (in_overlay[ti])
           CellGrid::for_each_cell(range[ti], [&](std::uint64_t k) {
             std::vector<std::int32_t>& c = overlay[k];
