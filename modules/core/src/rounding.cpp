@@ -1184,33 +1184,27 @@ class Repairer {
 }  // namespace
 
 meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr, int threads) {
-  RoundingReport first = rr;
-  meshing::InterfaceMesh out = Repairer(em, first, threads).run();
-  if (!first.defects.empty()) {
-    // Defects left: the repair again from the exact mesh, with edge insertions tried as
-    // trials before collapses (repair_pass()); its result is kept when it leaves fewer. A
-    // mesh the first run repairs keeps its output.
-    RoundingReport second = rr;
-    meshing::InterfaceMesh other = Repairer(em, second, threads, /*insertion_trials=*/true).run();
-    if (second.defects.size() < first.defects.size()) {
-      first = std::move(second);
-      out = std::move(other);
-    }
-    if (!first.defects.empty()) {
-      // Still defects: a third run in which no single edit may add a violation of the
-      // winding rule (Repairer::adds_pocket()); kept when it leaves fewer. Meshes the first
-      // or second run repairs keep their output.
-      RoundingReport third = rr;
-      meshing::InterfaceMesh guarded =
-          Repairer(em, third, threads, /*insertion_trials=*/false, /*pocket_guard=*/true).run();
-      if (third.defects.size() < first.defects.size()) {
-        rr = std::move(third);
-        return guarded;
-      }
+  // The runs, in order; each later one starts (from the exact mesh) only while the best so
+  // far leaves defects, and is kept when it leaves fewer. A mesh the first run repairs keeps
+  // its output. 2nd: edge insertions tried as trials before collapses (repair_pass()); 3rd:
+  // no single edit may add a violation of the winding rule (Repairer::adds_pocket()).
+  struct Rules {
+    bool insertion_trials, pocket_guard;
+  };
+  constexpr Rules kRuns[] = {{false, false}, {true, false}, {false, true}};
+  std::optional<RoundingReport> best_report;
+  meshing::InterfaceMesh best;
+  for (const Rules& r : kRuns) {
+    if (best_report && best_report->defects.empty()) break;
+    RoundingReport report = rr;
+    meshing::InterfaceMesh out = Repairer(em, report, threads, r.insertion_trials, r.pocket_guard).run();
+    if (!best_report || report.defects.size() < best_report->defects.size()) {
+      best_report = std::move(report);
+      best = std::move(out);
     }
   }
-  rr = std::move(first);
-  return out;
+  rr = std::move(*best_report);
+  return best;
 }
 
 }  // namespace xsect::core::internal
