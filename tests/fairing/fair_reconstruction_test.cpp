@@ -348,11 +348,12 @@ TEST(FairThreads, SameMeshAndGuardDecisionsOnOneTwoAndThreeThreads) {
   const core::Reconstruction rec = core::reconstruct(s0);
   sections::SectionSet s = s0;
   s.box = rec.box.box;
+  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
   std::vector<FairingResult> r;
   for (int threads : {1, 2, 3}) {
     FairOptions o;
     o.threads = threads;
-    r.push_back(fair_interface_mesh(rec.interfaces, s, o));
+    r.push_back(fair_checked(rec.interfaces, s, o, std::to_string(threads) + " threads"));  // valid, contours kept
   }
   EXPECT_GT(r[0].stats.steps_halved, 0u);  // the guard had work to do
   for (std::size_t k = 1; k < r.size(); ++k) {
