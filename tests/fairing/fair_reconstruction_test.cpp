@@ -19,6 +19,7 @@
 #include "xsect/eval/validate_output.h"
 #include "xsect/fairing/fair.h"
 #include "xsect/meshing/triangle_components.h"
+#include "xsect/meshing/volume_sign.h"
 #include "xsect/ingest/label_image_io.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
@@ -72,22 +73,24 @@ Score score_of(const eval::Evaluation& e) {
   return {e.mean_dice, n ? msd / double(n) : 0.0, n ? hd95 / double(n) : 0.0};
 }
 
-/// Per label (labels_in) and edge-connected component of its surface, the sign of the
-/// component's volume (doubles: the tests' components are far from flat), as a sorted list
-/// of (label, sign). Fairing must keep it: a cavity (negative) that turned positive was turned
+/// Per label (labels_in) and edge-connected component of its surface, the exact sign of the
+/// component's volume (meshing::volume_signs: intervals, then rationals), as a sorted list of
+/// (label, sign). Fairing must keep it: a cavity (negative) that turned positive was turned
 /// inside out (`xsect validate` sees that too since its winding rule, docs/output.md; this
 /// also catches a flip the rule would accept, e.g. of an island and its cavity together).
+/// Exact, not a double sum: the one-sphere fan's 6-triangle label-0 bubble (-7.1e-7 mm³), once
+/// a collapse leaves 4 of its triangles, has a volume of ~1e-16 mm³ whose double sum came out
+/// positive while its exact sign (and the nesting guard's) stayed negative (docs/fairing.md,
+/// "Collapse bound on the removed vertex's old star").
 std::vector<std::pair<int, int>> component_volume_signs(const meshing::InterfaceMesh& m) {
   std::vector<std::pair<int, int>> out;
   for (const meshing::Label l : meshing::labels_in(m)) {
     const meshing::LabelSurface s = meshing::extract_label_surface(m, l);
     const meshing::TriangleComponents c = meshing::triangle_components(s.triangles);
-    std::vector<double> vol(c.count, 0.0);
-    for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-      const auto& q = s.triangles[t];
-      vol[std::size_t(c.of[t])] += dot(s.vertices[q[0]], cross(s.vertices[q[1]], s.vertices[q[2]]));
-    }
-    for (const double v : vol) out.emplace_back(l, v > 0 ? 1 : v < 0 ? -1 : 0);
+    std::vector<meshing::VolumeTerm> terms;
+    terms.reserve(s.triangles.size());
+    for (std::size_t t = 0; t < s.triangles.size(); ++t) terms.push_back({static_cast<std::int32_t>(t), c.of[t], 1});
+    for (const int sign : meshing::volume_signs(s.vertices, s.triangles, terms, c.count)) out.emplace_back(l, sign);
   }
   std::sort(out.begin(), out.end());
   return out;
