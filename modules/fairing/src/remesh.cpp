@@ -19,7 +19,6 @@
 #include <iterator>
 #include <limits>
 #include <map>
-#include <unordered_map>
 #include <unordered_set>
 
 #include "internal.h"
@@ -71,9 +70,27 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
   };
   for (int pass = 0; pass < passes; ++pass) {
     const std::vector<EdgeUse> e = edge_uses(m.triangles);
-    std::unordered_set<std::uint64_t> edges;
-    edges.reserve(e.size());
-    for (const EdgeUse& u : e) edges.insert(edge_key(u.lo, u.hi));
+    // The edges of the pass's start are e's runs (sorted: a binary search); the flips
+    // applied in the pass remove and add a few (a hash set of all of them per pass was ~4% of
+    // the frog's fairing, perf 2026-12-14).
+    std::unordered_set<std::uint64_t> added, removed;
+    auto at_start = [&](std::int32_t p, std::int32_t q) {
+      const std::int32_t lo = std::min(p, q), hi = std::max(p, q);
+      const auto it = std::lower_bound(e.begin(), e.end(), std::make_pair(lo, hi), [](const EdgeUse& u, const std::pair<std::int32_t, std::int32_t>& k) {
+        return u.lo != k.first ? u.lo < k.first : u.hi < k.second;
+      });
+      return it != e.end() && it->lo == lo && it->hi == hi;
+    };
+    auto has_edge = [&](std::int32_t p, std::int32_t q) {
+      const std::uint64_t k = edge_key(p, q);
+      return added.count(k) || (!removed.count(k) && at_start(p, q));
+    };
+    // Each triangle's smallest angle at the pass's start (the old pair's quality).
+    std::vector<double> tmin(m.triangles.size());
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      const Tri& q = m.triangles[t];
+      tmin[t] = triangle_min_angle_deg(v[q[0]], v[q[1]], v[q[2]]);
+    }
     std::vector<Flip> cands;
     for_each_edge(e, [&](std::size_t bgn, std::size_t end) {
       if (end - bgn != 2) return;  // a junction curve (or a border)
@@ -110,7 +127,7 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
         return std::int32_t{-1};
       };
       const std::int32_t x = opposite(q1), y = opposite(q2);
-      if (x < 0 || y < 0 || x == y || edges.count(edge_key(x, y))) return;
+      if (x < 0 || y < 0 || x == y || at_start(x, y)) return;
       const Tri n1{a, y, x}, n2{y, b, x};
       if (tri_box(n1) != box || tri_box(n2) != box) return;
       // No section plane separates two of the four vertices: the flip changes the surface
@@ -123,7 +140,10 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
         }
         if (pos && neg) return;
       }
-      const double before = std::min(triangle_min_angle_deg(v[a], v[b], v[x]), triangle_min_angle_deg(v[b], v[a], v[y]));
+      // (the smallest angle of a triangle does not depend on the order of its corners, bit
+      // for bit: each angle is atan2(|u × w|, u · w) of the two edges at its corner, and
+      // swapping u and w negates the cross product exactly and keeps the dot product)
+      const double before = std::min(tmin[t1], tmin[t2]);
       const double after = std::min(triangle_min_angle_deg(v[a], v[y], v[x]), triangle_min_angle_deg(v[y], v[b], v[x]));
       // Strictly better (a margin so that no sequence of flips can cycle).
       if (!(after > before + 1e-6)) return;
@@ -144,10 +164,12 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
     std::vector<char> used(m.triangles.size(), 0);
     std::vector<Flip> applied;
     for (const Flip& f : cands) {
-      if (used[f.t1] || used[f.t2] || edges.count(edge_key(f.x, f.y))) continue;
+      if (used[f.t1] || used[f.t2] || has_edge(f.x, f.y)) continue;
       used[f.t1] = used[f.t2] = 1;
-      edges.erase(edge_key(f.a, f.b));
-      edges.insert(edge_key(f.x, f.y));
+      added.erase(edge_key(f.a, f.b));
+      removed.insert(edge_key(f.a, f.b));
+      removed.erase(edge_key(f.x, f.y));
+      added.insert(edge_key(f.x, f.y));
       m.triangles[f.t1] = {f.a, f.y, f.x};
       m.triangles[f.t2] = {f.y, f.b, f.x};
       m.label_front[f.t2] = m.label_front[f.t1];
@@ -158,10 +180,10 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
     // identity by index as in the smoothing guard). A flip in a defect is taken back; the
     // restored triangles were valid before, so this ends with a valid mesh.
     std::vector<char> on(applied.size(), 1);
-    std::unordered_map<std::int32_t, std::size_t> owner_flip;
+    std::vector<std::int32_t> owner_flip(m.triangles.size(), -1);  // triangle -> flip
     for (std::size_t i = 0; i < applied.size(); ++i) {
-      owner_flip[applied[i].t1] = i;
-      owner_flip[applied[i].t2] = i;
+      owner_flip[applied[i].t1] = static_cast<std::int32_t>(i);
+      owner_flip[applied[i].t2] = static_cast<std::int32_t>(i);
     }
     for (;;) {
       std::vector<std::int32_t> created;
@@ -176,10 +198,10 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)
         for (std::int32_t w : {t, u}) {
-          const auto it = owner_flip.find(w);
-          if (it == owner_flip.end() || !on[it->second]) continue;
-          const Flip& f = applied[it->second];
-          on[it->second] = 0;
+          const std::int32_t k = owner_flip[w];
+          if (k < 0 || !on[k]) continue;
+          const Flip& f = applied[k];
+          on[k] = 0;
           m.triangles[f.t1] = f.old1;
           m.triangles[f.t2] = f.old2;
           m.label_front[f.t2] = f.front2;
@@ -246,10 +268,15 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
         short2 = short_fraction * short_fraction * len2[len2.size() / 2];
       }
     }
+    // Each triangle's smallest angle, once per pass (the candidates' stars read it; a star
+    // changed by a collapse of this pass has only locked vertices, so no later candidate
+    // reads it).
+    std::vector<double> tmin(m.triangles.size());
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) tmin[t] = tri_min(m.triangles[t]);
     std::vector<Collapse> cands;
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
       const Tri& q = m.triangles[t];
-      const double qmin = tri_min(q);
+      const double qmin = tmin[t];
       if (!(qmin < below_deg)) continue;
       // the shortest edge of a sliver
       int k = 0;
@@ -337,14 +364,15 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       bool ok = true;
       for (std::int32_t t : star) {
         const Tri& q = m.triangles[t];
-        before = std::min(before, tri_min(q));
-        slivers_before += tri_min(q) < below_deg;
+        before = std::min(before, tmin[t]);
+        slivers_before += tmin[t] < below_deg;
         if (q[0] == w || q[1] == w || q[2] == w) continue;
         Tri nq = q;
         for (auto& x : nq)
           if (x == u) x = w;
-        after = std::min(after, tri_min(nq));
-        slivers_after += tri_min(nq) < below_deg;
+        const double nmin = tri_min(nq);
+        after = std::min(after, nmin);
+        slivers_after += nmin < below_deg;
         ok = ok && normal_angle_deg(tri_normal(q), tri_normal(nq)) <= max_normal_deg &&
              (c[nq[0]].box_faces & c[nq[1]].box_faces & c[nq[2]].box_faces) == 0;
       }
@@ -385,16 +413,15 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
     if (applied.empty()) break;
     // The guard, as for flips: the moved triangles against the mesh without the dead ones.
     std::vector<char> on(applied.size(), 1);
-    std::unordered_map<std::int32_t, std::size_t> of;  // triangle -> collapse
+    std::vector<std::int32_t> of(m.triangles.size(), -1);  // triangle -> collapse
     for (std::size_t i = 0; i < applied.size(); ++i)
-      for (std::int32_t t : applied[i].tris) of[t] = i;
+      for (std::int32_t t : applied[i].tris) of[t] = static_cast<std::int32_t>(i);
     for (;;) {
       std::vector<Tri> tris;
       std::vector<std::int32_t> back, cand;  // compact index -> triangle
       for (std::size_t t = 0; t < m.triangles.size(); ++t) {
         if (dead[t]) continue;
-        const auto it = of.find(static_cast<std::int32_t>(t));
-        if (it != of.end() && on[it->second]) cand.push_back(static_cast<std::int32_t>(tris.size()));
+        if (of[t] >= 0 && on[of[t]]) cand.push_back(static_cast<std::int32_t>(tris.size()));
         back.push_back(static_cast<std::int32_t>(t));
         tris.push_back(m.triangles[t]);
       }
@@ -403,10 +430,10 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)
         for (std::int32_t x : {t, u}) {
-          const auto it = of.find(back[x]);
-          if (it == of.end() || !on[it->second]) continue;
-          const Applied& a = applied[it->second];
-          on[it->second] = 0;
+          const std::int32_t k = of[back[x]];
+          if (k < 0 || !on[k]) continue;
+          const Applied& a = applied[k];
+          on[k] = 0;
           for (std::size_t j = 0; j < a.tris.size(); ++j) {
             m.triangles[a.tris[j]] = a.old[j];
             dead[a.tris[j]] = 0;
