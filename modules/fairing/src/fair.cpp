@@ -12,6 +12,7 @@
 
 #include "internal.h"
 #include "xsect/meshing/contour_tolerance.h"
+#include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
 #include "xsect/meshing/winding.h"
 #include "xsect/common/errors.h"
@@ -144,6 +145,13 @@ std::vector<NearestPoint> nearest_points(const std::vector<Point3>& q, std::vect
     if (arg >= 0) out[i] = {pts[arg], std::sqrt(best2)};
   }
   return out;
+}
+
+/// Chunks of the side rule's loop over n active vertices on `threads` threads: one on one
+/// thread (or for few vertices), else at most 16 per thread of at least 256 vertices each.
+std::size_t side_chunks(std::size_t n, int threads) {
+  if (threads <= 1 || n < 512) return 1;
+  return std::max<std::size_t>(1, std::min<std::size_t>(n / 256, 16 * std::size_t(threads)));
 }
 
 /// Neighbours of every vertex (CSR), unique.
@@ -693,7 +701,6 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::vector<Point3> d(V), trial(V), virt(V);
     std::vector<double> scale(V);
     std::vector<int> halvings(V);
-    std::vector<std::int8_t> sides;
     std::vector<std::array<double, 3>> allowed(V);
     // Target surface (FairOptions::target_sigma): the smoothed indicators of the exact
     // partition as it is before any step.
@@ -897,8 +904,12 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       if (moving.empty()) continue;
       trial = m.vertices;
       detail::Nesting::Signature trial_sig;
+      // Counts of the side rule's loop, per chunk of it (summed in chunk order).
+      struct StepCounts {
+        std::size_t bounded = 0, halved = 0, undone = 0;
+      };
       // trial[i] from scale[i], pulled back onto the displacement bound's ball.
-      auto place = [&](std::int32_t i) {
+      auto place = [&](std::int32_t i, StepCounts& n) {
         trial[i] = m.vertices[i] + scale[i] * d[i];
         if (scale[i] == 0 || ball[i].radius < 0) return;
         // Pull back toward the start along the segment start -> trial onto the ball's
@@ -918,22 +929,22 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
             trial[i] = start_pos[i] + std::clamp((std::sqrt(disc) - aw) / ww, 0.0, 1.0) * w;
           }
         }
-        if (pulled && scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
+        if (pulled && scale[i] == 1 && halvings[i] == 0) ++n.bounded;
       };
       // A vertex never changes its side of a section plane: the labels seen on every
       // section (inside and outside its known region) stay those of the input.
-      auto keeps_sides = [&](std::int32_t i) {
+      auto keeps_sides = [&](std::int32_t i, std::vector<std::int8_t>& sides) {
         sides.clear();
         detail::section_sides(trial[i], s, sides);
         return std::equal(sides.begin(), sides.end(), side0.begin() + static_cast<std::ptrdiff_t>(i * S));
       };
-      auto halve_or_undo = [&](std::int32_t i) {
+      auto halve_or_undo = [&](std::int32_t i, StepCounts& n) {
         if (++halvings[i] > opt.max_halvings) {
           scale[i] = 0;
-          ++st.steps_undone;
+          ++n.undone;
         } else {
           scale[i] *= 0.5;
-          ++st.steps_halved;
+          ++n.halved;
         }
       };
       std::vector<std::int32_t> active = moving;  // vertices whose trial position changed
@@ -946,9 +957,19 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         // a guard round for what the vertex's own sides decide (a dense sweep of parallel
         // frames ~1 um apart, docs/fairing.md "Known failures": 99.9% of the defects found
         // were such crossings, and nearly every step there crossed a plane).
-        for (std::int32_t i : active) {
-          place(i);
-          if (scale[i] == 1 && halvings[i] == 0 && !keeps_sides(i)) {
+        // Each vertex's rule reads only the start state and writes only its own d, trial,
+        // scale and halvings: the active vertices run in chunks on the pool (FairOptions::
+        // threads), each chunk with its own counts, added in chunk order.
+        const std::size_t nchunks = side_chunks(active.size(), opt.threads);
+        std::vector<StepCounts> counts(nchunks);
+        meshing::parallel_for(nchunks, opt.threads, [&](std::size_t ch) {
+        StepCounts& n = counts[ch];
+        std::vector<std::int8_t> sides;
+        const std::size_t cb = active.size() * ch / nchunks, ce = active.size() * (ch + 1) / nchunks;
+        for (std::size_t ai = cb; ai < ce; ++ai) {
+          const std::int32_t i = active[ai];
+          place(i, n);
+          if (scale[i] == 1 && halvings[i] == 0 && !keeps_sides(i, sides)) {
             std::array<Vector3, 3> basis;  // orthonormal, spanning the crossed planes' normals
             std::size_t nb = 0;
             for (std::size_t k = 0; k < S && nb < 3; ++k) {
@@ -963,12 +984,18 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
             }
             if (nb == 3) d[i] = {0, 0, 0};
             for (std::size_t j = 0; j < nb && nb < 3; ++j) d[i] = d[i] - dot(d[i], basis[j]) * basis[j];
-            place(i);
+            place(i, n);
           }
-          while (scale[i] != 0 && !keeps_sides(i)) {
-            halve_or_undo(i);
-            place(i);
+          while (scale[i] != 0 && !keeps_sides(i, sides)) {
+            halve_or_undo(i, n);
+            place(i, n);
           }
+        }
+        });
+        for (const StepCounts& n : counts) {
+          st.steps_bounded += n.bounded;
+          st.steps_halved += n.halved;
+          st.steps_undone += n.undone;
         }
         std::vector<std::int32_t> bad_vertices;
         std::vector<std::int32_t> cand;
@@ -1028,7 +1055,10 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         }
         std::sort(bad_vertices.begin(), bad_vertices.end());
         bad_vertices.erase(std::unique(bad_vertices.begin(), bad_vertices.end()), bad_vertices.end());
-        for (std::int32_t v : bad_vertices) halve_or_undo(v);
+        StepCounts guard_counts;
+        for (std::int32_t v : bad_vertices) halve_or_undo(v, guard_counts);
+        st.steps_halved += guard_counts.halved;
+        st.steps_undone += guard_counts.undone;
         active = bad_vertices;
       }
       m.vertices = trial;
