@@ -147,13 +147,6 @@ std::vector<NearestPoint> nearest_points(const std::vector<Point3>& q, std::vect
   return out;
 }
 
-/// Chunks of the side rule's loop over n active vertices on `threads` threads: one on one
-/// thread (or for few vertices), else at most 16 per thread of at least 256 vertices each.
-std::size_t side_chunks(std::size_t n, int threads) {
-  if (threads <= 1 || n < 512) return 1;
-  return std::max<std::size_t>(1, std::min<std::size_t>(n / 256, 16 * std::size_t(threads)));
-}
-
 /// Neighbours of every vertex (CSR), unique.
 void vertex_neighbours(std::size_t V, const std::vector<Tri>& t, std::vector<std::int32_t>& start,
                        std::vector<std::int32_t>& nb) {
@@ -656,9 +649,9 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       const FairingStats st_before = st;
         st.edges_collapsed += detail::collapse_edges(m, cl.c, side0, S, in_ball, opt.collapse_below_deg,
                                                      opt.collapse_short_fraction, opt.collapse_slack_fraction,
-                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone, thin_axis);
+                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone, thin_axis, opt.threads);
       st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
-                                             &st.flips_undone, thin_axis);
+                                             &st.flips_undone, thin_axis, opt.threads);
       if (m.triangles != tris_before) {
         const auto tn2 = std::chrono::steady_clock::now();
         detail::Nesting after(m);
@@ -960,7 +953,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         // Each vertex's rule reads only the start state and writes only its own d, trial,
         // scale and halvings: the active vertices run in chunks on the pool (FairOptions::
         // threads), each chunk with its own counts, added in chunk order.
-        const std::size_t nchunks = side_chunks(active.size(), opt.threads);
+        const std::size_t nchunks = detail::chunk_count(active.size(), opt.threads, 256);
         std::vector<StepCounts> counts(nchunks);
         meshing::parallel_for(nchunks, opt.threads, [&](std::size_t ch) {
         StepCounts& n = counts[ch];

@@ -70,6 +70,15 @@ inline double triangle_min_angle_deg(const Point3& p, const Point3& q, const Poi
   return std::min({angle(p, q, r), angle(q, r, p), angle(r, p, q)});
 }
 
+/// Chunks for a loop of n independent items on `threads` threads (meshing::parallel_for over
+/// the chunks, each writing its own results, merged in chunk order): one on one thread or
+/// for fewer than 2 × `at_least` items, else at most 16 per thread of at least `at_least`
+/// items each. The result of such a loop does not depend on the count.
+inline std::size_t chunk_count(std::size_t n, int threads, std::size_t at_least) {
+  if (threads <= 1 || n < 2 * at_least) return 1;
+  return std::max<std::size_t>(1, std::min<std::size_t>(n / at_least, 16 * static_cast<std::size_t>(threads)));
+}
+
 /// Calls f(begin, end) for every run of uses of one edge.
 template <class F>
 void for_each_edge(const std::vector<EdgeUse>& e, F f) {
@@ -208,10 +217,12 @@ class Nesting {
 /// validator's predicate (meshing::find_soup_defects_of); flips in a defect are undone until
 /// none is left, so a valid mesh stays valid. Vertices are never moved. Returns the flips
 /// kept; `undone` (optional) counts those taken back; `thin_axis`: the check's filter
-/// direction (principal_section_normal). Cost per pass: O(T log T) + the check.
+/// direction (principal_section_normal). Cost per pass: O(T log T) + the check. `threads`:
+/// the triangles' smallest angles and the candidate flips per edge run on the pool (in
+/// chunks, merged in chunk order: the same flips on any count).
 std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                        const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
-                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis);
+                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads = 1);
 
 /// Short-edge collapses of the remeshing (remesh.cpp): up to `passes` passes; each collapses,
 /// worst first, independent shortest edges (u, w) of triangles whose smallest angle is below
@@ -224,12 +235,13 @@ std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstr
 /// `short_fraction` × the median edge length, else 0), no new triangle lies on a box
 /// face or turns more than `max_normal_deg` from the one it replaces, and the new fan has
 /// fewer triangles below `below_deg` than the star and a smallest angle not below the star's. Guarded like flip_edges. The removed vertex
-/// stays in `m.vertices`, referenced by no triangle; triangles are renumbered.
+/// stays in `m.vertices`, referenced by no triangle; triangles are renumbered. `threads`: the
+/// triangles' smallest angles on the pool (written per triangle).
 std::size_t collapse_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                            const std::vector<std::int8_t>& side0, std::size_t S,
                            const std::function<bool(std::int32_t, const std::vector<meshing::Tri>&, double)>& may_replace,
                            double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
                            int passes,
-                           std::size_t* undone, const std::optional<Vector3>& thin_axis);
+                           std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads = 1);
 
 }  // namespace xsect::fairing::detail

@@ -23,6 +23,7 @@
 
 #include "internal.h"
 #include "xsect/common/errors.h"
+#include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
 
 namespace xsect::fairing::detail {
@@ -59,7 +60,7 @@ struct Flip {
 
 std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                        const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
-                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis) {
+                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
   auto tri_box = [&](const Tri& q) {
@@ -87,12 +88,14 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
     };
     // Each triangle's smallest angle at the pass's start (the old pair's quality).
     std::vector<double> tmin(m.triangles.size());
-    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    meshing::parallel_for(m.triangles.size(), threads, [&](std::size_t t) {
       const Tri& q = m.triangles[t];
       tmin[t] = triangle_min_angle_deg(v[q[0]], v[q[1]], v[q[2]]);
-    }
-    std::vector<Flip> cands;
-    for_each_edge(e, [&](std::size_t bgn, std::size_t end) {
+    });
+    // The candidate flip of every edge (each reads the pass's start only), the edges cut
+    // into chunks on the pool, each chunk's candidates apart, joined in chunk order: the
+    // order of one thread.
+    auto consider = [&](std::size_t bgn, std::size_t end, std::vector<Flip>& cands) {
       if (end - bgn != 2) return;  // a junction curve (or a border)
       const std::int32_t t1 = e[bgn].tri, t2 = e[bgn + 1].tri;
       std::int32_t a = e[bgn].lo, b = e[bgn].hi;
@@ -159,7 +162,18 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
            CGAL::coplanar_orientation(X, Y, A, B) != CGAL::NEGATIVE))
         return;
       cands.push_back({before, t1, t2, a, b, x, y, q1, q2, m.label_front[t2], m.label_back[t2]});
+    };
+    std::vector<std::size_t> runs;  // the first use of every edge, then e.size()
+    for_each_edge(e, [&](std::size_t bgn, std::size_t) { runs.push_back(bgn); });
+    runs.push_back(e.size());
+    const std::size_t R = runs.size() - 1, nchunks = chunk_count(R, threads, 1024);
+    std::vector<std::vector<Flip>> part(nchunks);
+    meshing::parallel_for(nchunks, threads, [&](std::size_t ch) {
+      for (std::size_t r = R * ch / nchunks, re = R * (ch + 1) / nchunks; r < re; ++r)
+        consider(runs[r], runs[r + 1], part[ch]);
     });
+    std::vector<Flip> cands;
+    for (std::vector<Flip>& p : part) cands.insert(cands.end(), p.begin(), p.end());
     std::sort(cands.begin(), cands.end(), [](const Flip& p, const Flip& q) { return p.quality < q.quality; });
     std::vector<char> used(m.triangles.size(), 0);
     std::vector<Flip> applied;
@@ -223,7 +237,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
                            const std::function<bool(std::int32_t, const std::vector<Tri>&, double)>& may_replace,
                            double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
                            int passes,
-                           std::size_t* undone, const std::optional<Vector3>& thin_axis) {
+                           std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
   const std::size_t V = v.size();
@@ -272,7 +286,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
     // changed by a collapse of this pass has only locked vertices, so no later candidate
     // reads it).
     std::vector<double> tmin(m.triangles.size());
-    for (std::size_t t = 0; t < m.triangles.size(); ++t) tmin[t] = tri_min(m.triangles[t]);
+    meshing::parallel_for(m.triangles.size(), threads, [&](std::size_t t) { tmin[t] = tri_min(m.triangles[t]); });
     std::vector<Collapse> cands;
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
       const Tri& q = m.triangles[t];
