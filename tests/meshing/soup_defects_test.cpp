@@ -343,7 +343,8 @@ TEST(SoupDefectIndex, FindsTheSamePairsAsTheWholeSearchOverRandomMoves) { check_
 
 TEST(SoupDefectIndex, SameResultOnAnyThreadCount) {
   // The pair loops, exact tests and updates in chunks on the pool: the same pairs, call by
-  // call (large scenes: the rebuilds' buckets and the half-of-all moves make many chunks).
+  // call (large scenes: the rebuilds' buckets and the half-of-all moves make many chunks);
+  // find_soup_defects_of's pair loops on the same threads too (the remeshing guard's).
   check_index_over_random_moves(2, 3000);
 }
 
@@ -401,7 +402,9 @@ void check_index_over_random_moves(int threads, std::size_t min_tris) {
           expect.emplace_back(std::int32_t(i), std::int32_t(j));
       std::sort(expect.begin(), expect.end());
       ASSERT_EQ(index.defects_of(v, cand), expect) << "trial " << trial << " round " << round;
-      ASSERT_EQ(xsect::meshing::find_soup_defects_of(v, sc.tris, cand, xsect::meshing::VertexIdentity::index, filter), expect)
+      ASSERT_EQ(xsect::meshing::find_soup_defects_of(v, sc.tris, cand, xsect::meshing::VertexIdentity::index, filter,
+                                                     threads),
+                expect)
           << "trial " << trial << " round " << round;
       ++calls;
       for (const auto& [i, j] : expect) (i == j ? degenerate : found) += 1;

@@ -207,7 +207,7 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
           created.push_back(applied[i].t2);
         }
       const auto defects =
-          meshing::find_soup_defects_of(m.vertices, m.triangles, created, meshing::VertexIdentity::index, thin_axis);
+          meshing::find_soup_defects_of(m.vertices, m.triangles, created, meshing::VertexIdentity::index, thin_axis, threads);
       if (defects.empty()) break;
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)
@@ -439,7 +439,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
         back.push_back(static_cast<std::int32_t>(t));
         tris.push_back(m.triangles[t]);
       }
-      const auto defects = meshing::find_soup_defects_of(m.vertices, tris, cand, meshing::VertexIdentity::index, thin_axis);
+      const auto defects = meshing::find_soup_defects_of(m.vertices, tris, cand, meshing::VertexIdentity::index, thin_axis, threads);
       if (defects.empty()) break;
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)

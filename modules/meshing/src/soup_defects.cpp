@@ -591,7 +591,7 @@ std::vector<std::pair<double, double>> extents_along(const std::vector<Point3>& 
 
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
-    VertexIdentity identity, const std::optional<Vector3>& filter_direction) {
+    VertexIdentity identity, const std::optional<Vector3>& filter_direction, int threads) {
   std::vector<std::pair<std::int32_t, std::int32_t>> out;
   if (candidates.empty()) return out;
   std::vector<char> is_candidate(t.size(), 0);
@@ -632,7 +632,18 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   if (const std::optional<CellGrid> g = choose_grid(boxes, total)) {
     Buckets bk;
     bk.build(*g, boxed, boxes, along, is_candidate, total);
-    bk.all_pairs(*g, exact_test);
+    // The buckets in chunks on the pool (a pair lies in one bucket), each chunk's pairs
+    // apart, joined in chunk order (and sorted below).
+    const std::size_t nb = bk.buckets();
+    const std::size_t nc = threads <= 1 ? 1 : std::max<std::size_t>(1, std::min<std::size_t>(nb / 64, 64 * std::size_t(threads)));
+    std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
+    parallel_for(nc, threads, [&](std::size_t c) {
+      bk.pairs_in(*g, nb * c / nc, nb * (c + 1) / nc, [&](std::int32_t a, std::int32_t b) {
+        const std::int32_t i = std::min(a, b), j = std::max(a, b);
+        if (improper_intersection(s, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
+      });
+    });
+    for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
   } else {
     // Candidates among themselves (each pair once: a self search) and against the other
     // near triangles (bipartite).

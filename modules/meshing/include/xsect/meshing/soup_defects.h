@@ -67,9 +67,12 @@ enum class VertexIdentity {
 /// exact test. Triangles thin along e and stacked along it (a dense sweep of nearly parallel
 /// frames: needles whose coordinate boxes all overlap) then cost no exact test. Only
 /// disjoint pairs are dropped, so the result is the same with or without it.
+/// `threads` > 1: the grid's pair loops with their exact tests run on up to that many
+/// threads of the pool (parallel.h; the buckets cut into chunks, each chunk's pairs apart,
+/// merged in chunk order and sorted: the same list on any count).
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
     const std::vector<Point3>& v, const std::vector<Tri>& t, const std::vector<std::int32_t>& candidates,
-    VertexIdentity identity, const std::optional<Vector3>& filter_direction = std::nullopt);
+    VertexIdentity identity, const std::optional<Vector3>& filter_direction = std::nullopt, int threads = 1);
 
 /// find_soup_defects_of (vertex identity by index) for a sequence of calls on one
 /// triangulation whose vertices move a few at a time between calls (the fairing guard's
