@@ -175,7 +175,8 @@ class SmoothedIndicators {
 /// intersection and every group keeps its signature, every component keeps its side of
 /// every other and its orientation, so the validator's volume check keeps its verdict.
 /// Built for one triangulation (rebuild after flips and collapses). Cost per signature: O(T)
-/// interval determinants + box_intersection_d of G rays with T boxes.
+/// interval determinants + per triangle a binary search among the G rays sorted by y and a
+/// test of those in its y range (O(T log G + the rays in the triangles' y ranges)).
 class Nesting {
  public:
   static constexpr std::int64_t kTouching = std::numeric_limits<std::int64_t>::min();

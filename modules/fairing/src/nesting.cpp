@@ -5,7 +5,6 @@
 // predicates on the double coordinates (orientation in 2D and 3D, no construction), volume
 // signs by interval arithmetic with an exact rational fallback.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
 
@@ -112,24 +111,17 @@ Nesting::Signature Nesting::signature(const std::vector<Point3>& p) const {
   // group's label (not of the group) counts +1 where it leaves the label, -1 where it enters.
   std::vector<std::int64_t> winding(groups_.size(), 0);
   std::vector<char> touching(groups_.size(), 0);
-  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
-  std::vector<Box> rays, tris;
-  double xmax = -std::numeric_limits<double>::infinity();
-  for (std::size_t t = 0; t < triangles_.size(); ++t) {
-    if (uses_[t].empty()) continue;
-    const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
-    double lo[3] = {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})};
-    double hi[3] = {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})};
-    xmax = std::max(xmax, hi[0]);
-    tris.emplace_back(lo, hi, static_cast<std::int32_t>(t));
-  }
-  for (std::size_t g = 0; g < groups_.size(); ++g) {
-    const Point3& q = p[groups_[g].rep];
-    double lo[3] = {q.x, q.y, q.z}, hi[3] = {std::max(q.x, xmax), q.y, q.z};
-    rays.emplace_back(lo, hi, static_cast<std::int32_t>(g));
-  }
-  CGAL::box_intersection_d(rays.begin(), rays.end(), tris.begin(), tris.end(), [&](const Box& r, const Box& tb) {
-    const std::int32_t g = r.info(), t = tb.info();
+  // The pairs (ray, triangle) whose closed boxes meet (the ray's box: [q.x, max(q.x, the
+  // triangles' largest x)] × {q.y} × {q.z}): per triangle, the rays with q.y in its y range
+  // (the rays sorted by y), then z and x compared. Each pair once, as box_intersection_d
+  // gave them (its sorts of all triangle boxes per signature were ~6% of the frog's
+  // fairing; perf 2026-12-14); the winding sums and touching flags do not depend on the
+  // order of the pairs.
+  std::vector<std::pair<double, std::int32_t>> ray_y;  // (q.y, group), sorted
+  ray_y.reserve(groups_.size());
+  for (std::size_t g = 0; g < groups_.size(); ++g) ray_y.emplace_back(p[groups_[g].rep].y, static_cast<std::int32_t>(g));
+  std::sort(ray_y.begin(), ray_y.end());
+  auto crossing = [&](std::int32_t g, std::int32_t t) {
     std::int8_t orient = 0;
     for (const Use& u : uses_[t])
       if (groups_[u.group].label == groups_[g].label && u.group != g) orient = u.orientation;
@@ -148,7 +140,20 @@ Nesting::Signature Nesting::signature(const std::vector<Point3>& p) const {
       return;
     }
     if ((o3 == CGAL::POSITIVE ? 1 : -1) == -s0) winding[g] += s0 * orient;
-  });
+  };
+  for (std::size_t t = 0; t < triangles_.size(); ++t) {
+    if (uses_[t].empty()) continue;
+    const Point3 &a = p[triangles_[t][0]], &b = p[triangles_[t][1]], &c = p[triangles_[t][2]];
+    const double ylo = std::min({a.y, b.y, c.y}), yhi = std::max({a.y, b.y, c.y});
+    const double zlo = std::min({a.z, b.z, c.z}), zhi = std::max({a.z, b.z, c.z});
+    const double xhi = std::max({a.x, b.x, c.x});  // its x min is below every ray's end
+    auto it = std::lower_bound(ray_y.begin(), ray_y.end(), ylo,
+                               [](const std::pair<double, std::int32_t>& r, double y) { return r.first < y; });
+    for (; it != ray_y.end() && it->first <= yhi; ++it) {
+      const Point3& q = p[groups_[std::size_t(it->second)].rep];
+      if (zlo <= q.z && q.z <= zhi && q.x <= xhi) crossing(it->second, static_cast<std::int32_t>(t));
+    }
+  }
   for (std::size_t g = 0; g < groups_.size(); ++g) {
     sig[g].push_back(touching[g] ? kTouching : winding[g]);
     for (std::int32_t c : groups_[g].components) sig[g].push_back(sign[c]);
