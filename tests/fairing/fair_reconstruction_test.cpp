@@ -338,8 +338,11 @@ INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
 // 2026-12-14 (main a9fe65a): exact 0.91411 / 0.6600 / 1.7154 mm, light 0.92437 / 0.6080 /
 // 1.5202 mm (docs/fairing.md).
 TEST(FairThreads, SameMeshAndGuardDecisionsOnOneTwoAndThreeThreads) {
-  // FairOptions::threads runs the guard's searches (meshing::SoupDefectIndex) on the pool;
-  // the faired mesh, bit for bit, and every guard decision must not depend on it.
+  // FairOptions::threads runs the guard's searches (meshing::SoupDefectIndex), the side
+  // rule's per-vertex loop, the remeshing's smallest angles and candidate flips and its
+  // guard's pair loops on the pool; the faired mesh, bit for bit, and every guard decision
+  // must not depend on it (fails with only the first chunk of the side rule's loop run or
+  // its counts kept, or with only the first chunk of the candidate flips joined).
   eval::SpherePhantom ph = eval::default_sphere_phantom();
   eval::SpherePhantomOptions po;
   po.planes = eval::PlaneFamily::oblique;

@@ -163,8 +163,9 @@ struct FairOptions {
   /// (one sphere, orthogonal 32 segments: worse than exact in all three measures).
   bool remesh_before = true;
   /// --threads N: the guard's searches (meshing::SoupDefectIndex: per-triangle updates, pair
-  /// loops, exact tests) run on up to N threads of the pool; the result does not depend on
-  /// it (docs/fairing.md "Threads").
+  /// loops, exact tests), the side rule's per-vertex loop, the remeshing's smallest angles,
+  /// candidate flips and its guard's pair loops run on up to N threads of the pool; the
+  /// result does not depend on it (docs/fairing.md "Threads").
   int threads = 1;
 };
 
