@@ -60,17 +60,6 @@ ExactSection exact_section(const sections::Section& s) {
   return e;
 }
 
-/// Interval sign of (p - o)·(u × v); nullopt when the filter cannot decide.
-int interval_side(const Point3& p, const sections::Section& s, bool& certain) {
-  CGAL::Protect_FPU_rounding<true> guard;
-  const I ux(s.u.x), uy(s.u.y), uz(s.u.z), vx(s.v.x), vy(s.v.y), vz(s.v.z);
-  const I nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-  const I d = (I(p.x) - I(s.origin.x)) * nx + (I(p.y) - I(s.origin.y)) * ny +
-              (I(p.z) - I(s.origin.z)) * nz;
-  certain = d.inf() > 0 || d.sup() < 0 || (d.inf() == 0 && d.sup() == 0);
-  return d.inf() > 0 ? 1 : d.sup() < 0 ? -1 : 0;
-}
-
 /// Closed containment of the in-plane point q in the known region (even-odd over the
 /// rings of each polygon: inside the outer ring and not strictly inside a hole).
 bool in_known(const ExactSection& e, const K::Point_2& q) {
@@ -142,18 +131,52 @@ std::vector<char> on_known_regions(const std::vector<Point3>& pts, const section
   return on;
 }
 
+namespace {
+
+/// The exact side of p for section `sec`, where the interval filter could not decide.
+int exact_side(const Point3& p, const sections::Section& sec) {
+  const K::Vector_3 u(sec.u.x, sec.u.y, sec.u.z), v(sec.v.x, sec.v.y, sec.v.z);
+  const K::Vector_3 d = K::Point_3(p.x, p.y, p.z) - K::Point_3(sec.origin.x, sec.origin.y, sec.origin.z);
+  return static_cast<int>(CGAL::sign(d * CGAL::cross_product(u, v)));
+}
+
+}  // namespace
+
 void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out) {
+  const SectionSides sides(s);
+  sides(p, out);
+}
+
+SectionSides::SectionSides(const sections::SectionSet& s) : s_(&s) {
+  CGAL::Protect_FPU_rounding<true> guard;
   for (const auto& sec : s.sections) {
-    bool certain = false;
-    int side = interval_side(p, sec, certain);
-    if (!certain) {
-      const K::Vector_3 u(sec.u.x, sec.u.y, sec.u.z), v(sec.v.x, sec.v.y, sec.v.z);
-      const K::Vector_3 d = K::Point_3(p.x, p.y, p.z) - K::Point_3(sec.origin.x, sec.origin.y,
-                                                                   sec.origin.z);
-      side = static_cast<int>(CGAL::sign(d * CGAL::cross_product(u, v)));
-    }
-    out.push_back(static_cast<std::int8_t>(side));
+    const I ux(sec.u.x), uy(sec.u.y), uz(sec.u.z), vx(sec.v.x), vy(sec.v.y), vz(sec.v.z);
+    const I nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    normal_.push_back({nx.inf(), nx.sup(), ny.inf(), ny.sup(), nz.inf(), nz.sup()});
   }
+}
+
+void SectionSides::operator()(const Point3& p, std::vector<std::int8_t>& out) const {
+  const std::size_t b = out.size(), S = normal_.size();
+  out.resize(b + S);
+  bool any_uncertain = false;
+  {
+    CGAL::Protect_FPU_rounding<true> guard;
+    for (std::size_t k = 0; k < S; ++k) {
+      const sections::Section& sec = s_->sections[k];
+      const std::array<double, 6>& n = normal_[k];
+      const I nx(n[0], n[1]), ny(n[2], n[3]), nz(n[4], n[5]);
+      // interval sign of (p - o)·(u × v); undecided: 2, then exact below
+      const I d = (I(p.x) - I(sec.origin.x)) * nx + (I(p.y) - I(sec.origin.y)) * ny +
+                  (I(p.z) - I(sec.origin.z)) * nz;
+      const bool certain = d.inf() > 0 || d.sup() < 0 || (d.inf() == 0 && d.sup() == 0);
+      out[b + k] = static_cast<std::int8_t>(!certain ? 2 : d.inf() > 0 ? 1 : d.sup() < 0 ? -1 : 0);
+      any_uncertain = any_uncertain || !certain;
+    }
+  }
+  if (any_uncertain)  // exact, with the rounding mode restored
+    for (std::size_t k = 0; k < S; ++k)
+      if (out[b + k] == 2) out[b + k] = static_cast<std::int8_t>(exact_side(p, s_->sections[k]));
 }
 
 std::optional<Vector3> principal_section_normal(const sections::SectionSet& s) {

@@ -589,7 +589,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     const std::size_t V = m.vertices.size(), S = s.sections.size();
     std::vector<std::int8_t> side0;
     side0.reserve(V * S);
-    for (const auto& p : m.vertices) detail::section_sides(p, s, side0);
+    const detail::SectionSides sides_of(s);
+    for (const auto& p : m.vertices) sides_of(p, side0);
     // Remeshing (FairOptions::remesh): collapses and flips after the smoothing (and before
     // it with remesh_before). Neither moves a vertex that stays, and neither changes a
     // junction curve, so the classification stays exact (a collapsed vertex is unused).
@@ -928,7 +929,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       // section (inside and outside its known region) stay those of the input.
       auto keeps_sides = [&](std::int32_t i, std::vector<std::int8_t>& sides) {
         sides.clear();
-        detail::section_sides(trial[i], s, sides);
+        sides_of(trial[i], sides);
         return std::equal(sides.begin(), sides.end(), side0.begin() + static_cast<std::ptrdiff_t>(i * S));
       };
       auto halve_or_undo = [&](std::int32_t i, StepCounts& n) {

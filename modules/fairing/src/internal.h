@@ -101,6 +101,21 @@ std::vector<char> on_known_regions(const std::vector<Point3>& p, const sections:
 /// (p - o)·(u × v), interval-filtered, Epeck when the filter fails. Appends S values.
 void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out);
 
+/// section_sides for many points of one section set: the sections' normals u × v as
+/// intervals once, one rounding-mode switch per point (not per section), the same intervals
+/// and so the same sides (the exact fallback after the rounding mode is restored). The
+/// smoothing's side rule calls it per vertex and try (each was ~6.7% of the frog's fairing
+/// with section_sides; perf 2026-12-14). Keeps a pointer to `s`.
+class SectionSides {
+ public:
+  explicit SectionSides(const sections::SectionSet& s);
+  void operator()(const Point3& p, std::vector<std::int8_t>& out) const;  ///< appends S sides
+
+ private:
+  const sections::SectionSet* s_;
+  std::vector<std::array<double, 6>> normal_;  ///< per section: the interval normal's bounds
+};
+
 /// The direction closest to all section normals (the principal eigenvector of Σ n nᵀ over
 /// the unit normals; any sign): the common normal of a parallel stack or a sweep of nearly
 /// parallel frames, between whose planes the triangles are thin along it. A filter
