@@ -696,6 +696,7 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::vector<double> scale(V);
     std::vector<int> halvings(V);
     std::vector<std::array<double, 3>> allowed(V);
+    std::vector<char> tri_mark;  // the guard's candidates, per triangle (scratch)
     // Target surface (FairOptions::target_sigma): the smoothed indicators of the exact
     // partition as it is before any step.
     std::optional<detail::SmoothedIndicators> field;
@@ -992,11 +993,21 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
           st.steps_undone += n.undone;
         }
         std::vector<std::int32_t> bad_vertices;
+        // The candidates: the active vertices' triangles, sorted, each once. Many (a step's
+        // first round: every triangle, ~3 times): marked and read in order, O(T); few: sorted.
         std::vector<std::int32_t> cand;
         for (std::int32_t i : active)
           for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
-        std::sort(cand.begin(), cand.end());
-        cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        if (8 * cand.size() >= m.triangles.size()) {
+          tri_mark.assign(m.triangles.size(), 0);
+          for (std::int32_t t : cand) tri_mark[t] = 1;
+          cand.clear();
+          for (std::size_t t = 0; t < tri_mark.size(); ++t)
+            if (tri_mark[t]) cand.push_back(static_cast<std::int32_t>(t));
+        } else {
+          std::sort(cand.begin(), cand.end());
+          cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        }
         if (!guard_index) guard_index.emplace(m.triangles, thin_axis, opt.threads);
         for (const auto& [a, b] : guard_index->defects_of(trial, cand))
           for (std::int32_t t : {a, b})
