@@ -252,19 +252,41 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
     return true;
   };
   for (int pass = 0; pass < passes; ++pass) {
-    // triangles around each vertex, neighbours of each vertex (sorted)
-    std::vector<std::vector<std::int32_t>> vt(V), nbr(V);
-    for (std::size_t t = 0; t < m.triangles.size(); ++t)
-      for (int k = 0; k < 3; ++k) {
-        const Tri& q = m.triangles[t];
-        vt[q[k]].push_back(static_cast<std::int32_t>(t));
-        nbr[q[k]].push_back(q[(k + 1) % 3]);
-        nbr[q[k]].push_back(q[(k + 2) % 3]);
+    // Triangles around each vertex (ascending), neighbours of each vertex (sorted, unique),
+    // as two CSR arrays (a vector per vertex and pass was ~3% of the frog's fairing).
+    std::vector<std::int32_t> vt_start(V + 1, 0), vt_list(3 * m.triangles.size());
+    for (const Tri& q : m.triangles)
+      for (std::int32_t x : q) ++vt_start[x + 1];
+    for (std::size_t i = 0; i < V; ++i) vt_start[i + 1] += vt_start[i];
+    std::vector<std::int32_t> nb_start(V + 1, 0), nb_list(6 * m.triangles.size());
+    {
+      std::vector<std::int32_t> vt_fill(vt_start.begin(), vt_start.end() - 1), nb_fill(V);
+      for (std::size_t i = 0; i < V; ++i) nb_fill[i] = 2 * vt_start[i];
+      for (std::size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+          const Tri& q = m.triangles[t];
+          vt_list[vt_fill[q[k]]++] = static_cast<std::int32_t>(t);
+          nb_list[nb_fill[q[k]]++] = q[(k + 1) % 3];
+          nb_list[nb_fill[q[k]]++] = q[(k + 2) % 3];
+        }
+      std::int32_t o = 0;  // each vertex's neighbours sorted, unique, packed
+      for (std::size_t i = 0; i < V; ++i) {
+        const auto b = nb_list.begin() + 2 * vt_start[i], e = nb_list.begin() + 2 * vt_start[i + 1];
+        std::sort(b, e);
+        const auto u = std::unique(b, e);
+        nb_start[i] = o;
+        for (auto x = b; x != u; ++x) nb_list[o++] = *x;  // o <= x: a forward copy
       }
-    for (auto& n : nbr) {
-      std::sort(n.begin(), n.end());
-      n.erase(std::unique(n.begin(), n.end()), n.end());
+      nb_start[V] = o;
     }
+    struct Span {  // a vertex's run of a CSR array
+      const std::int32_t *b, *e;
+      const std::int32_t* begin() const { return b; }
+      const std::int32_t* end() const { return e; }
+      std::size_t size() const { return static_cast<std::size_t>(e - b); }
+    };
+    auto vt = [&](std::int32_t u) { return Span{vt_list.data() + vt_start[u], vt_list.data() + vt_start[u + 1]}; };
+    auto nbr = [&](std::int32_t u) { return Span{nb_list.data() + nb_start[u], nb_list.data() + nb_start[u + 1]}; };
     struct Collapse {
       double quality;
       std::int32_t u, w;  // u is removed, its triangles go to w (w keeps its position)
@@ -318,12 +340,12 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       const std::int32_t u = cd.u, w = cd.w;
       if (locked[u] || locked[w]) continue;
       bool free = true;
-      for (std::int32_t x : nbr[u]) free = free && !locked[x];
+      for (std::int32_t x : nbr(u)) free = free && !locked[x];
       if (!free) continue;
-      const std::vector<std::int32_t>& star = vt[u];
+      const Span star = vt(u);
       // u is a manifold vertex inside one patch (every edge at u has two triangles of one
       // label pair: it is not on a junction curve); its link must be one cycle.
-      if (star.size() != nbr[u].size() || star.size() < 3) continue;
+      if (star.size() != nbr(u).size() || star.size() < 3) continue;
       {
         std::map<std::int32_t, std::vector<std::int32_t>> link;
         for (std::int32_t t : star) {
@@ -349,7 +371,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       }
       // The link condition: u and w share exactly the two vertices opposite edge (u, w).
       std::vector<std::int32_t> common;
-      std::set_intersection(nbr[u].begin(), nbr[u].end(), nbr[w].begin(), nbr[w].end(), std::back_inserter(common));
+      std::set_intersection(nbr(u).begin(), nbr(u).end(), nbr(w).begin(), nbr(w).end(), std::back_inserter(common));
       std::vector<std::int32_t> opp;
       for (std::int32_t t : star) {
         const Tri& q = m.triangles[t];
@@ -364,7 +386,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       bool sides_ok = true;
       for (std::size_t k = 0; k < S && sides_ok; ++k) {
         bool pos = side0[u * S + k] > 0, neg = side0[u * S + k] < 0;
-        for (std::int32_t x : nbr[u]) {
+        for (std::int32_t x : nbr(u)) {
           pos = pos || side0[x * S + k] > 0;
           neg = neg || side0[x * S + k] < 0;
         }
@@ -409,7 +431,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       const Point3 uw = v[w] - v[u];
       const double slack = dot(uw, uw) <= short2 ? slack_fraction * std::sqrt(dot(uw, uw)) : 0.0;
       if (!may_replace(u, fan, slack)) continue;
-      Applied a{u, star, {}};
+      Applied a{u, std::vector<std::int32_t>(star.begin(), star.end()), {}};
       for (std::int32_t t : star) {
         a.old.push_back(m.triangles[t]);
         Tri& q = m.triangles[t];
@@ -421,7 +443,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
         }
       }
       locked[u] = locked[w] = 1;
-      for (std::int32_t x : nbr[u]) locked[x] = 1;
+      for (std::int32_t x : nbr(u)) locked[x] = 1;
       applied.push_back(std::move(a));
     }
     if (applied.empty()) break;
