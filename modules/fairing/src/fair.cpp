@@ -12,6 +12,7 @@
 
 #include "internal.h"
 #include "xsect/meshing/contour_tolerance.h"
+#include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
 #include "xsect/meshing/winding.h"
 #include "xsect/common/errors.h"
@@ -588,7 +589,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     const std::size_t V = m.vertices.size(), S = s.sections.size();
     std::vector<std::int8_t> side0;
     side0.reserve(V * S);
-    for (const auto& p : m.vertices) detail::section_sides(p, s, side0);
+    const detail::SectionSides sides_of(s);
+    for (const auto& p : m.vertices) sides_of(p, side0);
     // Remeshing (FairOptions::remesh): collapses and flips after the smoothing (and before
     // it with remesh_before). Neither moves a vertex that stays, and neither changes a
     // junction curve, so the classification stays exact (a collapsed vertex is unused).
@@ -648,9 +650,9 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       const FairingStats st_before = st;
         st.edges_collapsed += detail::collapse_edges(m, cl.c, side0, S, in_ball, opt.collapse_below_deg,
                                                      opt.collapse_short_fraction, opt.collapse_slack_fraction,
-                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone, thin_axis);
+                                                     opt.collapse_max_normal_deg, opt.flip_passes, &st.collapses_undone, thin_axis, opt.threads);
       st.edges_flipped += detail::flip_edges(m, cl.c, side0, S, opt.flip_max_normal_deg, opt.flip_passes,
-                                             &st.flips_undone, thin_axis);
+                                             &st.flips_undone, thin_axis, opt.threads);
       if (m.triangles != tris_before) {
         const auto tn2 = std::chrono::steady_clock::now();
         detail::Nesting after(m);
@@ -693,8 +695,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
     std::vector<Point3> d(V), trial(V), virt(V);
     std::vector<double> scale(V);
     std::vector<int> halvings(V);
-    std::vector<std::int8_t> sides;
     std::vector<std::array<double, 3>> allowed(V);
+    std::vector<char> tri_mark;  // the guard's candidates, per triangle (scratch)
     // Target surface (FairOptions::target_sigma): the smoothed indicators of the exact
     // partition as it is before any step.
     std::optional<detail::SmoothedIndicators> field;
@@ -897,8 +899,12 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
       if (moving.empty()) continue;
       trial = m.vertices;
       detail::Nesting::Signature trial_sig;
+      // Counts of the side rule's loop, per chunk of it (summed in chunk order).
+      struct StepCounts {
+        std::size_t bounded = 0, halved = 0, undone = 0;
+      };
       // trial[i] from scale[i], pulled back onto the displacement bound's ball.
-      auto place = [&](std::int32_t i) {
+      auto place = [&](std::int32_t i, StepCounts& n) {
         trial[i] = m.vertices[i] + scale[i] * d[i];
         if (scale[i] == 0 || ball[i].radius < 0) return;
         // Pull back toward the start along the segment start -> trial onto the ball's
@@ -918,22 +924,22 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
             trial[i] = start_pos[i] + std::clamp((std::sqrt(disc) - aw) / ww, 0.0, 1.0) * w;
           }
         }
-        if (pulled && scale[i] == 1 && halvings[i] == 0) ++st.steps_bounded;
+        if (pulled && scale[i] == 1 && halvings[i] == 0) ++n.bounded;
       };
       // A vertex never changes its side of a section plane: the labels seen on every
       // section (inside and outside its known region) stay those of the input.
-      auto keeps_sides = [&](std::int32_t i) {
+      auto keeps_sides = [&](std::int32_t i, std::vector<std::int8_t>& sides) {
         sides.clear();
-        detail::section_sides(trial[i], s, sides);
+        sides_of(trial[i], sides);
         return std::equal(sides.begin(), sides.end(), side0.begin() + static_cast<std::ptrdiff_t>(i * S));
       };
-      auto halve_or_undo = [&](std::int32_t i) {
+      auto halve_or_undo = [&](std::int32_t i, StepCounts& n) {
         if (++halvings[i] > opt.max_halvings) {
           scale[i] = 0;
-          ++st.steps_undone;
+          ++n.undone;
         } else {
           scale[i] *= 0.5;
-          ++st.steps_halved;
+          ++n.halved;
         }
       };
       std::vector<std::int32_t> active = moving;  // vertices whose trial position changed
@@ -946,9 +952,19 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         // a guard round for what the vertex's own sides decide (a dense sweep of parallel
         // frames ~1 um apart, docs/fairing.md "Known failures": 99.9% of the defects found
         // were such crossings, and nearly every step there crossed a plane).
-        for (std::int32_t i : active) {
-          place(i);
-          if (scale[i] == 1 && halvings[i] == 0 && !keeps_sides(i)) {
+        // Each vertex's rule reads only the start state and writes only its own d, trial,
+        // scale and halvings: the active vertices run in chunks on the pool (FairOptions::
+        // threads), each chunk with its own counts, added in chunk order.
+        const std::size_t nchunks = detail::chunk_count(active.size(), opt.threads, 256);
+        std::vector<StepCounts> counts(nchunks);
+        meshing::parallel_for(nchunks, opt.threads, [&](std::size_t ch) {
+        StepCounts& n = counts[ch];
+        std::vector<std::int8_t> sides;
+        const std::size_t cb = active.size() * ch / nchunks, ce = active.size() * (ch + 1) / nchunks;
+        for (std::size_t ai = cb; ai < ce; ++ai) {
+          const std::int32_t i = active[ai];
+          place(i, n);
+          if (scale[i] == 1 && halvings[i] == 0 && !keeps_sides(i, sides)) {
             std::array<Vector3, 3> basis;  // orthonormal, spanning the crossed planes' normals
             std::size_t nb = 0;
             for (std::size_t k = 0; k < S && nb < 3; ++k) {
@@ -963,19 +979,35 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
             }
             if (nb == 3) d[i] = {0, 0, 0};
             for (std::size_t j = 0; j < nb && nb < 3; ++j) d[i] = d[i] - dot(d[i], basis[j]) * basis[j];
-            place(i);
+            place(i, n);
           }
-          while (scale[i] != 0 && !keeps_sides(i)) {
-            halve_or_undo(i);
-            place(i);
+          while (scale[i] != 0 && !keeps_sides(i, sides)) {
+            halve_or_undo(i, n);
+            place(i, n);
           }
         }
+        });
+        for (const StepCounts& n : counts) {
+          st.steps_bounded += n.bounded;
+          st.steps_halved += n.halved;
+          st.steps_undone += n.undone;
+        }
         std::vector<std::int32_t> bad_vertices;
+        // The candidates: the active vertices' triangles, sorted, each once. Many (a step's
+        // first round: every triangle, ~3 times): marked and read in order, O(T); few: sorted.
         std::vector<std::int32_t> cand;
         for (std::int32_t i : active)
           for (int k = tstart[i]; k < tstart[i + 1]; ++k) cand.push_back(tv[k]);
-        std::sort(cand.begin(), cand.end());
-        cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        if (8 * cand.size() >= m.triangles.size()) {
+          tri_mark.assign(m.triangles.size(), 0);
+          for (std::int32_t t : cand) tri_mark[t] = 1;
+          cand.clear();
+          for (std::size_t t = 0; t < tri_mark.size(); ++t)
+            if (tri_mark[t]) cand.push_back(static_cast<std::int32_t>(t));
+        } else {
+          std::sort(cand.begin(), cand.end());
+          cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+        }
         if (!guard_index) guard_index.emplace(m.triangles, thin_axis, opt.threads);
         for (const auto& [a, b] : guard_index->defects_of(trial, cand))
           for (std::int32_t t : {a, b})
@@ -1028,7 +1060,10 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
         }
         std::sort(bad_vertices.begin(), bad_vertices.end());
         bad_vertices.erase(std::unique(bad_vertices.begin(), bad_vertices.end()), bad_vertices.end());
-        for (std::int32_t v : bad_vertices) halve_or_undo(v);
+        StepCounts guard_counts;
+        for (std::int32_t v : bad_vertices) halve_or_undo(v, guard_counts);
+        st.steps_halved += guard_counts.halved;
+        st.steps_undone += guard_counts.undone;
         active = bad_vertices;
       }
       m.vertices = trial;

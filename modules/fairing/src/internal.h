@@ -70,6 +70,15 @@ inline double triangle_min_angle_deg(const Point3& p, const Point3& q, const Poi
   return std::min({angle(p, q, r), angle(q, r, p), angle(r, p, q)});
 }
 
+/// Chunks for a loop of n independent items on `threads` threads (meshing::parallel_for over
+/// the chunks, each writing its own results, merged in chunk order): one on one thread or
+/// for fewer than 2 × `at_least` items, else at most 16 per thread of at least `at_least`
+/// items each. The result of such a loop does not depend on the count.
+inline std::size_t chunk_count(std::size_t n, int threads, std::size_t at_least) {
+  if (threads <= 1 || n < 2 * at_least) return 1;
+  return std::max<std::size_t>(1, std::min<std::size_t>(n / at_least, 16 * static_cast<std::size_t>(threads)));
+}
+
 /// Calls f(begin, end) for every run of uses of one edge.
 template <class F>
 void for_each_edge(const std::vector<EdgeUse>& e, F f) {
@@ -91,6 +100,21 @@ std::vector<char> on_known_regions(const std::vector<Point3>& p, const sections:
 /// Exact side (-1, 0, +1) of p with respect to the plane of every section: sign of
 /// (p - o)·(u × v), interval-filtered, Epeck when the filter fails. Appends S values.
 void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out);
+
+/// section_sides for many points of one section set: the sections' normals u × v as
+/// intervals once, one rounding-mode switch per point (not per section), the same intervals
+/// and so the same sides (the exact fallback after the rounding mode is restored). The
+/// smoothing's side rule calls it per vertex and try (each was ~6.7% of the frog's fairing
+/// with section_sides; perf 2026-12-14). Keeps a pointer to `s`.
+class SectionSides {
+ public:
+  explicit SectionSides(const sections::SectionSet& s);
+  void operator()(const Point3& p, std::vector<std::int8_t>& out) const;  ///< appends S sides
+
+ private:
+  const sections::SectionSet* s_;
+  std::vector<std::array<double, 6>> normal_;  ///< per section: the interval normal's bounds
+};
 
 /// The direction closest to all section normals (the principal eigenvector of Σ n nᵀ over
 /// the unit normals; any sign): the common normal of a parallel stack or a sweep of nearly
@@ -166,7 +190,8 @@ class SmoothedIndicators {
 /// intersection and every group keeps its signature, every component keeps its side of
 /// every other and its orientation, so the validator's volume check keeps its verdict.
 /// Built for one triangulation (rebuild after flips and collapses). Cost per signature: O(T)
-/// interval determinants + box_intersection_d of G rays with T boxes.
+/// interval determinants + per triangle a binary search among the G rays sorted by y and a
+/// test of those in its y range (O(T log G + the rays in the triangles' y ranges)).
 class Nesting {
  public:
   static constexpr std::int64_t kTouching = std::numeric_limits<std::int64_t>::min();
@@ -208,10 +233,12 @@ class Nesting {
 /// validator's predicate (meshing::find_soup_defects_of); flips in a defect are undone until
 /// none is left, so a valid mesh stays valid. Vertices are never moved. Returns the flips
 /// kept; `undone` (optional) counts those taken back; `thin_axis`: the check's filter
-/// direction (principal_section_normal). Cost per pass: O(T log T) + the check.
+/// direction (principal_section_normal). Cost per pass: O(T log T) + the check. `threads`:
+/// the triangles' smallest angles and the candidate flips per edge run on the pool (in
+/// chunks, merged in chunk order: the same flips on any count).
 std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                        const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
-                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis);
+                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads = 1);
 
 /// Short-edge collapses of the remeshing (remesh.cpp): up to `passes` passes; each collapses,
 /// worst first, independent shortest edges (u, w) of triangles whose smallest angle is below
@@ -224,12 +251,13 @@ std::size_t flip_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstr
 /// `short_fraction` × the median edge length, else 0), no new triangle lies on a box
 /// face or turns more than `max_normal_deg` from the one it replaces, and the new fan has
 /// fewer triangles below `below_deg` than the star and a smallest angle not below the star's. Guarded like flip_edges. The removed vertex
-/// stays in `m.vertices`, referenced by no triangle; triangles are renumbered.
+/// stays in `m.vertices`, referenced by no triangle; triangles are renumbered. `threads`: the
+/// triangles' smallest angles on the pool (written per triangle).
 std::size_t collapse_edges(meshing::InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                            const std::vector<std::int8_t>& side0, std::size_t S,
                            const std::function<bool(std::int32_t, const std::vector<meshing::Tri>&, double)>& may_replace,
                            double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
                            int passes,
-                           std::size_t* undone, const std::optional<Vector3>& thin_axis);
+                           std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads = 1);
 
 }  // namespace xsect::fairing::detail

@@ -19,11 +19,11 @@
 #include <iterator>
 #include <limits>
 #include <map>
-#include <unordered_map>
 #include <unordered_set>
 
 #include "internal.h"
 #include "xsect/common/errors.h"
+#include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
 
 namespace xsect::fairing::detail {
@@ -60,7 +60,7 @@ struct Flip {
 
 std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
                        const std::vector<std::int8_t>& side0, std::size_t S, double max_normal_deg,
-                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis) {
+                       int passes, std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
   auto tri_box = [&](const Tri& q) {
@@ -71,11 +71,31 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
   };
   for (int pass = 0; pass < passes; ++pass) {
     const std::vector<EdgeUse> e = edge_uses(m.triangles);
-    std::unordered_set<std::uint64_t> edges;
-    edges.reserve(e.size());
-    for (const EdgeUse& u : e) edges.insert(edge_key(u.lo, u.hi));
-    std::vector<Flip> cands;
-    for_each_edge(e, [&](std::size_t bgn, std::size_t end) {
+    // The edges of the pass's start are e's runs (sorted: a binary search); the flips
+    // applied in the pass remove and add a few (a hash set of all of them per pass was ~4% of
+    // the frog's fairing, perf 2026-12-14).
+    std::unordered_set<std::uint64_t> added, removed;
+    auto at_start = [&](std::int32_t p, std::int32_t q) {
+      const std::int32_t lo = std::min(p, q), hi = std::max(p, q);
+      const auto it = std::lower_bound(e.begin(), e.end(), std::make_pair(lo, hi), [](const EdgeUse& u, const std::pair<std::int32_t, std::int32_t>& k) {
+        return u.lo != k.first ? u.lo < k.first : u.hi < k.second;
+      });
+      return it != e.end() && it->lo == lo && it->hi == hi;
+    };
+    auto has_edge = [&](std::int32_t p, std::int32_t q) {
+      const std::uint64_t k = edge_key(p, q);
+      return added.count(k) || (!removed.count(k) && at_start(p, q));
+    };
+    // Each triangle's smallest angle at the pass's start (the old pair's quality).
+    std::vector<double> tmin(m.triangles.size());
+    meshing::parallel_for(m.triangles.size(), threads, [&](std::size_t t) {
+      const Tri& q = m.triangles[t];
+      tmin[t] = triangle_min_angle_deg(v[q[0]], v[q[1]], v[q[2]]);
+    });
+    // The candidate flip of every edge (each reads the pass's start only), the edges cut
+    // into chunks on the pool, each chunk's candidates apart, joined in chunk order: the
+    // order of one thread.
+    auto consider = [&](std::size_t bgn, std::size_t end, std::vector<Flip>& cands) {
       if (end - bgn != 2) return;  // a junction curve (or a border)
       const std::int32_t t1 = e[bgn].tri, t2 = e[bgn + 1].tri;
       std::int32_t a = e[bgn].lo, b = e[bgn].hi;
@@ -110,7 +130,7 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
         return std::int32_t{-1};
       };
       const std::int32_t x = opposite(q1), y = opposite(q2);
-      if (x < 0 || y < 0 || x == y || edges.count(edge_key(x, y))) return;
+      if (x < 0 || y < 0 || x == y || at_start(x, y)) return;
       const Tri n1{a, y, x}, n2{y, b, x};
       if (tri_box(n1) != box || tri_box(n2) != box) return;
       // No section plane separates two of the four vertices: the flip changes the surface
@@ -123,7 +143,10 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
         }
         if (pos && neg) return;
       }
-      const double before = std::min(triangle_min_angle_deg(v[a], v[b], v[x]), triangle_min_angle_deg(v[b], v[a], v[y]));
+      // (the smallest angle of a triangle does not depend on the order of its corners, bit
+      // for bit: each angle is atan2(|u × w|, u · w) of the two edges at its corner, and
+      // swapping u and w negates the cross product exactly and keeps the dot product)
+      const double before = std::min(tmin[t1], tmin[t2]);
       const double after = std::min(triangle_min_angle_deg(v[a], v[y], v[x]), triangle_min_angle_deg(v[y], v[b], v[x]));
       // Strictly better (a margin so that no sequence of flips can cycle).
       if (!(after > before + 1e-6)) return;
@@ -139,15 +162,28 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
            CGAL::coplanar_orientation(X, Y, A, B) != CGAL::NEGATIVE))
         return;
       cands.push_back({before, t1, t2, a, b, x, y, q1, q2, m.label_front[t2], m.label_back[t2]});
+    };
+    std::vector<std::size_t> runs;  // the first use of every edge, then e.size()
+    for_each_edge(e, [&](std::size_t bgn, std::size_t) { runs.push_back(bgn); });
+    runs.push_back(e.size());
+    const std::size_t R = runs.size() - 1, nchunks = chunk_count(R, threads, 1024);
+    std::vector<std::vector<Flip>> part(nchunks);
+    meshing::parallel_for(nchunks, threads, [&](std::size_t ch) {
+      for (std::size_t r = R * ch / nchunks, re = R * (ch + 1) / nchunks; r < re; ++r)
+        consider(runs[r], runs[r + 1], part[ch]);
     });
+    std::vector<Flip> cands;
+    for (std::vector<Flip>& p : part) cands.insert(cands.end(), p.begin(), p.end());
     std::sort(cands.begin(), cands.end(), [](const Flip& p, const Flip& q) { return p.quality < q.quality; });
     std::vector<char> used(m.triangles.size(), 0);
     std::vector<Flip> applied;
     for (const Flip& f : cands) {
-      if (used[f.t1] || used[f.t2] || edges.count(edge_key(f.x, f.y))) continue;
+      if (used[f.t1] || used[f.t2] || has_edge(f.x, f.y)) continue;
       used[f.t1] = used[f.t2] = 1;
-      edges.erase(edge_key(f.a, f.b));
-      edges.insert(edge_key(f.x, f.y));
+      added.erase(edge_key(f.a, f.b));
+      removed.insert(edge_key(f.a, f.b));
+      removed.erase(edge_key(f.x, f.y));
+      added.insert(edge_key(f.x, f.y));
       m.triangles[f.t1] = {f.a, f.y, f.x};
       m.triangles[f.t2] = {f.y, f.b, f.x};
       m.label_front[f.t2] = m.label_front[f.t1];
@@ -158,10 +194,10 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
     // identity by index as in the smoothing guard). A flip in a defect is taken back; the
     // restored triangles were valid before, so this ends with a valid mesh.
     std::vector<char> on(applied.size(), 1);
-    std::unordered_map<std::int32_t, std::size_t> owner_flip;
+    std::vector<std::int32_t> owner_flip(m.triangles.size(), -1);  // triangle -> flip
     for (std::size_t i = 0; i < applied.size(); ++i) {
-      owner_flip[applied[i].t1] = i;
-      owner_flip[applied[i].t2] = i;
+      owner_flip[applied[i].t1] = static_cast<std::int32_t>(i);
+      owner_flip[applied[i].t2] = static_cast<std::int32_t>(i);
     }
     for (;;) {
       std::vector<std::int32_t> created;
@@ -171,15 +207,15 @@ std::size_t flip_edges(InterfaceMesh& m, const std::vector<VertexConstraint>& c,
           created.push_back(applied[i].t2);
         }
       const auto defects =
-          meshing::find_soup_defects_of(m.vertices, m.triangles, created, meshing::VertexIdentity::index, thin_axis);
+          meshing::find_soup_defects_of(m.vertices, m.triangles, created, meshing::VertexIdentity::index, thin_axis, threads);
       if (defects.empty()) break;
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)
         for (std::int32_t w : {t, u}) {
-          const auto it = owner_flip.find(w);
-          if (it == owner_flip.end() || !on[it->second]) continue;
-          const Flip& f = applied[it->second];
-          on[it->second] = 0;
+          const std::int32_t k = owner_flip[w];
+          if (k < 0 || !on[k]) continue;
+          const Flip& f = applied[k];
+          on[k] = 0;
           m.triangles[f.t1] = f.old1;
           m.triangles[f.t2] = f.old2;
           m.label_front[f.t2] = f.front2;
@@ -201,7 +237,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
                            const std::function<bool(std::int32_t, const std::vector<Tri>&, double)>& may_replace,
                            double below_deg, double short_fraction, double slack_fraction, double max_normal_deg,
                            int passes,
-                           std::size_t* undone, const std::optional<Vector3>& thin_axis) {
+                           std::size_t* undone, const std::optional<Vector3>& thin_axis, int threads) {
   std::size_t kept = 0;
   const auto& v = m.vertices;
   const std::size_t V = v.size();
@@ -216,19 +252,41 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
     return true;
   };
   for (int pass = 0; pass < passes; ++pass) {
-    // triangles around each vertex, neighbours of each vertex (sorted)
-    std::vector<std::vector<std::int32_t>> vt(V), nbr(V);
-    for (std::size_t t = 0; t < m.triangles.size(); ++t)
-      for (int k = 0; k < 3; ++k) {
-        const Tri& q = m.triangles[t];
-        vt[q[k]].push_back(static_cast<std::int32_t>(t));
-        nbr[q[k]].push_back(q[(k + 1) % 3]);
-        nbr[q[k]].push_back(q[(k + 2) % 3]);
+    // Triangles around each vertex (ascending), neighbours of each vertex (sorted, unique),
+    // as two CSR arrays (a vector per vertex and pass was ~3% of the frog's fairing).
+    std::vector<std::int32_t> vt_start(V + 1, 0), vt_list(3 * m.triangles.size());
+    for (const Tri& q : m.triangles)
+      for (std::int32_t x : q) ++vt_start[x + 1];
+    for (std::size_t i = 0; i < V; ++i) vt_start[i + 1] += vt_start[i];
+    std::vector<std::int32_t> nb_start(V + 1, 0), nb_list(6 * m.triangles.size());
+    {
+      std::vector<std::int32_t> vt_fill(vt_start.begin(), vt_start.end() - 1), nb_fill(V);
+      for (std::size_t i = 0; i < V; ++i) nb_fill[i] = 2 * vt_start[i];
+      for (std::size_t t = 0; t < m.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) {
+          const Tri& q = m.triangles[t];
+          vt_list[vt_fill[q[k]]++] = static_cast<std::int32_t>(t);
+          nb_list[nb_fill[q[k]]++] = q[(k + 1) % 3];
+          nb_list[nb_fill[q[k]]++] = q[(k + 2) % 3];
+        }
+      std::int32_t o = 0;  // each vertex's neighbours sorted, unique, packed
+      for (std::size_t i = 0; i < V; ++i) {
+        const auto b = nb_list.begin() + 2 * vt_start[i], e = nb_list.begin() + 2 * vt_start[i + 1];
+        std::sort(b, e);
+        const auto u = std::unique(b, e);
+        nb_start[i] = o;
+        for (auto x = b; x != u; ++x) nb_list[o++] = *x;  // o <= x: a forward copy
       }
-    for (auto& n : nbr) {
-      std::sort(n.begin(), n.end());
-      n.erase(std::unique(n.begin(), n.end()), n.end());
+      nb_start[V] = o;
     }
+    struct Span {  // a vertex's run of a CSR array
+      const std::int32_t *b, *e;
+      const std::int32_t* begin() const { return b; }
+      const std::int32_t* end() const { return e; }
+      std::size_t size() const { return static_cast<std::size_t>(e - b); }
+    };
+    auto vt = [&](std::int32_t u) { return Span{vt_list.data() + vt_start[u], vt_list.data() + vt_start[u + 1]}; };
+    auto nbr = [&](std::int32_t u) { return Span{nb_list.data() + nb_start[u], nb_list.data() + nb_start[u + 1]}; };
     struct Collapse {
       double quality;
       std::int32_t u, w;  // u is removed, its triangles go to w (w keeps its position)
@@ -246,10 +304,15 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
         short2 = short_fraction * short_fraction * len2[len2.size() / 2];
       }
     }
+    // Each triangle's smallest angle, once per pass (the candidates' stars read it; a star
+    // changed by a collapse of this pass has only locked vertices, so no later candidate
+    // reads it).
+    std::vector<double> tmin(m.triangles.size());
+    meshing::parallel_for(m.triangles.size(), threads, [&](std::size_t t) { tmin[t] = tri_min(m.triangles[t]); });
     std::vector<Collapse> cands;
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
       const Tri& q = m.triangles[t];
-      const double qmin = tri_min(q);
+      const double qmin = tmin[t];
       if (!(qmin < below_deg)) continue;
       // the shortest edge of a sliver
       int k = 0;
@@ -277,12 +340,12 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       const std::int32_t u = cd.u, w = cd.w;
       if (locked[u] || locked[w]) continue;
       bool free = true;
-      for (std::int32_t x : nbr[u]) free = free && !locked[x];
+      for (std::int32_t x : nbr(u)) free = free && !locked[x];
       if (!free) continue;
-      const std::vector<std::int32_t>& star = vt[u];
+      const Span star = vt(u);
       // u is a manifold vertex inside one patch (every edge at u has two triangles of one
       // label pair: it is not on a junction curve); its link must be one cycle.
-      if (star.size() != nbr[u].size() || star.size() < 3) continue;
+      if (star.size() != nbr(u).size() || star.size() < 3) continue;
       {
         std::map<std::int32_t, std::vector<std::int32_t>> link;
         for (std::int32_t t : star) {
@@ -308,7 +371,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       }
       // The link condition: u and w share exactly the two vertices opposite edge (u, w).
       std::vector<std::int32_t> common;
-      std::set_intersection(nbr[u].begin(), nbr[u].end(), nbr[w].begin(), nbr[w].end(), std::back_inserter(common));
+      std::set_intersection(nbr(u).begin(), nbr(u).end(), nbr(w).begin(), nbr(w).end(), std::back_inserter(common));
       std::vector<std::int32_t> opp;
       for (std::int32_t t : star) {
         const Tri& q = m.triangles[t];
@@ -323,7 +386,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       bool sides_ok = true;
       for (std::size_t k = 0; k < S && sides_ok; ++k) {
         bool pos = side0[u * S + k] > 0, neg = side0[u * S + k] < 0;
-        for (std::int32_t x : nbr[u]) {
+        for (std::int32_t x : nbr(u)) {
           pos = pos || side0[x * S + k] > 0;
           neg = neg || side0[x * S + k] < 0;
         }
@@ -337,14 +400,15 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       bool ok = true;
       for (std::int32_t t : star) {
         const Tri& q = m.triangles[t];
-        before = std::min(before, tri_min(q));
-        slivers_before += tri_min(q) < below_deg;
+        before = std::min(before, tmin[t]);
+        slivers_before += tmin[t] < below_deg;
         if (q[0] == w || q[1] == w || q[2] == w) continue;
         Tri nq = q;
         for (auto& x : nq)
           if (x == u) x = w;
-        after = std::min(after, tri_min(nq));
-        slivers_after += tri_min(nq) < below_deg;
+        const double nmin = tri_min(nq);
+        after = std::min(after, nmin);
+        slivers_after += nmin < below_deg;
         ok = ok && normal_angle_deg(tri_normal(q), tri_normal(nq)) <= max_normal_deg &&
              (c[nq[0]].box_faces & c[nq[1]].box_faces & c[nq[2]].box_faces) == 0;
       }
@@ -367,7 +431,7 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
       const Point3 uw = v[w] - v[u];
       const double slack = dot(uw, uw) <= short2 ? slack_fraction * std::sqrt(dot(uw, uw)) : 0.0;
       if (!may_replace(u, fan, slack)) continue;
-      Applied a{u, star, {}};
+      Applied a{u, std::vector<std::int32_t>(star.begin(), star.end()), {}};
       for (std::int32_t t : star) {
         a.old.push_back(m.triangles[t]);
         Tri& q = m.triangles[t];
@@ -379,34 +443,33 @@ std::size_t collapse_edges(InterfaceMesh& m, const std::vector<VertexConstraint>
         }
       }
       locked[u] = locked[w] = 1;
-      for (std::int32_t x : nbr[u]) locked[x] = 1;
+      for (std::int32_t x : nbr(u)) locked[x] = 1;
       applied.push_back(std::move(a));
     }
     if (applied.empty()) break;
     // The guard, as for flips: the moved triangles against the mesh without the dead ones.
     std::vector<char> on(applied.size(), 1);
-    std::unordered_map<std::int32_t, std::size_t> of;  // triangle -> collapse
+    std::vector<std::int32_t> of(m.triangles.size(), -1);  // triangle -> collapse
     for (std::size_t i = 0; i < applied.size(); ++i)
-      for (std::int32_t t : applied[i].tris) of[t] = i;
+      for (std::int32_t t : applied[i].tris) of[t] = static_cast<std::int32_t>(i);
     for (;;) {
       std::vector<Tri> tris;
       std::vector<std::int32_t> back, cand;  // compact index -> triangle
       for (std::size_t t = 0; t < m.triangles.size(); ++t) {
         if (dead[t]) continue;
-        const auto it = of.find(static_cast<std::int32_t>(t));
-        if (it != of.end() && on[it->second]) cand.push_back(static_cast<std::int32_t>(tris.size()));
+        if (of[t] >= 0 && on[of[t]]) cand.push_back(static_cast<std::int32_t>(tris.size()));
         back.push_back(static_cast<std::int32_t>(t));
         tris.push_back(m.triangles[t]);
       }
-      const auto defects = meshing::find_soup_defects_of(m.vertices, tris, cand, meshing::VertexIdentity::index, thin_axis);
+      const auto defects = meshing::find_soup_defects_of(m.vertices, tris, cand, meshing::VertexIdentity::index, thin_axis, threads);
       if (defects.empty()) break;
       std::size_t taken_back = 0;
       for (const auto& [t, u] : defects)
         for (std::int32_t x : {t, u}) {
-          const auto it = of.find(back[x]);
-          if (it == of.end() || !on[it->second]) continue;
-          const Applied& a = applied[it->second];
-          on[it->second] = 0;
+          const std::int32_t k = of[back[x]];
+          if (k < 0 || !on[k]) continue;
+          const Applied& a = applied[k];
+          on[k] = 0;
           for (std::size_t j = 0; j < a.tris.size(); ++j) {
             m.triangles[a.tris[j]] = a.old[j];
             dead[a.tris[j]] = 0;
