@@ -363,10 +363,11 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// failed (the session-9 merge base fails them too); fixed in session 10
 /// (Seeds2573_2719AreValid). Session 10, seeds 2900-12000 run by hand: 9291 failed (main at
 /// afdaa78 too); fixed by the rounding's third run (Seed9291IsValid). Of 12000-20000 (by
-/// hand, h/seed9291), 12448 and 14748 fail (with the same bytes without the third run;
-/// DISABLED_Seeds12448_14748AreValid).
+/// hand, h/seed9291), 12448 and 14748 fail (with the same bytes without the third run);
+/// 12448 fixed by the rounding's fourth run (Seed12448IsValid), 14748 not
+/// (DISABLED_Seed14748IsValid).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{12448, 14748};
+  static const std::set<unsigned> kFailing{14748};
   return kFailing.count(seed) > 0;
 }
 
@@ -588,20 +589,25 @@ TEST(ReconstructStress, Seeds2573_2719AreValid) {
 // third run the seed fails. Reproduce: XSECT_STRESS_DUMP=DIR writes DIR/seed_9291.json.
 TEST(ReconstructStress, Seed9291IsValid) { stress(9291, 9292, false); }
 
-// Known failures, found 2026-12-14 (session 10, h/seed9291) by running seeds 12000-20000 by
-// hand (every other seed valid or refused as input); the rounding without its third run
-// fails both with the same bytes. Both: three sections through one origin with normals
-// ~1e-16 apart, plus a fourth. 12448: one intersecting pair (labels 0|3 and 3|0) near
-// (-0.85615, 0.66825, 0.69145) after 144 repairs. 14748: one inverted pocket, label 3's
-// winding number 0 (not 1) in front of a 0|3 triangle at (0.43464, -4.11704, -4.00251)
-// after 77 repairs. Diagnosed, not fixed (docs/core.md, Known failures): 12448's pair (and
-// what 14748's third run leaves) is a coincident pair, same corners with swapped labels (a
-// zero-thickness layer of a label) completed by one of the repair's edits; its fusion is
-// refused by the contour rule (the pair alone carries an input contour edge). Reproduce:
-// XSECT_STRESS_DUMP=DIR (the directory must exist) writes DIR/seed_N.json.
-TEST(ReconstructStress, DISABLED_Seeds12448_14748AreValid) {
-  for (unsigned s : {12448u, 14748u}) stress(s, s + 1, false);
-}
+// Found 2026-12-14 (session 10, h/seed9291) by running seeds 12000-20000 by hand: three
+// sections through one origin with normals ~1e-16 apart, plus a fourth. Every run of the
+// repair left one intersecting pair (labels 0|3 and 3|0 near (-0.85615, 0.66825, 0.69145)):
+// two triangles on the same corners with swapped labels, a layer of label 3 of zero
+// thickness on the doubles whose edge 203-230 carries an input contour edge alone, so that
+// their fusion is refused; the upper one made by a face insertion of 3.4e-3 mm. The fourth
+// run (rounding.cpp, round_exact_mesh(), Repairer::makes_unfusable_pair()), where no edit
+// may make such a pair, is valid with no defect (docs/core.md). Without the fourth run the
+// seed fails. Reproduce: XSECT_STRESS_DUMP=DIR (the directory must exist) writes
+// DIR/seed_12448.json.
+TEST(ReconstructStress, Seed12448IsValid) { stress(12448, 12449, false); }
+
+// Known failure, found with 12448: one inverted pocket, label 3's winding number 0 (not 1)
+// in front of a 0|3 triangle at (0.43464, -4.11704, -4.00251) after 77 repairs (the first
+// run; the fourth leaves one too). Diagnosed, not fixed (docs/core.md, Known failures): the
+// sheets of a layer of label 3 (~1e-16 mm thick) pass through two distinct exact vertices
+// 5e-10 mm apart (205 on the upper sheet, 206 on the lower); the repair moves them about
+// with edge insertions of up to 1.1 mm and never removes the inverted part.
+TEST(ReconstructStress, DISABLED_Seed14748IsValid) { stress(14748, 14749, false); }
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.

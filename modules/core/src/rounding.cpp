@@ -35,7 +35,9 @@
 // (an edge insertion that fails alone is tried as a trial before any costlier collapse:
 // repair_pass(), round_exact_mesh()), kept when it leaves fewer defects; where both leave
 // defects, a third run in which no single edit may add a decided winding-rule violation
-// (adds_pocket()).
+// (adds_pocket()); where all three do, a fourth with the second's rule in which no edit may
+// make two triangles on the same corners, a label between them, that the contour rules
+// forbid fusing (makes_unfusable_pair()).
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
@@ -83,10 +85,12 @@ struct Edit {
 class Repairer {
  public:
   /// `insertion_trials`: the second run's rule (repair_pass(); round_exact_mesh());
-  /// `pocket_guard`: the third run's (try_edit(); round_exact_mesh()).
+  /// `pocket_guard`: the third run's (try_edit(); round_exact_mesh()); `pair_guard` and
+  /// `insertion_trials`: the fourth run's (try_edit(), makes_unfusable_pair()).
   Repairer(const ExactMesh& em, RoundingReport& rr, int threads, bool insertion_trials = false,
-           bool pocket_guard = false)
-      : em_(em), rr_(rr), threads_(threads), insertion_trials_(insertion_trials), pocket_guard_(pocket_guard) {}
+           bool pocket_guard = false, bool pair_guard = false)
+      : em_(em), rr_(rr), threads_(threads), insertion_trials_(insertion_trials), pocket_guard_(pocket_guard),
+        pair_guard_(pair_guard) {}
 
   meshing::InterfaceMesh run() {
     to_doubles();
@@ -147,6 +151,7 @@ class Repairer {
   int threads_ = 1;
   bool insertion_trials_ = false;
   bool pocket_guard_ = false;
+  bool pair_guard_ = false;
   std::vector<Point3> v_;
   std::vector<K::Point_3> kp_;
   std::vector<Tri> t_;
@@ -351,6 +356,9 @@ class Repairer {
   /// holds after applying it (else it is taken back).
   bool try_edit(const Edit& e, const std::function<bool()>& better = {}, bool force = false) {
     if (drops_contour_vertex(e) || uncovers_contour_edge(e)) return false;  // before the exact counts
+    // The fourth run: no edit (forced ones in trials included; not the fusion itself) may
+    // make a flat pocket that no fusion can remove (makes_unfusable_pair()).
+    if (pair_guard_ && e.kind != 4 && makes_unfusable_pair(e)) return false;
     // A collapse may not leave a triangle it moves flipped or degenerate against its own
     // plane, even where the count falls: a collapse of real length moves a vertex off the
     // plane of the triangles it drags along (stress seed 1862: 0.29 mm, vertex 63 onto 53,
@@ -394,6 +402,39 @@ class Repairer {
     ++rr_.repairs;
     if (e.kind == 3 || e.kind == 5) rr_.max_collapse = std::max(rr_.max_collapse, std::sqrt(CGAL::to_double(e.cost)));
     return true;
+  }
+
+  /// The fourth run's rule (round_exact_mesh()): whether `e` makes a triangle with the
+  /// corners of an alive one (not one it removes) such that the two are a flat pocket
+  /// (fuse(): a label between them) whose fusion the contour rules would refuse, i.e. the
+  /// two alone would carry an input contour vertex or a covered piece of an input contour
+  /// edge. Such a pair is a defect no edit removes: a layer of a label of zero thickness on
+  /// the doubles whose rim is an input contour edge. Stress seed 12448 (docs/core.md,
+  /// Known failures, fixed): a face insertion of 3.4e-3 mm put the upper sheet of a layer of
+  /// label 3 onto the lower one's rim triangle (230, 203, 205), whose edge 203-230 is a
+  /// contour edge carried by the two alone; every run ended on that pair. Exact (corners
+  /// and labels), no threshold.
+  bool makes_unfusable_pair(const Edit& e) const {
+    auto killed = [&](int j) { return std::find(e.killed.begin(), e.killed.end(), j) != e.killed.end(); };
+    for (std::size_t i = 0; i < e.added.size(); ++i) {
+      const auto& [t, g] = e.added[i];
+      for (int j : alive_incident(t[0])) {
+        if (killed(j)) continue;
+        const int orient = same_corners(t_[std::size_t(j)], t);
+        if (orient == 0) continue;
+        const std::optional<std::pair<std::int32_t, std::int32_t>> labels = fused_labels(group_[std::size_t(j)], g, orient);
+        if (!labels) continue;
+        // `e` followed by the fusion: j removed too, the new triangle replaced by the fused
+        // one (same corners; none when it would separate a label from itself).
+        Edit both;
+        both.killed = e.killed;
+        both.killed.push_back(j);
+        for (std::size_t k = 0; k < e.added.size(); ++k)
+          if (k != i || labels->first != labels->second) both.added.push_back(e.added[k]);
+        if (drops_contour_vertex(both) || uncovers_contour_edge(both)) return true;
+      }
+    }
+    return false;
   }
 
   /// The third run's rule (round_exact_mesh()): whether applying `e` raises the number of
@@ -707,25 +748,30 @@ class Repairer {
     const Tri& s = t_[std::size_t(k1)];
     const int orient = same_corners(s, t_[std::size_t(k2)]);
     if (orient == 0) return std::nullopt;
-    const GroupMeta &G1 = gm_[std::size_t(group_[std::size_t(k1)])], &G2 = gm_[std::size_t(group_[std::size_t(k2)])];
-    const std::int32_t b1 = G1.back, f1 = G1.front;
-    const std::int32_t b2 = orient > 0 ? G2.back : G2.front, f2 = orient > 0 ? G2.front : G2.back;
-    std::int32_t back, front;
-    if (f1 == b2) {  // L = f1 between: b1 -> L -> f2
-      back = b1;
-      front = f2;
-    } else if (f2 == b1) {  // L = b1 between: b2 -> L -> f1
-      back = b2;
-      front = f1;
-    } else {
-      return std::nullopt;
-    }
+    const std::optional<std::pair<std::int32_t, std::int32_t>> labels =
+        fused_labels(group_[std::size_t(k1)], group_[std::size_t(k2)], orient);
+    if (!labels) return std::nullopt;
+    const auto [back, front] = *labels;
+    const GroupMeta& G1 = gm_[std::size_t(group_[std::size_t(k1)])];
     Edit ed;
     ed.killed = {k1, k2};
     if (front != back) ed.added.push_back({s, group_with(G1.plane, front, back, G1.owner)});
     ed.cost = 0;
     ed.kind = 4;
     return ed;
+  }
+
+  /// For two triangles on the same corners, of groups g1 and g2 (orient: same_corners() of
+  /// the first against the second): the labels (back, front) of the one triangle their
+  /// fusion leaves (fuse(), on the first's plane and orientation), or nothing when no label
+  /// lies between them.
+  std::optional<std::pair<std::int32_t, std::int32_t>> fused_labels(int g1, int g2, int orient) const {
+    const GroupMeta &G1 = gm_[std::size_t(g1)], &G2 = gm_[std::size_t(g2)];
+    const std::int32_t b1 = G1.back, f1 = G1.front;
+    const std::int32_t b2 = orient > 0 ? G2.back : G2.front, f2 = orient > 0 ? G2.front : G2.back;
+    if (f1 == b2) return std::make_pair(b1, f2);  // L = f1 between: b1 -> L -> f2
+    if (f2 == b1) return std::make_pair(b2, f1);  // L = b1 between: b2 -> L -> f1
+    return std::nullopt;
   }
 
   /// Whether a violation is a deficit (the label covered fewer times than it should be in
@@ -1187,17 +1233,19 @@ meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr,
   // The runs, in order; each later one starts (from the exact mesh) only while the best so
   // far leaves defects, and is kept when it leaves fewer. A mesh the first run repairs keeps
   // its output. 2nd: edge insertions tried as trials before collapses (repair_pass()); 3rd:
-  // no single edit may add a violation of the winding rule (Repairer::adds_pocket()).
+  // no single edit may add a violation of the winding rule (Repairer::adds_pocket()); 4th:
+  // the 2nd's rule, and no edit may make a flat pocket that no fusion can remove
+  // (Repairer::makes_unfusable_pair()).
   struct Rules {
-    bool insertion_trials, pocket_guard;
+    bool insertion_trials, pocket_guard, pair_guard;
   };
-  constexpr Rules kRuns[] = {{false, false}, {true, false}, {false, true}};
+  constexpr Rules kRuns[] = {{false, false, false}, {true, false, false}, {false, true, false}, {true, false, true}};
   std::optional<RoundingReport> best_report;
   meshing::InterfaceMesh best;
   for (const Rules& r : kRuns) {
     if (best_report && best_report->defects.empty()) break;
     RoundingReport report = rr;
-    meshing::InterfaceMesh out = Repairer(em, report, threads, r.insertion_trials, r.pocket_guard).run();
+    meshing::InterfaceMesh out = Repairer(em, report, threads, r.insertion_trials, r.pocket_guard, r.pair_guard).run();
     if (!best_report || report.defects.size() < best_report->defects.size()) {
       best_report = std::move(report);
       best = std::move(out);
