@@ -363,11 +363,10 @@ SectionSet random_scene(unsigned seed, bool legacy = false) {
 /// failed (the session-9 merge base fails them too); fixed in session 10
 /// (Seeds2573_2719AreValid). Session 10, seeds 2900-12000 run by hand: 9291 failed (main at
 /// afdaa78 too); fixed by the rounding's third run (Seed9291IsValid). Of 12000-20000 (by
-/// hand, h/seed9291), 12448 and 14748 fail (with the same bytes without the third run);
-/// 12448 fixed by the rounding's fourth run (Seed12448IsValid), 14748 not
-/// (DISABLED_Seed14748IsValid).
+/// hand, h/seed9291), 12448 and 14748 failed (with the same bytes without the third run);
+/// fixed in session 11 by the rounding's fourth run (Seeds12448_14748AreValid).
 bool known_failing(unsigned seed) {
-  static const std::set<unsigned> kFailing{14748};
+  static const std::set<unsigned> kFailing{};
   return kFailing.count(seed) > 0;
 }
 
@@ -589,25 +588,24 @@ TEST(ReconstructStress, Seeds2573_2719AreValid) {
 // third run the seed fails. Reproduce: XSECT_STRESS_DUMP=DIR writes DIR/seed_9291.json.
 TEST(ReconstructStress, Seed9291IsValid) { stress(9291, 9292, false); }
 
-// Found 2026-12-14 (session 10, h/seed9291) by running seeds 12000-20000 by hand: three
-// sections through one origin with normals ~1e-16 apart, plus a fourth. Every run of the
-// repair left one intersecting pair (labels 0|3 and 3|0 near (-0.85615, 0.66825, 0.69145)):
-// two triangles on the same corners with swapped labels, a layer of label 3 of zero
-// thickness on the doubles whose edge 203-230 carries an input contour edge alone, so that
-// their fusion is refused; the upper one made by a face insertion of 3.4e-3 mm. The fourth
-// run (rounding.cpp, round_exact_mesh(), Repairer::makes_unfusable_pair()), where no edit
-// may make such a pair, is valid with no defect (docs/core.md). Without the fourth run the
-// seed fails. Reproduce: XSECT_STRESS_DUMP=DIR (the directory must exist) writes
-// DIR/seed_12448.json.
-TEST(ReconstructStress, Seed12448IsValid) { stress(12448, 12449, false); }
-
-// Known failure, found with 12448: one inverted pocket, label 3's winding number 0 (not 1)
-// in front of a 0|3 triangle at (0.43464, -4.11704, -4.00251) after 77 repairs (the first
-// run; the fourth leaves one too). Diagnosed, not fixed (docs/core.md, Known failures): the
-// sheets of a layer of label 3 (~1e-16 mm thick) pass through two distinct exact vertices
-// 5e-10 mm apart (205 on the upper sheet, 206 on the lower); the repair moves them about
-// with edge insertions of up to 1.1 mm and never removes the inverted part.
-TEST(ReconstructStress, DISABLED_Seed14748IsValid) { stress(14748, 14749, false); }
+// Found 2026-12-14 (session 10, h/seed9291) by running seeds 12000-20000 by hand, failing
+// with every run of the repair: three sections through one origin with normals ~1e-16
+// apart, plus a fourth. 12448: one intersecting pair (labels 0|3 and 3|0 near (-0.85615,
+// 0.66825, 0.69145)), two triangles on the same corners with swapped labels, a layer of
+// label 3 of zero thickness on the doubles whose edge 203-230 carries an input contour edge
+// alone, so that their fusion is refused; the upper one made by a face insertion of 3.4e-3
+// mm. 14748: one inverted pocket (label 3's winding number 0, not 1, in front of a 0|3
+// triangle at (0.43464, -4.11704, -4.00251)): a thin closed part of label 3 facing label 0
+// only, turned inside out, whose rims carry input contour edges, so that neither removing
+// it nor handing it over is allowed. The fourth run (rounding.cpp, round_exact_mesh()), where
+// no edit may make such a pair (Repairer::makes_unfusable_pair()) and an inverted part
+// facing one label is reversed (Repairer::reversals()), is valid with no defect on both
+// (docs/core.md). Without the fourth run both fail; without the pair rule 12448 fails, without
+// the reversal 14748. Reproduce: XSECT_STRESS_DUMP=DIR (the directory must exist) writes
+// DIR/seed_N.json.
+TEST(ReconstructStress, Seeds12448_14748AreValid) {
+  for (unsigned s : {12448u, 14748u}) stress(s, s + 1, false);
+}
 
 TEST(ReconstructStress, RandomScenesOfPartialAndFullSectionsAreValid) { stress(1, 31); }
 // XSECT_STRESS_FROM / XSECT_STRESS_TO (with XSECT_SLOW=1) run another range of seeds by hand.

@@ -37,7 +37,9 @@
 // defects, a third run in which no single edit may add a decided winding-rule violation
 // (adds_pocket()); where all three do, a fourth with the second's rule in which no edit may
 // make two triangles on the same corners, a label between them, that the contour rules
-// forbid fusing (makes_unfusable_pair()).
+// forbid fusing (makes_unfusable_pair()), and in which an inverted thin part that faces one
+// label only, which neither a removal nor a hand-over may touch, is turned right side out
+// (reversals()).
 // What remains is reported, never hidden.
 // Input contour vertices (ExactMesh::contour) are never collapsed away, and no edit may
 // leave one without a triangle (a collapse onto it whose triangles cancel). No edit may
@@ -85,12 +87,13 @@ struct Edit {
 class Repairer {
  public:
   /// `insertion_trials`: the second run's rule (repair_pass(); round_exact_mesh());
-  /// `pocket_guard`: the third run's (try_edit(); round_exact_mesh()); `pair_guard` and
-  /// `insertion_trials`: the fourth run's (try_edit(), makes_unfusable_pair()).
+  /// `pocket_guard`: the third run's (try_edit(); round_exact_mesh()); `insertion_trials`,
+  /// `pair_guard` and `reversals`: the fourth run's (try_edit(), makes_unfusable_pair();
+  /// repair_pockets(), reversals()).
   Repairer(const ExactMesh& em, RoundingReport& rr, int threads, bool insertion_trials = false,
-           bool pocket_guard = false, bool pair_guard = false)
+           bool pocket_guard = false, bool pair_guard = false, bool reversals = false)
       : em_(em), rr_(rr), threads_(threads), insertion_trials_(insertion_trials), pocket_guard_(pocket_guard),
-        pair_guard_(pair_guard) {}
+        pair_guard_(pair_guard), reversals_(reversals) {}
 
   meshing::InterfaceMesh run() {
     to_doubles();
@@ -152,6 +155,7 @@ class Repairer {
   bool insertion_trials_ = false;
   bool pocket_guard_ = false;
   bool pair_guard_ = false;
+  bool reversals_ = false;
   std::vector<Point3> v_;
   std::vector<K::Point_3> kp_;
   std::vector<Tri> t_;
@@ -422,7 +426,8 @@ class Repairer {
         if (killed(j)) continue;
         const int orient = same_corners(t_[std::size_t(j)], t);
         if (orient == 0) continue;
-        const std::optional<std::pair<std::int32_t, std::int32_t>> labels = fused_labels(group_[std::size_t(j)], g, orient);
+        const std::optional<std::pair<std::int32_t, std::int32_t>> labels =
+            fused_labels(group_[std::size_t(j)], g, orient);
         if (!labels) continue;
         // `e` followed by the fusion: j removed too, the new triangle replaced by the fused
         // one (same corners; none when it would separate a label from itself).
@@ -910,6 +915,49 @@ class Repairer {
     return out;
   }
 
+  /// Reversal of a thin part of label X turned inside out (the fourth run's last pocket
+  /// edit, after the hand-overs): a closed set of alive triangles with X on one side that
+  /// contains k and is closed by itself as X's surface (closed_sets(), as hand_overs() finds
+  /// them) and faces one label P only, the set hand_overs() skips. Its triangles get X and P
+  /// swapped (same corners, same plane): X's and P's surfaces change by that closed surface
+  /// reversed, so every surface stays closed, and no vertex or edge moves, so every contour
+  /// vertex and contour edge keeps its carriers. Where the rounding turned the part inside
+  /// out (X's winding number 0 inside it where its labels say 1), the reversal puts it right
+  /// side out; where it is a sound part of X, the violations rise and the edit is refused.
+  /// Stress seed 14748 (docs/core.md, Known failures, fixed): two parts of label 3 (6 and 4
+  /// triangles) between two near-coincident section planes (~1e-16 mm apart), facing label
+  /// 0 only, whose rims carry input contour edges, so that neither removing them nor handing
+  /// them over is allowed. Kind 8, cost 0.
+  std::vector<Edit> reversals(int k) const {
+    std::vector<Edit> out;
+    const GroupMeta& G0 = gm_[std::size_t(group_[std::size_t(k)])];
+    for (const std::int32_t x : {G0.back, G0.front}) {
+      auto side_of = [&](int j) {
+        const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+        return G.back == x ? 1 : G.front == x ? -1 : 0;
+      };
+      const int sk = side_of(k);
+      for (const std::vector<int>& set : closed_sets(k, [&](int j) { return side_of(j) * sk; }, kMaxParts, kMaxPart)) {
+        std::set<std::int32_t> others;
+        for (int j : set) {
+          const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+          others.insert(G.back == x ? G.front : G.back);
+        }
+        if (others.size() != 1) continue;
+        Edit ed;
+        ed.killed = set;
+        for (int j : set) {
+          const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+          ed.added.push_back({t_[std::size_t(j)], group_with(G.plane, G.back, G.front, G.owner)});
+        }
+        ed.cost = 0;
+        ed.kind = 8;
+        out.push_back(std::move(ed));
+      }
+    }
+    return out;
+  }
+
   /// Candidate edits for the defective triangles `ks` (one bad triangle, or a pair).
   std::vector<Edit> candidates(const std::vector<int>& ks, bool extended = false) const {
     std::vector<Edit> out;
@@ -1118,13 +1166,14 @@ class Repairer {
       // (trial(): kept when the defect count did not rise and the violations fell, after a
       // shell removal if need be).
       // Last (level 2), once nothing else helps anywhere: the hand-over of a thin part of a
-      // label to a neighbour (hand_overs(): overlaps).
-      for (int extended = 0; extended < 3 && !any; ++extended)
+      // label to a neighbour (hand_overs(): overlaps); in the fourth run (level 3), once no
+      // hand-over helps anywhere either, the reversal of a thin part (reversals()).
+      for (int extended = 0; extended < (reversals_ ? 4 : 3) && !any; ++extended)
         for (std::size_t i = 0; i < left.size() && !any; ++i) {
-          if (extended == 2) {
+          if (extended >= 2) {
             const std::size_t n = left.size();
             std::vector<std::pair<int, meshing::WindingViolation>> after;
-            for (const Edit& e : hand_overs(left[i].first))
+            for (const Edit& e : extended == 2 ? hand_overs(left[i].first) : reversals(left[i].first))
               if (try_edit(e, [&] { after = pockets(); return after.size() < n; })) {
                 any = true;
                 break;
@@ -1234,18 +1283,23 @@ meshing::InterfaceMesh round_exact_mesh(const ExactMesh& em, RoundingReport& rr,
   // far leaves defects, and is kept when it leaves fewer. A mesh the first run repairs keeps
   // its output. 2nd: edge insertions tried as trials before collapses (repair_pass()); 3rd:
   // no single edit may add a violation of the winding rule (Repairer::adds_pocket()); 4th:
-  // the 2nd's rule, and no edit may make a flat pocket that no fusion can remove
-  // (Repairer::makes_unfusable_pair()).
+  // the 2nd's rule, no edit may make a flat pocket that no fusion can remove
+  // (Repairer::makes_unfusable_pair()), and last among the pocket edits the reversal of an
+  // inverted thin part (Repairer::reversals()).
   struct Rules {
-    bool insertion_trials, pocket_guard, pair_guard;
+    bool insertion_trials, pocket_guard, pair_guard, reversals;
   };
-  constexpr Rules kRuns[] = {{false, false, false}, {true, false, false}, {false, true, false}, {true, false, true}};
+  constexpr Rules kRuns[] = {{false, false, false, false},
+                             {true, false, false, false},
+                             {false, true, false, false},
+                             {true, false, true, true}};
   std::optional<RoundingReport> best_report;
   meshing::InterfaceMesh best;
   for (const Rules& r : kRuns) {
     if (best_report && best_report->defects.empty()) break;
     RoundingReport report = rr;
-    meshing::InterfaceMesh out = Repairer(em, report, threads, r.insertion_trials, r.pocket_guard, r.pair_guard).run();
+    meshing::InterfaceMesh out =
+        Repairer(em, report, threads, r.insertion_trials, r.pocket_guard, r.pair_guard, r.reversals).run();
     if (!best_report || report.defects.size() < best_report->defects.size()) {
       best_report = std::move(report);
       best = std::move(out);
