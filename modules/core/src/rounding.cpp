@@ -881,6 +881,38 @@ class Repairer {
   /// other pocket edit failed everywhere, when the violations fall.
   std::vector<Edit> hand_overs(int k) const {
     std::vector<Edit> out;
+    for (const ThinPart& part : thin_parts(k)) {
+      // A part between two labels at least: a closed set facing one label only is that
+      // label's surface (e.g. a whole component of it in X), not a part of X between others.
+      if (part.others.size() < 2) continue;
+      for (const std::int32_t p : part.others) {
+        Edit ed;
+        ed.killed = part.set;
+        for (int j : part.set) {
+          const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
+          const std::int32_t front = G.front == part.x ? p : G.front, back = G.back == part.x ? p : G.back;
+          if (front != back) ed.added.push_back({t_[std::size_t(j)], group_with(G.plane, front, back, G.owner)});
+        }
+        ed.cost = 0;
+        ed.kind = 7;
+        out.push_back(std::move(ed));
+      }
+    }
+    return out;
+  }
+
+  /// A thin part of hand_overs() and reversals(): label X (k's back or front label), a set of
+  /// alive triangles with X on one side that contains k and is closed by itself as X's
+  /// surface (closed_sets()), and the labels on the other side of its triangles.
+  struct ThinPart {
+    std::int32_t x;
+    std::vector<int> set;
+    std::set<std::int32_t> others;
+  };
+  /// The thin parts through k: X = k's back label, then its front label; per X the sets in
+  /// closed_sets()' order.
+  std::vector<ThinPart> thin_parts(int k) const {
+    std::vector<ThinPart> out;
     const GroupMeta& G0 = gm_[std::size_t(group_[std::size_t(k)])];
     for (const std::int32_t x : {G0.back, G0.front}) {
       // X's surface: a triangle with X behind as it is, with X in front reversed.
@@ -889,27 +921,13 @@ class Repairer {
         return G.back == x ? 1 : G.front == x ? -1 : 0;
       };
       const int sk = side_of(k);
-      for (const std::vector<int>& set : closed_sets(k, [&](int j) { return side_of(j) * sk; }, kMaxParts, kMaxPart)) {
+      for (std::vector<int>& set : closed_sets(k, [&](int j) { return side_of(j) * sk; }, kMaxParts, kMaxPart)) {
         std::set<std::int32_t> others;
         for (int j : set) {
           const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
           others.insert(G.back == x ? G.front : G.back);
         }
-        // A part between two labels at least: a closed set facing one label only is that
-        // label's surface (e.g. a whole component of it in X), not a part of X between others.
-        if (others.size() < 2) continue;
-        for (const std::int32_t p : others) {
-          Edit ed;
-          ed.killed = set;
-          for (int j : set) {
-            const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
-            const std::int32_t front = G.front == x ? p : G.front, back = G.back == x ? p : G.back;
-            if (front != back) ed.added.push_back({t_[std::size_t(j)], group_with(G.plane, front, back, G.owner)});
-          }
-          ed.cost = 0;
-          ed.kind = 7;
-          out.push_back(std::move(ed));
-        }
+        out.push_back({x, std::move(set), std::move(others)});
       }
     }
     return out;
@@ -930,30 +948,17 @@ class Repairer {
   /// them over is allowed. Kind 8, cost 0.
   std::vector<Edit> reversals(int k) const {
     std::vector<Edit> out;
-    const GroupMeta& G0 = gm_[std::size_t(group_[std::size_t(k)])];
-    for (const std::int32_t x : {G0.back, G0.front}) {
-      auto side_of = [&](int j) {
+    for (const ThinPart& part : thin_parts(k)) {
+      if (part.others.size() != 1) continue;
+      Edit ed;
+      ed.killed = part.set;
+      for (int j : part.set) {
         const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
-        return G.back == x ? 1 : G.front == x ? -1 : 0;
-      };
-      const int sk = side_of(k);
-      for (const std::vector<int>& set : closed_sets(k, [&](int j) { return side_of(j) * sk; }, kMaxParts, kMaxPart)) {
-        std::set<std::int32_t> others;
-        for (int j : set) {
-          const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
-          others.insert(G.back == x ? G.front : G.back);
-        }
-        if (others.size() != 1) continue;
-        Edit ed;
-        ed.killed = set;
-        for (int j : set) {
-          const GroupMeta& G = gm_[std::size_t(group_[std::size_t(j)])];
-          ed.added.push_back({t_[std::size_t(j)], group_with(G.plane, G.back, G.front, G.owner)});
-        }
-        ed.cost = 0;
-        ed.kind = 8;
-        out.push_back(std::move(ed));
+        ed.added.push_back({t_[std::size_t(j)], group_with(G.plane, G.back, G.front, G.owner)});  // X and P swapped
       }
+      ed.cost = 0;
+      ed.kind = 8;
+      out.push_back(std::move(ed));
     }
     return out;
   }
