@@ -447,9 +447,13 @@ struct CellGrid {
   static std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
     return (std::uint64_t(i) << 42) | (std::uint64_t(j) << 21) | std::uint64_t(k);
   }
-  /// The key of the cell where boxes a and c (which meet) are paired.
-  std::uint64_t pair_key(const Box6& a, const Box6& c) const {
-    return key(cell(std::max(a[0], c[0]), 0), cell(std::max(a[1], c[1]), 1), cell(std::max(a[2], c[2]), 2));
+  /// The key of the cell where boxes a and c (which meet) are paired, the cell of the
+  /// componentwise max of their low corners, from the low-corner cells a[0..2], c[0..2] (as
+  /// in range()): cell() is non-decreasing in x, so cell(max(x, y)) = max(cell(x), cell(y))
+  /// exactly (no division or floor per pair).
+  template <class A, class C>
+  static std::uint64_t pair_key_of_cells(const A& a, const C& c) {
+    return key(std::max(a[0], c[0]), std::max(a[1], c[1]), std::max(a[2], c[2]));
   }
   static double cells_of(const std::array<std::int32_t, 6>& r) {  // a double: may exceed 2^63
     return double(r[3] - r[0] + 1) * double(r[4] - r[1] + 1) * double(r[5] - r[2] + 1);
@@ -512,6 +516,7 @@ struct Entry {
   std::uint64_t key;
   std::int32_t tri;
   std::int32_t candidate;
+  std::array<std::int32_t, 3> low;  ///< the cells of the box's low corner (CellGrid::range)
 };
 
 /// Entries bucketed by a hash of their cell (one counting sort): a bucket holds every entry
@@ -521,36 +526,73 @@ struct Buckets {
   std::vector<std::uint32_t> start;
   std::vector<Entry> e;
   std::size_t of(std::uint64_t key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> (64 - bits)); }
-  /// Triangles `tris` with boxes `boxes` (same order), `total` entries on grid g.
+  /// Triangles `tris` with boxes `boxes` (same order), `total` entries on grid g. With
+  /// threads > 1 the triangles in kChunks chunks on the pool: each chunk counts its entries
+  /// per bucket, a chunk's entries of bucket b start after those of the chunks before it, so
+  /// the entries lie exactly where one thread's single pass puts them (triangle order, then
+  /// cell order, within each bucket).
+  static constexpr std::size_t kChunks = 8;
   void build(const CellGrid& g, const std::vector<std::int32_t>& tris, const std::vector<Box6>& boxes,
              const std::vector<std::pair<double, double>>& along, const std::vector<char>& is_candidate,
-             std::size_t total) {
+             std::size_t total, int threads) {
     bits = 1;
     while ((std::size_t(1) << bits) < total) ++bits;
-    const std::size_t nb = std::size_t(1) << bits;
+    const std::size_t nb = std::size_t(1) << bits, n = tris.size();
+    std::vector<std::array<std::int32_t, 6>> r(n);
+    parallel_for(n, threads, [&](std::size_t a) { r[a] = g.range(boxes[a]); });
     start.assign(nb + 1, 0);
-    for (const Box6& b : boxes) CellGrid::for_each_cell(g.range(b), [&](std::uint64_t k) { ++start[of(k) + 1]; });
-    for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
     e.resize(total);
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
     constexpr double inf = std::numeric_limits<double>::infinity();
-    for (std::size_t a = 0; a < tris.size(); ++a) {
+    auto enter = [&](std::size_t a, std::uint32_t* fill) {
       const std::int32_t t = tris[a];
       const std::int32_t cand = is_candidate.empty() ? 0 : is_candidate[std::size_t(t)];
       const std::pair<double, double> al = along.empty() ? std::pair<double, double>{-inf, inf} : along[std::size_t(t)];
-      CellGrid::for_each_cell(g.range(boxes[a]), [&](std::uint64_t k) { e[fill[of(k)]++] = Entry{boxes[a], al, k, t, cand}; });
+      const std::array<std::int32_t, 3> low{r[a][0], r[a][1], r[a][2]};
+      CellGrid::for_each_cell(r[a], [&](std::uint64_t k) { e[fill[of(k)]++] = Entry{boxes[a], al, k, t, cand, low}; });
+    };
+    if (threads <= 1 || n < 64 * kChunks) {
+      for (std::size_t a = 0; a < n; ++a) CellGrid::for_each_cell(r[a], [&](std::uint64_t k) { ++start[of(k) + 1]; });
+      for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
+      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t a = 0; a < n; ++a) enter(a, fill.data());
+      return;
     }
+    // at[c][b]: chunk c's entries in bucket b, then where they start.
+    std::vector<std::vector<std::uint32_t>> at(kChunks);
+    parallel_for(kChunks, threads, [&](std::size_t c) {
+      at[c].assign(nb, 0);
+      for (std::size_t a = n * c / kChunks; a < n * (c + 1) / kChunks; ++a)
+        CellGrid::for_each_cell(r[a], [&](std::uint64_t k) { ++at[c][of(k)]; });
+    });
+    for (std::size_t b = 0; b < nb; ++b) {
+      std::uint32_t sum = 0;
+      for (std::size_t c = 0; c < kChunks; ++c) sum += at[c][b];
+      start[b + 1] = start[b] + sum;
+    }
+    parallel_for(kChunks, threads, [&](std::size_t part) {
+      for (std::size_t b = nb * part / kChunks; b < nb * (part + 1) / kChunks; ++b) {
+        std::uint32_t run = start[b];
+        for (std::size_t c = 0; c < kChunks; ++c) {
+          const std::uint32_t k = at[c][b];
+          at[c][b] = run;
+          run += k;
+        }
+      }
+    });
+    parallel_for(kChunks, threads, [&](std::size_t c) {
+      for (std::size_t a = n * c / kChunks; a < n * (c + 1) / kChunks; ++a) enter(a, at[c].data());
+    });
   }
   /// test(i, j) once for every pair of entries' triangles whose boxes meet, of which one at
   /// least is a candidate, and whose extents along the filter direction meet.
   std::size_t buckets() const { return start.empty() ? 0 : start.size() - 1; }
   template <class Test>
-  void all_pairs(const CellGrid& g, Test&& test) const {
-    pairs_in(g, 0, buckets(), test);
+  void all_pairs(Test&& test) const {
+    pairs_in(0, buckets(), test);
   }
   /// all_pairs restricted to the buckets [b0, b1) (a pair lies in one cell, so in one bucket).
   template <class Test>
-  void pairs_in(const CellGrid& g, std::size_t b0, std::size_t b1, Test&& test) const {
+  void pairs_in(std::size_t b0, std::size_t b1, Test&& test) const {
     for (std::size_t b = b0; b < b1; ++b) {
       const std::uint32_t end = start[b + 1];
       for (std::uint32_t p = start[b]; p < end; ++p) {
@@ -558,7 +600,7 @@ struct Buckets {
         for (std::uint32_t q = p + 1; q < end; ++q) {
           const Entry& Q = e[q];
           if (Q.key != P.key || !(P.candidate | Q.candidate)) continue;  // another cell; two unmoved
-          if (!boxes_meet(P.box, Q.box) || g.pair_key(P.box, Q.box) != P.key) continue;
+          if (!boxes_meet(P.box, Q.box) || CellGrid::pair_key_of_cells(P.low, Q.low) != P.key) continue;
           if (P.along.second < Q.along.first || Q.along.second < P.along.first) continue;  // disjoint along it
           test(P.tri, Q.tri);
         }
@@ -631,14 +673,14 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   std::size_t total = 0;
   if (const std::optional<CellGrid> g = choose_grid(boxes, total)) {
     Buckets bk;
-    bk.build(*g, boxed, boxes, along, is_candidate, total);
+    bk.build(*g, boxed, boxes, along, is_candidate, total, threads);
     // The buckets in chunks on the pool (a pair lies in one bucket), each chunk's pairs
     // apart, joined in chunk order (and sorted below).
     const std::size_t nb = bk.buckets();
     const std::size_t nc = threads <= 1 ? 1 : std::max<std::size_t>(1, std::min<std::size_t>(nb / 64, 64 * std::size_t(threads)));
     std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
     parallel_for(nc, threads, [&](std::size_t c) {
-      bk.pairs_in(*g, nb * c / nc, nb * (c + 1) / nc, [&](std::int32_t a, std::int32_t b) {
+      bk.pairs_in(nb * c / nc, nb * (c + 1) / nc, [&](std::int32_t a, std::int32_t b) {
         const std::int32_t i = std::min(a, b), j = std::max(a, b);
         if (improper_intersection(s, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
       });
@@ -722,7 +764,7 @@ struct SoupDefectIndex::Impl {
     if (!grid) return;
     range.resize(T);
     parallel_for(T, threads, [&](std::size_t i) { range[i] = grid->range(box[i]); });
-    base.build(*grid, boxed, boxes, along, is_candidate, total);
+    base.build(*grid, boxed, boxes, along, is_candidate, total, threads);
   }
 
   /// The pairs of base.all_pairs whose triangles meet improperly, buckets cut into chunks
@@ -731,7 +773,7 @@ struct SoupDefectIndex::Impl {
     const std::size_t nb = base.buckets(), nc = chunks_for(nb);
     std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
     in_chunks(nb, nc, [&](std::size_t c, std::size_t b0, std::size_t b1) {
-      base.pairs_in(*grid, b0, b1, [&](std::int32_t a, std::int32_t b) {
+      base.pairs_in(b0, b1, [&](std::int32_t a, std::int32_t b) {
         const std::int32_t i = std::min(a, b), j = std::max(a, b);
         if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
       });
@@ -800,9 +842,11 @@ struct SoupDefectIndex::Impl {
         if (soup->degenerate[ti]) continue;
         const Box6& A = box[ti];
         const std::pair<double, double> ai = filter ? along[ti] : std::pair<double, double>{-inf, inf};
-        auto visit = [&](std::int32_t u, const Box6& C, const std::pair<double, double>& au, std::uint64_t k) {
+        const std::array<std::int32_t, 6>& RA = range[ti];
+        auto visit = [&](std::int32_t u, const Box6& C, const std::pair<double, double>& au, const std::int32_t* lowC,
+                         std::uint64_t k) {
           if (u == i || (is_candidate[std::size_t(u)] && u < i)) return;
-          if (!boxes_meet(A, C) || grid->pair_key(A, C) != k) return;
+          if (!boxes_meet(A, C) || CellGrid::pair_key_of_cells(RA, lowC) != k) return;
           if (ai.second < au.first || au.second < ai.first) return;  // disjoint along the filter direction
           exact_test(i, u);
         };
@@ -810,12 +854,13 @@ struct SoupDefectIndex::Impl {
           const std::size_t b = base.of(k);
           for (std::uint32_t p = base.start[b]; p < base.start[b + 1]; ++p) {
             const Entry& E = base.e[p];
-            if (E.key == k && !stale[std::size_t(E.tri)]) visit(E.tri, E.box, E.along, k);
+            if (E.key == k && !stale[std::size_t(E.tri)]) visit(E.tri, E.box, E.along, E.low.data(), k);
           }
           const auto it = overlay.find(k);
           if (it != overlay.end())
             for (std::int32_t u : it->second)
-              visit(u, box[std::size_t(u)], filter ? along[std::size_t(u)] : std::pair<double, double>{-inf, inf}, k);
+              visit(u, box[std::size_t(u)], filter ? along[std::size_t(u)] : std::pair<double, double>{-inf, inf},
+                    range[std::size_t(u)].data(), k);
         });
       }
       });
