@@ -527,11 +527,13 @@ struct Buckets {
   std::vector<Entry> e;
   std::size_t of(std::uint64_t key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> (64 - bits)); }
   /// Triangles `tris` with boxes `boxes` (same order), `total` entries on grid g. With
-  /// threads > 1 the triangles in kChunks chunks on the pool: each chunk counts its entries
-  /// per bucket, a chunk's entries of bucket b start after those of the chunks before it, so
-  /// the entries lie exactly where one thread's single pass puts them (triangle order, then
-  /// cell order, within each bucket).
-  static constexpr std::size_t kChunks = 8;
+  /// threads > 1 the triangles in `threads` chunks (at most 8) on the pool: each chunk counts
+  /// its entries per bucket, a chunk's entries of bucket b start after those of the chunks
+  /// before it, so the entries lie exactly where one thread's single pass puts them (triangle
+  /// order, then cell order, within each bucket) whatever the chunks. One count per bucket
+  /// and chunk (4 bytes): 8 chunks cost obl45 +65 MB of peak on 2 threads, so no more
+  /// chunks than threads.
+  static constexpr std::size_t kParts = 8;  ///< parallel_for runs fewer than 8 items serially
   void build(const CellGrid& g, const std::vector<std::int32_t>& tris, const std::vector<Box6>& boxes,
              const std::vector<std::pair<double, double>>& along, const std::vector<char>& is_candidate,
              std::size_t total, int threads) {
@@ -550,37 +552,41 @@ struct Buckets {
       const std::array<std::int32_t, 3> low{r[a][0], r[a][1], r[a][2]};
       CellGrid::for_each_cell(r[a], [&](std::uint64_t k) { e[fill[of(k)]++] = Entry{boxes[a], al, k, t, cand, low}; });
     };
-    if (threads <= 1 || n < 64 * kChunks) {
+    if (threads <= 1 || n < 64 * kParts) {
       for (std::size_t a = 0; a < n; ++a) CellGrid::for_each_cell(r[a], [&](std::uint64_t k) { ++start[of(k) + 1]; });
       for (std::size_t b = 0; b < nb; ++b) start[b + 1] += start[b];
       std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
       for (std::size_t a = 0; a < n; ++a) enter(a, fill.data());
       return;
     }
-    // at[c][b]: chunk c's entries in bucket b, then where they start.
-    std::vector<std::vector<std::uint32_t>> at(kChunks);
-    parallel_for(kChunks, threads, [&](std::size_t c) {
+    // at[c][b]: chunk c's entries in bucket b, then where they start. (kParts items, the
+    // ones past the chunks empty: parallel_for runs fewer than 8 serially.)
+    const std::size_t nc = std::min<std::size_t>(std::size_t(threads), kParts);
+    std::vector<std::vector<std::uint32_t>> at(nc);
+    parallel_for(kParts, threads, [&](std::size_t c) {
+      if (c >= nc) return;
       at[c].assign(nb, 0);
-      for (std::size_t a = n * c / kChunks; a < n * (c + 1) / kChunks; ++a)
+      for (std::size_t a = n * c / nc; a < n * (c + 1) / nc; ++a)
         CellGrid::for_each_cell(r[a], [&](std::uint64_t k) { ++at[c][of(k)]; });
     });
     for (std::size_t b = 0; b < nb; ++b) {
       std::uint32_t sum = 0;
-      for (std::size_t c = 0; c < kChunks; ++c) sum += at[c][b];
+      for (std::size_t c = 0; c < nc; ++c) sum += at[c][b];
       start[b + 1] = start[b] + sum;
     }
-    parallel_for(kChunks, threads, [&](std::size_t part) {
-      for (std::size_t b = nb * part / kChunks; b < nb * (part + 1) / kChunks; ++b) {
+    parallel_for(kParts, threads, [&](std::size_t part) {
+      for (std::size_t b = nb * part / kParts; b < nb * (part + 1) / kParts; ++b) {
         std::uint32_t run = start[b];
-        for (std::size_t c = 0; c < kChunks; ++c) {
+        for (std::size_t c = 0; c < nc; ++c) {
           const std::uint32_t k = at[c][b];
           at[c][b] = run;
           run += k;
         }
       }
     });
-    parallel_for(kChunks, threads, [&](std::size_t c) {
-      for (std::size_t a = n * c / kChunks; a < n * (c + 1) / kChunks; ++a) enter(a, at[c].data());
+    parallel_for(kParts, threads, [&](std::size_t c) {
+      if (c >= nc) return;
+      for (std::size_t a = n * c / nc; a < n * (c + 1) / nc; ++a) enter(a, at[c].data());
     });
   }
   /// test(i, j) once for every pair of entries' triangles whose boxes meet, of which one at
