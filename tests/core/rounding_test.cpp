@@ -219,5 +219,102 @@ TEST(Rounding, AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem
   for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
 }
 
+
+/// A lens of label 1 in label 0 over a hexagon of doubles on the plane z = x + 1 (the plane
+/// and the truncated doubles of inverted_background_layer()): its bottom is a fan around c1
+/// on the plane (one group, normal down), its top a fan around c2, `lift` above the plane
+/// in z. With lift = 1e-20, c2's doubles lie below the plane: on the doubles the whole lens
+/// is turned inside out (the winding rule: label 1's winding number -1, not 0, in front of
+/// its 1 | 0 triangles), no triangle flipped against its own plane or degenerate, none
+/// intersecting. Every vertex is an input contour vertex and every rim edge an input
+/// contour edge carried by the lens's triangles alone, so no collapse, removal (shell()) or
+/// hand-over (which a part facing one label does not get anyway) may touch it. `dx` moves
+/// the lens along x by a double (a second lens beside the first, same rounding).
+void add_lens(ExactMesh& m, const FT& lift, double dx) {
+  const FT x0 = FT(0.5) + FT(std::ldexp(1.0, -53)) + dx;
+  constexpr int n = 6;
+  const int first = int(m.points.size());
+  for (int k = 0; k < n; ++k) {
+    const double u = std::ldexp(std::round(std::ldexp(0.5 + 0.75 * std::cos(2 * M_PI * k / n), 20)), -20) + dx;
+    const double v = std::ldexp(std::round(std::ldexp(0.5 + 0.5 * std::sin(2 * M_PI * k / n), 20)), -20);
+    m.points.emplace_back(u, v, u + 1);
+  }
+  m.points.emplace_back(0.25 + dx, 0.5, 1.25 + dx);   // c1, on the plane
+  m.points.emplace_back(x0, FT(0.5), x0 + 1 + lift);  // c2
+  m.contour.resize(m.points.size(), 1);
+  const int c1 = first + n, c2 = first + n + 1;
+  const K::Point_3 above(0.29 + dx, 0.5, 1.74 + dx), below(0.71 + dx, 0.5, 1.26 + dx);
+  std::vector<std::array<int, 3>> bottom;
+  for (int k = 0; k < n; ++k) {
+    const int u = first + k, w = first + (k + 1) % n;
+    bottom.push_back({u, w, c1});
+    add_group(m, {{u, w, c2}}, 1, 0, below);  // the top: label 1 below it
+    const int e = int(m.contour_edges.size());
+    m.contour_edges.push_back({u, w, e});
+  }
+  add_group(m, bottom, 1, 0, above);  // the bottom: label 1 above it
+}
+
+TEST(Rounding, AnInvertedPartFacingOneLabelOnlyIsTurnedRightSideOut) {
+  // Lens A (points 0-7) inverted by the doubles, lens B (points 8-15) sound: its c2 is
+  // 2^-40 above the plane, which the doubles keep. Without the fourth run's reversal
+  // (Repairer::reversals()) no run repairs anything and lens A is reported as an inverted
+  // pocket (checked by switching it off in kRuns).
+  ExactMesh m;
+  add_lens(m, FT(1) / FT(1e20), 0);
+  add_lens(m, FT(std::ldexp(1.0, -40)), 4);
+  const double cx = CGAL::to_double(m.points[7].x().exact()), cz = CGAL::to_double(m.points[7].z().exact());
+  EXPECT_GT(m.points[7].z() - m.points[7].x() - 1, 0);
+  EXPECT_LT(FT(cz) - FT(cx) - 1, 0);  // A's c2 is below the plane on the doubles
+  RoundingReport rr;
+  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  EXPECT_EQ(rr.repairs, 1u);  // one edit: the reversal
+  EXPECT_EQ(rr.max_collapse, 0.0);
+  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  // No vertex moved: the output's vertices are the points' doubles.
+  ASSERT_EQ(out.vertices.size(), m.points.size());
+  std::vector<int> id(m.points.size(), -1);  // point -> output vertex
+  for (std::size_t p = 0; p < m.points.size(); ++p) {
+    const Point3 d{CGAL::to_double(m.points[p].x().exact()), CGAL::to_double(m.points[p].y().exact()),
+                   CGAL::to_double(m.points[p].z().exact())};
+    for (std::size_t i = 0; i < out.vertices.size(); ++i)
+      if (out.vertices[i] == d) id[p] = int(i);
+    EXPECT_GE(id[p], 0) << "point " << p << " moved";
+  }
+  // Same triangles (corners and orientation); lens A's labels swapped (0 behind, 1 in
+  // front), lens B's kept (1 behind, 0 in front).
+  ASSERT_EQ(out.triangles.size(), 24u);
+  auto canonical = [](std::array<int, 3> t) {
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    return t;
+  };
+  std::vector<std::array<int, 3>> expected;
+  for (const ExactGroup& g : m.groups)
+    for (const auto& t : g.tris) expected.push_back(canonical({id[std::size_t(t[0])], id[std::size_t(t[1])], id[std::size_t(t[2])]}));
+  for (std::size_t i = 0; i < out.triangles.size(); ++i) {
+    const std::array<int, 3> t = canonical(out.triangles[i]);
+    EXPECT_NE(std::find(expected.begin(), expected.end(), t), expected.end()) << "triangle " << i;
+    const bool in_a = std::all_of(t.begin(), t.end(), [&](int x) {
+      return std::find(id.begin(), id.begin() + 8, x) != id.begin() + 8;
+    });
+    EXPECT_EQ(out.label_back[i], in_a ? 0 : 1) << "triangle " << i;
+    EXPECT_EQ(out.label_front[i], in_a ? 1 : 0) << "triangle " << i;
+  }
+  // Every input contour edge still carried (by two triangles, once each way).
+  for (const auto& [a, b, e] : m.contour_edges) {
+    int forward = 0, backward = 0;
+    for (const auto& t : out.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const int p = t[std::size_t(k)], q = t[std::size_t((k + 1) % 3)];
+        forward += p == id[std::size_t(a)] && q == id[std::size_t(b)];
+        backward += p == id[std::size_t(b)] && q == id[std::size_t(a)];
+      }
+    EXPECT_EQ(forward, 1) << "contour edge " << e;
+    EXPECT_EQ(backward, 1) << "contour edge " << e;
+  }
+}
+
 }  // namespace
 }  // namespace xsect::core::internal
