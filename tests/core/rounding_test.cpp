@@ -316,5 +316,76 @@ TEST(Rounding, AnInvertedPartFacingOneLabelOnlyIsTurnedRightSideOut) {
   }
 }
 
+/// A thin wedge of label 2 in label 0: an upper sheet on the plane z = -1 - 2^-35 y (p, q,
+/// r2; p, r2, r1) and a lower one on z = -1 - 2^-34 y (a fan around x), meeting at the rim
+/// edge pq (y = 0, z = -1), closed at y = 1 and by the sides x = 0 and x = 1. x, on the lower
+/// sheet at y = 2^-20, is exactly 2^-54 below the plane z = -1, which its z's double (the
+/// truncated CGAL::to_double of the exact value, as ExactMesh::doubles says) drops: on the
+/// doubles x is on z = -1, 2^-55 above the upper sheet, so the lower sheet's triangles at x
+/// pierce it. pq is an input contour edge carried by the two sheets' rim triangles (p, q,
+/// r2) and (p, q, x) alone; every vertex is an input contour vertex (no collapse), and x is
+/// too far from pq for an insertion into it (2^-20 against the output precision). The
+/// cheapest repair, the insertion of x into (p, q, r2), puts (p, q, x) onto the lower
+/// sheet's rim triangle: a flat pocket of label 0 between two 2 | 0 triangles whose fusion
+/// would take both and uncover pq (stress seed 12448: the same on a layer of label 3).
+ExactMesh thin_wedge() {
+  const FT s = FT(std::ldexp(1.0, -34)), t = FT(std::ldexp(1.0, -35)), e = FT(std::ldexp(1.0, -20));
+  ExactMesh m;
+  m.points = {K::Point_3(0, 0, -1), K::Point_3(1, 0, -1),                  // p 0, q 1
+              K::Point_3(0, 1, FT(-1) - t), K::Point_3(1, 1, FT(-1) - t),  // r1 2, r2 3
+              K::Point_3(0, 1, FT(-1) - s), K::Point_3(1, 1, FT(-1) - s),  // l1 4, l2 5
+              K::Point_3(FT(0.5), e, FT(-1) - s * e)};                     // x 6
+  m.contour.assign(m.points.size(), 1);
+  m.contour_edges = {{0, 1, 0}};
+  const K::Point_3 in(0.5, 0.5, FT(-1) - (FT(3) * t + s) / FT(8));  // between the sheets at y = 1/2
+  add_group(m, {{0, 1, 3}, {0, 3, 2}}, 2, 0, in);                        // upper sheet
+  add_group(m, {{0, 1, 6}, {1, 5, 6}, {5, 4, 6}, {4, 0, 6}}, 2, 0, in);  // lower sheet
+  add_group(m, {{2, 3, 5}, {2, 5, 4}}, 2, 0, in);                        // y = 1
+  add_group(m, {{0, 2, 4}}, 2, 0, in);                                   // x = 0
+  add_group(m, {{1, 3, 5}}, 2, 0, in);                                   // x = 1
+  return m;
+}
+
+TEST(Rounding, NoEditMakesAFlatPocketWhoseFusionWouldUncoverAContourEdge) {
+  const ExactMesh m = thin_wedge();
+  EXPECT_EQ(CGAL::to_double(m.points[6].z().exact()), -1.0);  // x's double is on z = -1
+  EXPECT_LT(m.points[6].z(), -1);
+  // The first three runs take the insertion of x into (p, q, r2) and end on the pair (p, q,
+  // x) they cannot fuse; the fourth refuses it (Repairer::makes_unfusable_pair()), repairs
+  // the pierced sheet by flips and edge insertions and turns the part (p, q, x, r2), inverted
+  // by the doubles, right side out (Repairer::reversals()). With either rule switched off in
+  // kRuns the pair is what is left (checked).
+  RoundingReport rr;
+  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  EXPECT_EQ(rr.max_collapse, 0.0);
+  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  // No two triangles on the same corners.
+  std::vector<std::array<int, 3>> corners;
+  for (auto t : out.triangles) {
+    std::sort(t.begin(), t.end());
+    corners.push_back(t);
+  }
+  std::sort(corners.begin(), corners.end());
+  EXPECT_EQ(std::adjacent_find(corners.begin(), corners.end()), corners.end());
+  // No vertex moved, and pq is still a mesh edge.
+  ASSERT_EQ(out.vertices.size(), m.points.size());
+  auto vertex = [&](int p) {
+    const Point3 d{CGAL::to_double(m.points[std::size_t(p)].x().exact()),
+                   CGAL::to_double(m.points[std::size_t(p)].y().exact()),
+                   CGAL::to_double(m.points[std::size_t(p)].z().exact())};
+    for (std::size_t i = 0; i < out.vertices.size(); ++i)
+      if (out.vertices[i] == d) return int(i);
+    return -1;
+  };
+  for (int p = 0; p < int(m.points.size()); ++p) EXPECT_GE(vertex(p), 0) << "point " << p << " moved";
+  const int p = vertex(0), q = vertex(1);
+  int carriers = 0;
+  for (const auto& t : out.triangles)
+    carriers += std::count(t.begin(), t.end(), p) + std::count(t.begin(), t.end(), q) == 2;
+  EXPECT_EQ(carriers, 2);
+}
+
 }  // namespace
 }  // namespace xsect::core::internal
