@@ -618,9 +618,9 @@ TEST(ReconstructStress, SLOW_HundredsOfRandomScenesAreValid) {
 
 // ---------- shared data ----------
 
-void shared_file(const std::string& rel) {
-  const std::string path = std::string(XSECT_SHARED_DATA) + "/" + rel;
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
+/// Reads, validates and reconstructs the sections file `path` (named `rel` in the output) and
+/// checks the result (expect_valid).
+void reconstruct_file(const std::string& path, const std::string& rel) {
   sections::ReadNotes notes;
   SectionSet s = sections::read_sections_any(path, &notes);
   sections::validate_sections(s, path, &notes);
@@ -635,9 +635,30 @@ void shared_file(const std::string& rel) {
   expect_valid(r, s, rel);
 }
 
-TEST(ReconstructData, HeartSimplifiedCslIsValid) { shared_file("contours_csl/Heart-simplified.csl"); }
+/// A file of ../shared/data (XSECT_SHARED_DATA); skipped, saying so, when it is absent.
+void shared_file(const std::string& rel) {
+  const std::string path = std::string(XSECT_SHARED_DATA) + "/" + rel;
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
+  reconstruct_file(path, rel);
+}
+
+/// A file copied into testdata/ (testdata/README.md names its source): runs in every clone.
+void testdata_file(const std::string& rel) {
+  const std::string path = std::string(XSECT_TESTDATA) + "/" + rel;
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " missing from the checkout";
+  reconstruct_file(path, rel);
+}
+
+TEST(ReconstructData, HeartSimplifiedCslIsValid) { testdata_file("sections/Heart-simplified.csl"); }
 // Formerly 3 self-intersections after rounding (near-coincident features on the doubles).
-TEST(ReconstructData, SideBishopCslIsValid) { shared_file("contours_csl/SideBishop.csl"); }
+TEST(ReconstructData, SideBishopCslIsValid) { testdata_file("sections/SideBishop.csl"); }
+// The largest shared contour file (42 planes in 4 orientations, 9 labels, 32,682 vertices,
+// 484 holes; ~11 s, ~1 GB on 2 threads), copied into testdata so that CI runs it whether or
+// not ../shared/data is beside the checkout (issue 3: "must run in CI").
+TEST(ReconstructData, SLOW_AbdomenCslIsValid) {
+  if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";
+  testdata_file("sections/Abdomen.csl");
+}
 
 TEST(ReconstructData, SLOW_AllCslAndContourFilesAreValid) {
   if (!slow_enabled()) GTEST_SKIP() << "set XSECT_SLOW=1 (ctest -L slow)";
