@@ -118,6 +118,20 @@ FairingResult fair_checked(const meshing::InterfaceMesh& m, const sections::Sect
   return r;
 }
 
+/// The exact partition of `s0`, the sections as used (s0 with the reconstruction's box: what
+/// `xsect fair` reads) and whether the validator passes on them (callers ASSERT it).
+struct ExactPartition {
+  core::Reconstruction rec;
+  sections::SectionSet s;
+  bool valid;
+};
+ExactPartition exact_partition(const sections::SectionSet& s0) {
+  ExactPartition e{core::reconstruct(s0), s0, false};
+  e.s.box = e.rec.box.box;
+  e.valid = eval::validate_interface_mesh(e.rec.interfaces, &e.s).ok();
+  return e;
+}
+
 /// Faired closer to the truth than the exact partition: Dice up, mean surface distance down,
 /// the 95% distance not up (it is resolved at the voxel: equal is allowed, larger is not).
 void expect_closer_to_truth(const Score& exact, const Score& faired, const std::string& what) {
@@ -140,11 +154,11 @@ TEST_P(FairSphere, FairedIsValidInterpolatedSmootherAndCloserToTheTruth) {
   po.count = pc.count;
   po.segments = pc.segments;
   const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
-  const core::Reconstruction rec = core::reconstruct(s0);
-  sections::SectionSet s = s0;
-  s.box = rec.box.box;  // the sections as used (what `xsect fair` reads)
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const core::Reconstruction& rec = ex.rec;
+  const sections::SectionSet& s = ex.s;
   const meshing::InterfaceMesh& m = rec.interfaces;
-  ASSERT_TRUE(eval::validate_interface_mesh(m, &s).ok());
 
   const eval::VoxelGrid g = eval::sphere_truth_grid(ph, pc.four ? 1.0 : 0.5);
   const std::vector<std::int32_t> truth = eval::rasterize_sphere_phantom(ph, g);
@@ -277,10 +291,10 @@ TEST(FairNesting, FanTargetSurfaceStaysValid) {
   po.count = 14;
   po.segments = 24;
   const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
-  const core::Reconstruction rec = core::reconstruct(s0);
-  sections::SectionSet s = s0;
-  s.box = rec.box.box;
-  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const core::Reconstruction& rec = ex.rec;
+  const sections::SectionSet& s = ex.s;
   // Remeshing after the smoothing only: with the collapses before the smoothing (the default
   // since 2026-12-14) the steps here no longer come near the bubble, and the guard has
   // nothing to hold; the default is checked for validity below.
@@ -332,14 +346,6 @@ INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
                                            SphereCase{eval::PlaneFamily::parallel, 4, FairLevel::full}),
                          case_name);
 
-// The issue's parallel-stack target (issue 5): on a 10-slice parallel stack of nested
-// ellipsoid shells ITK's morphological contour interpolation (3D Slicer's "Fill between
-// slices") reached mean Dice 0.902 (the issue's measurement; the filter is not in Debian's
-// ITK). On our shell phantom (`xsect phantom shells`, sliced and ingested as a user would)
-// the default fairing must reach at least that, and beat the exact partition in Dice, mean
-// and 95% surface distance, valid, with every section vertex bit-identical. Measured
-// 2026-12-14 (main a9fe65a): exact 0.91411 / 0.6600 / 1.7154 mm, light 0.92437 / 0.6080 /
-// 1.5202 mm (docs/fairing.md).
 TEST(FairThreads, SameMeshAndGuardDecisionsOnOneTwoAndThreeThreads) {
   // FairOptions::threads runs the guard's searches (meshing::SoupDefectIndex), the side
   // rule's per-vertex loop, the remeshing's smallest angles and candidate flips and its
@@ -351,10 +357,10 @@ TEST(FairThreads, SameMeshAndGuardDecisionsOnOneTwoAndThreeThreads) {
   po.planes = eval::PlaneFamily::oblique;
   po.count = 6;
   const sections::SectionSet s0 = eval::make_sphere_phantom_sections(ph, po);
-  const core::Reconstruction rec = core::reconstruct(s0);
-  sections::SectionSet s = s0;
-  s.box = rec.box.box;
-  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const core::Reconstruction& rec = ex.rec;
+  const sections::SectionSet& s = ex.s;
   std::vector<FairingResult> r;
   for (int threads : {1, 2, 3}) {
     FairOptions o;
@@ -374,6 +380,14 @@ TEST(FairThreads, SameMeshAndGuardDecisionsOnOneTwoAndThreeThreads) {
   }
 }
 
+// The issue's parallel-stack target (issue 5): on a 10-slice parallel stack of nested
+// ellipsoid shells ITK's morphological contour interpolation (3D Slicer's "Fill between
+// slices") reached mean Dice 0.902 (the issue's measurement; the filter is not in Debian's
+// ITK). On our shell phantom (`xsect phantom shells`, sliced and ingested as a user would)
+// the default fairing must reach at least that, and beat the exact partition in Dice, mean
+// and 95% surface distance, valid, with every section vertex bit-identical. Measured
+// 2026-12-14 (main a9fe65a): exact 0.91411 / 0.6600 / 1.7154 mm, light 0.92437 / 0.6080 /
+// 1.5202 mm (docs/fairing.md).
 TEST(FairShells, TenParallelSlicesFairedAtLeastAsAccurateAsContourInterpolationAndBetterThanExact) {
   namespace fs = std::filesystem;
   const fs::path dir = test::fresh_dir("fair_shells");
@@ -482,10 +496,10 @@ sections::SectionSet dense_sweep_sections(DenseSweepBlock block, Vector3* n_out 
 TEST(FairDenseSweep, NeedlesBetweenNearlyCoplanarFramesStayValidWithBoundedGuardWork) {
   const int frames = 16;
   const sections::SectionSet s0 = dense_sweep_sections(DenseSweepBlock::whole_image);
-  const core::Reconstruction rec = core::reconstruct(s0);
-  sections::SectionSet s = s0;
-  s.box = rec.box.box;
-  ASSERT_TRUE(eval::validate_interface_mesh(rec.interfaces, &s).ok());
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const core::Reconstruction& rec = ex.rec;
+  const sections::SectionSet& s = ex.s;
   const MinAngleStats a0 = min_angle_stats(rec.interfaces);
   EXPECT_LT(a0.median_deg, 2.0);  // needles (the sweep: 0.40 deg)
   const FairingResult r = fair_checked(rec.interfaces, s, FairOptions{}, "dense sweep");
@@ -516,11 +530,11 @@ TEST(FairDenseSweep, CapVerticesBeyondEveryFrameStayWhereTheExactPartitionPutThe
   Vector3 n;
   Point3 o0;
   const sections::SectionSet s0 = dense_sweep_sections(DenseSweepBlock::band, &n, &o0);
-  const core::Reconstruction rec = core::reconstruct(s0);
-  sections::SectionSet s = s0;
-  s.box = rec.box.box;
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const core::Reconstruction& rec = ex.rec;
+  const sections::SectionSet& s = ex.s;
   const meshing::InterfaceMesh& m = rec.interfaces;
-  ASSERT_TRUE(eval::validate_interface_mesh(m, &s).ok());
   const FairingResult r = fair_checked(m, s, FairOptions{}, "dense sweep caps");
   std::vector<char> used(r.mesh.vertices.size(), 0);
   for (const auto& q : r.mesh.triangles)
