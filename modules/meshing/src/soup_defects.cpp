@@ -635,6 +635,28 @@ std::vector<std::pair<double, double>> extents_along(const std::vector<Point3>& 
   return along;
 }
 
+/// Chunks of a loop over n items on `threads` threads: one on one thread, else up to 64 per
+/// thread of at least 64 items each (the results do not depend on the count).
+std::size_t chunks_for(std::size_t n, int threads) {
+  return threads <= 1 ? 1 : std::max<std::size_t>(1, std::min<std::size_t>(n / 64, 64 * std::size_t(threads)));
+}
+
+/// The pairs of bk (Buckets::pairs_in) whose triangles meet improperly in s, the buckets cut
+/// into chunks on the pool (a pair lies in one bucket), each chunk's pairs apart; `out` gets
+/// them chunk by chunk (the caller sorts).
+void bucket_defects(const Buckets& bk, const ExactSoup<CGAL::Epick>& s, int threads,
+                    std::vector<std::pair<std::int32_t, std::int32_t>>& out) {
+  const std::size_t nb = bk.buckets(), nc = chunks_for(nb, threads);
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
+  parallel_for(nc, threads, [&](std::size_t c) {
+    bk.pairs_in(nb * c / nc, nb * (c + 1) / nc, [&](std::int32_t a, std::int32_t b) {
+      const std::int32_t i = std::min(a, b), j = std::max(a, b);
+      if (improper_intersection(s, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
+    });
+  });
+  for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
+}
+
 }  // namespace
 
 std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
@@ -680,18 +702,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> find_soup_defects_of(
   if (const std::optional<CellGrid> g = choose_grid(boxes, total)) {
     Buckets bk;
     bk.build(*g, boxed, boxes, along, is_candidate, total, threads);
-    // The buckets in chunks on the pool (a pair lies in one bucket), each chunk's pairs
-    // apart, joined in chunk order (and sorted below).
-    const std::size_t nb = bk.buckets();
-    const std::size_t nc = threads <= 1 ? 1 : std::max<std::size_t>(1, std::min<std::size_t>(nb / 64, 64 * std::size_t(threads)));
-    std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
-    parallel_for(nc, threads, [&](std::size_t c) {
-      bk.pairs_in(nb * c / nc, nb * (c + 1) / nc, [&](std::int32_t a, std::int32_t b) {
-        const std::int32_t i = std::min(a, b), j = std::max(a, b);
-        if (improper_intersection(s, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
-      });
-    });
-    for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
+    bucket_defects(bk, s, threads, out);  // sorted below
   } else {
     // Candidates among themselves (each pair once: a self search) and against the other
     // near triangles (bipartite).
@@ -735,9 +746,7 @@ struct SoupDefectIndex::Impl {
   void in_chunks(std::size_t n, std::size_t chunks, F&& body) const {
     parallel_for(chunks, threads, [&](std::size_t c) { body(c, n * c / chunks, n * (c + 1) / chunks); });
   }
-  std::size_t chunks_for(std::size_t n) const {
-    return threads <= 1 ? 1 : std::max<std::size_t>(1, std::min<std::size_t>(n / 64, 64 * std::size_t(threads)));
-  }
+  std::size_t chunks_for(std::size_t n) const { return meshing::chunks_for(n, threads); }
 
   void rebuild(const std::vector<Point3>& v) {
     ++rebuilds;
@@ -776,15 +785,7 @@ struct SoupDefectIndex::Impl {
   /// The pairs of base.all_pairs whose triangles meet improperly, buckets cut into chunks
   /// on the pool; `out` gets them chunk by chunk (the caller sorts).
   void base_defects(std::vector<std::pair<std::int32_t, std::int32_t>>& out) const {
-    const std::size_t nb = base.buckets(), nc = chunks_for(nb);
-    std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
-    in_chunks(nb, nc, [&](std::size_t c, std::size_t b0, std::size_t b1) {
-      base.pairs_in(b0, b1, [&](std::int32_t a, std::int32_t b) {
-        const std::int32_t i = std::min(a, b), j = std::max(a, b);
-        if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
-      });
-    });
-    for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
+    bucket_defects(base, *soup, threads, out);
   }
 
   std::vector<std::pair<std::int32_t, std::int32_t>> defects_of(const std::vector<Point3>& v,
