@@ -142,11 +142,6 @@ int exact_side(const Point3& p, const sections::Section& sec) {
 
 }  // namespace
 
-void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out) {
-  const SectionSides sides(s);
-  sides(p, out);
-}
-
 SectionSides::SectionSides(const sections::SectionSet& s) : s_(&s) {
   CGAL::Protect_FPU_rounding<true> guard;
   for (const auto& sec : s.sections) {

@@ -97,15 +97,12 @@ void for_each_edge(const std::vector<EdgeUse>& e, F f) {
 std::vector<char> on_known_regions(const std::vector<Point3>& p, const sections::SectionSet& s,
                                    double slack_mm);
 
-/// Exact side (-1, 0, +1) of p with respect to the plane of every section: sign of
-/// (p - o)·(u × v), interval-filtered, Epeck when the filter fails. Appends S values.
-void section_sides(const Point3& p, const sections::SectionSet& s, std::vector<std::int8_t>& out);
-
-/// section_sides for many points of one section set: the sections' normals u × v as
-/// intervals once, one rounding-mode switch per point (not per section), the same intervals
-/// and so the same sides (the exact fallback after the rounding mode is restored). The
-/// smoothing's side rule calls it per vertex and try (each was ~6.7% of the frog's fairing
-/// with section_sides; perf 2026-12-14). Keeps a pointer to `s`.
+/// Exact side (-1, 0, +1) of a point with respect to the plane of every section of one set:
+/// sign of (p - o)·(u × v), interval-filtered, Epeck when the filter fails; appends S values
+/// per call. The sections' normals u × v are intervals computed once, one rounding-mode
+/// switch per point (not per section), the exact fallback after the rounding mode is
+/// restored. The smoothing's side rule calls it per vertex and try (a per-call version was
+/// ~6.7% of the frog's fairing; perf 2026-12-14). Keeps a pointer to `s`.
 class SectionSides {
  public:
   explicit SectionSides(const sections::SectionSet& s);
