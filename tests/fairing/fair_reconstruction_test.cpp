@@ -554,6 +554,57 @@ TEST(FairDenseSweep, CapVerticesBeyondEveryFrameStayWhereTheExactPartitionPutThe
   EXPECT_GT(beyond, 20u);
 }
 
+// The displacement bound takes a vertex's contours from its own surface piece (the same
+// label pair on the same two components of the labels' surfaces: docs/fairing.md "Surface
+// pieces"). Label 1 has two parts: A, seen on z = 0 and z = 10 (an 8 mm square, then a 4 mm
+// one: a staircase between them), and B, a 6 mm square seen on z = 20 only, 22 mm away. B
+// is a part seen once, so every vertex of it stays where the exact partition put it (before
+// the rule its cap at z = 15 took A's contours on z = 10 as its second section: measured
+// moves up to 2.25 mm), while A's staircase is smoothed.
+TEST(FairPieces, APartSeenOnOneSectionStaysWhereTheExactPartitionPutItWhateverItsLabelShowsElsewhere) {
+  sections::SectionSet s0;
+  s0.labels = {{1, "one", {1, 0, 0}}};
+  auto square = [](double a, double b) { return Polygon2WithHoles{{{a, a}, {b, a}, {b, b}, {a, b}}, {}}; };
+  for (const double z : {0.0, 10.0, 20.0}) {
+    sections::Section q;
+    q.id = "z" + std::to_string(int(z));
+    q.origin = {0, 0, z};
+    q.known = std::vector<Polygon2WithHoles>{square(-10, 50)};
+    if (z == 0) q.regions.push_back({1, square(0, 8)});
+    if (z == 10) q.regions.push_back({1, square(2, 6)});
+    if (z == 20) q.regions.push_back({1, square(30, 36)});
+    s0.sections.push_back(q);
+  }
+  sections::validate_sections(s0, "test");
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const meshing::InterfaceMesh& m = ex.rec.interfaces;
+  const FairingResult r = fair_checked(m, ex.s, FairOptions{}, "two parts of label 1");
+  const std::vector<VertexConstraint> c = classify_vertices(m, ex.s);
+  std::vector<char> used(m.vertices.size(), 0);  // on label 1's surface
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    if (m.label_front[t] == 1 || m.label_back[t] == 1)
+      for (const std::int32_t x : m.triangles[t]) used[std::size_t(x)] = 1;
+  std::size_t free_b = 0, free_a = 0;
+  double move_a = 0, move_b = 0;
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    if (c[i].fixed() || !used[i]) continue;
+    const double d = norm(r.mesh.vertices[i] - m.vertices[i]);
+    if (m.vertices[i].x > 19) {  // B (A and its cells lie at x < 19: the bisector of the squares' gap)
+      ++free_b;
+      move_b = std::max(move_b, d);
+      EXPECT_EQ(r.mesh.vertices[i], m.vertices[i]) << "vertex " << i << " of the part seen once";
+    } else if (m.vertices[i].z > 0 && m.vertices[i].z < 10) {
+      ++free_a;
+      move_a = std::max(move_a, d);
+    }
+  }
+  std::printf("[ measured ] part seen once: %zu free vertices, max move %.4f mm; staircase: %zu, max move %.4f mm\n",
+              free_b, move_b, free_a, move_a);
+  EXPECT_GT(free_b, 0u);
+  EXPECT_GT(move_a, 0.1) << "the staircase between A's two contours is smoothed";
+}
+
 TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
   namespace fs = std::filesystem;
   const fs::path d = test::fresh_dir("reconstruct_fair");

@@ -3,6 +3,7 @@
 #include "xsect/fairing/fair.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -14,6 +15,7 @@
 #include "xsect/meshing/contour_tolerance.h"
 #include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
+#include "xsect/meshing/triangle_components.h"
 #include "xsect/meshing/winding.h"
 #include "xsect/common/errors.h"
 
@@ -315,6 +317,38 @@ double known_distance(const Point3& p, const sections::SectionSet& s) {
   return dmin;
 }
 
+/// The surface piece of every triangle: triangles with the same label pair {a, b} whose
+/// sides lie on the same edge-connected component of a's closed surface and of b's (the
+/// validator's components) share a piece, numbered 0, 1, ... in order of first triangle.
+/// Combinatorial (vertex indices only). O(L · T + T log T).
+std::vector<std::int32_t> surface_pieces(const InterfaceMesh& m) {
+  const std::size_t T = m.triangles.size();
+  std::vector<std::int32_t> front(T, -1), back(T, -1);  // component of each side in its label's surface
+  for (const meshing::Label l : meshing::labels_in(m)) {
+    std::vector<std::int32_t> tris;
+    std::vector<meshing::Tri> local;
+    for (std::size_t t = 0; t < T; ++t)
+      if (m.label_back[t] == l || m.label_front[t] == l) {
+        tris.push_back(static_cast<std::int32_t>(t));
+        local.push_back(m.triangles[t]);
+      }
+    const meshing::TriangleComponents cc = meshing::triangle_components(local);
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      if (m.label_front[tris[i]] == l) front[tris[i]] = cc.of[i];
+      if (m.label_back[tris[i]] == l) back[tris[i]] = cc.of[i];
+    }
+  }
+  std::map<std::array<std::int64_t, 4>, std::int32_t> id;
+  std::vector<std::int32_t> piece(T);
+  for (std::size_t t = 0; t < T; ++t) {
+    const bool swap = m.label_front[t] > m.label_back[t];
+    const std::array<std::int64_t, 4> key{swap ? m.label_back[t] : m.label_front[t], swap ? back[t] : front[t],
+                                          swap ? m.label_front[t] : m.label_back[t], swap ? front[t] : back[t]};
+    piece[t] = id.emplace(key, static_cast<std::int32_t>(id.size())).first->second;
+  }
+  return piece;
+}
+
 /// A vertex's allowed region: the closed ball (centre, radius); radius -1 = unbounded. The
 /// start position is always inside (the centre for the default ball, on the sphere for the
 /// toward-interpolant ball).
@@ -327,13 +361,14 @@ struct MoveBall {
 /// unbounded; fixed vertices are not set). `tstart`/`tv`: triangles around each vertex (CSR).
 /// Between two sections that see its interface, a vertex p may move
 ///   max_move_fraction × dist(p, [qa, qb]) + curvature_allowance × |qa − qb|,
-/// qa = the nearest contour vertex of p's interface (label pair), qb = the nearest one on
-/// another section: the exact partition's deviation from the straight interpolation of the
+/// qa = the nearest contour vertex of p's surface piece (its label pair on the same two
+/// components of the labels' surfaces: surface_pieces), qb = the nearest one on another
+/// section: the exact partition's deviation from the straight interpolation of the
 /// two contours (staircase, spike) is what smoothing may remove; a wall already straight
 /// between its contours (a prism) stays. Beyond the contours (p not between qa and qb along
 /// qa→qb: a cap toward the box or an empty section), beyond every section's plane (outside
-/// the range the planes cover inside the box along their principal normal), or on an
-/// interface seen by at most one section, p may move cap_move_fraction × its distance to
+/// the range the planes cover inside the box along their principal normal), or on a
+/// piece seen by at most one section, p may move cap_move_fraction × its distance to
 /// the nearest known region.
 /// Doubles only: this bounds step lengths; validity stays the exact guard's decision.
 /// Cost: O(V·(S + known-region edges)) distances + per (pair, section) an x-sorted nearest-point
@@ -360,13 +395,14 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
   auto beyond_every_section = [&](const Point3& p) {
     return pn && (dot(p, *pn) < slo || dot(p, *pn) > shi);
   };
-    // Contour vertices (fixed on a section), grouped by the label pair of their incident
+    // Contour vertices (fixed on a section), grouped by the surface piece of their incident
     // triangles and the section plane they are on: a vertex is bounded by the contours of
-    // its own interface, not by a neighbouring label's.
-    auto pair_key = [&](std::int32_t t) {
-      const auto lo = std::min(m.label_front[t], m.label_back[t]), hi = std::max(m.label_front[t], m.label_back[t]);
-      return (static_cast<std::int64_t>(lo) << 32) | static_cast<std::uint32_t>(hi);
-    };
+    // its own interface (label pair) on the same two pieces of surface, not by a
+    // neighbouring label's, nor by another part of the same two labels (another vessel,
+    // another bone: a part seen on one section is a cap, whatever its label pair shows
+    // elsewhere; docs/fairing.md "Surface pieces").
+    const std::vector<std::int32_t> piece = surface_pieces(m);
+    auto pair_key = [&](std::int32_t t) { return static_cast<std::int64_t>(piece[t]); };
     std::map<std::int64_t, std::vector<std::vector<Point3>>> on_plane;  // pair -> section -> points
     for (std::size_t i = 0; i < V; ++i) {
       if (!cl.c[i].on_section) continue;
@@ -387,8 +423,10 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
         per[best].push_back(m.vertices[i]);
       }
     }
-    // Free vertices by the pair of their first triangle (all their triangles have it,
-    // except on junction curves, where it is one of the curve's pairs).
+    // Free vertices by the piece of their first triangle (all their triangles are on it,
+    // except on junction curves, where it is one of the pieces that meet there; the
+    // strictest ball of those pieces was measured and lost on the sphere phantoms:
+    // docs/fairing.md "Surface pieces").
     std::map<std::int64_t, std::vector<std::int32_t>> queries;
     for (std::size_t i = 0; i < V; ++i)
       if (!cl.c[i].fixed() && tstart[i + 1] > tstart[i]) queries[pair_key(tv[tstart[i]])].push_back(static_cast<std::int32_t>(i));
