@@ -18,6 +18,7 @@
 #include "xsect/eval/sphere_phantom.h"
 #include "xsect/eval/validate_output.h"
 #include "xsect/fairing/fair.h"
+#include "xsect/meshing/label_stats.h"
 #include "xsect/meshing/triangle_components.h"
 #include "xsect/meshing/volume_sign.h"
 #include "xsect/ingest/label_image_io.h"
@@ -603,6 +604,59 @@ TEST(FairPieces, APartSeenOnOneSectionStaysWhereTheExactPartitionPutItWhateverIt
               free_b, move_b, free_a, move_a);
   EXPECT_GT(free_b, 0u);
   EXPECT_GT(move_a, 0.1) << "the staircase between A's two contours is smoothed";
+}
+
+// A part seen on one section stays whole, its junction curves included: label 2 (an 8 x 4
+// mm bar on z = 10 only, half in label 1's square, half outside it) has pieces 2|1 and 2|0
+// that meet label 1's wall 1|0 (seen on three sections) along junction curves. Before the
+// rule, the curve vertices took the wall's ball, moved along the curves (up to 2.55 mm) and
+// the part lost a quarter of its volume (320 -> 237 mm^3; a stray frog label seen on one
+// slice lost 30%).
+TEST(FairPieces, ThePartSeenOnceKeepsItsJunctionCurvesAndItsVolume) {
+  sections::SectionSet s0;
+  s0.labels = {{1, "one", {1, 0, 0}}, {2, "two", {0, 1, 0}}};
+  auto rect = [](double x0, double y0, double x1, double y1) {
+    return Polygon2WithHoles{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}};
+  };
+  for (const double z : {0.0, 10.0, 20.0}) {
+    sections::Section q;
+    q.id = "z" + std::to_string(int(z));
+    q.origin = {0, 0, z};
+    q.known = std::vector<Polygon2WithHoles>{rect(-10, -10, 40, 40)};
+    if (z == 10) {  // label 1 around the bar's left half
+      q.regions.push_back({1, Polygon2WithHoles{{{0, 0}, {20, 0}, {20, 8}, {16, 8}, {16, 12}, {20, 12}, {20, 20}, {0, 20}}, {}}});
+      q.regions.push_back({2, rect(16, 8, 24, 12)});
+    } else {
+      q.regions.push_back({1, rect(0, 0, 20 + z / 10, 20)});  // a wall that leans: smoothing moves it
+    }
+    s0.sections.push_back(q);
+  }
+  sections::validate_sections(s0, "test");
+  const ExactPartition ex = exact_partition(s0);
+  ASSERT_TRUE(ex.valid);
+  const meshing::InterfaceMesh& m = ex.rec.interfaces;
+  const FairingResult r = fair_checked(m, ex.s, FairOptions{}, "a part seen once");
+  const std::vector<VertexConstraint> c = classify_vertices(m, ex.s);
+  std::size_t on_curve = 0, free_two = 0;
+  double max_move = 0;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    if (m.label_front[t] != 2 && m.label_back[t] != 2) continue;
+    for (const std::int32_t v : m.triangles[t]) {
+      if (c[v].fixed()) continue;
+      ++free_two;
+      if (c[v].on_curve) ++on_curve;
+      max_move = std::max(max_move, norm(r.mesh.vertices[v] - m.vertices[v]));
+      EXPECT_EQ(r.mesh.vertices[v], m.vertices[v]) << "vertex " << v << (c[v].on_curve ? " (junction curve)" : "");
+    }
+  }
+  const double v0 = meshing::label_stats(meshing::extract_label_surface(m, 2)).volume_mm3;
+  const double v1 = meshing::label_stats(meshing::extract_label_surface(r.mesh, 2)).volume_mm3;
+  std::printf("[ measured ] part seen once: %zu free vertex uses (%zu on junction curves), max move %.4f mm; "
+              "volume %.4f -> %.4f mm^3; faired max move %.4f mm\n",
+              free_two, on_curve, max_move, v0, v1, r.stats.max_move_mm);
+  EXPECT_GT(on_curve, 0u);
+  EXPECT_NEAR(v1, v0, 1e-9 * v0);
+  EXPECT_GT(r.stats.max_move_mm, 0.1) << "label 1's leaning wall is smoothed";
 }
 
 TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {

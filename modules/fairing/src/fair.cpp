@@ -317,13 +317,22 @@ double known_distance(const Point3& p, const sections::SectionSet& s) {
   return dmin;
 }
 
-/// The surface piece of every triangle: triangles with the same label pair {a, b} whose
-/// sides lie on the same edge-connected component of a's closed surface and of b's (the
-/// validator's components) share a piece, numbered 0, 1, ... in order of first triangle.
-/// Combinatorial (vertex indices only). O(L · T + T log T).
-std::vector<std::int32_t> surface_pieces(const InterfaceMesh& m) {
+/// Parts and pieces of the surfaces (combinatorial, vertex indices only; O(L · T + T log T)).
+/// A *part* is an edge-connected component of one label's closed surface (the validator's
+/// components), numbered over all labels; `front`/`back`: the part of each triangle's two
+/// sides. A *piece*: the triangles with the same label pair {a, b} whose sides lie on the
+/// same two parts, numbered 0, 1, ... in order of first triangle.
+struct SurfacePieces {
+  std::vector<std::int32_t> front, back, piece;
+  std::size_t parts = 0;
+};
+SurfacePieces surface_pieces(const InterfaceMesh& m) {
   const std::size_t T = m.triangles.size();
-  std::vector<std::int32_t> front(T, -1), back(T, -1);  // component of each side in its label's surface
+  SurfacePieces sp;
+  std::vector<std::int32_t>& front = sp.front;
+  std::vector<std::int32_t>& back = sp.back;
+  front.assign(T, -1);
+  back.assign(T, -1);
   for (const meshing::Label l : meshing::labels_in(m)) {
     std::vector<std::int32_t> tris;
     std::vector<meshing::Tri> local;
@@ -333,20 +342,23 @@ std::vector<std::int32_t> surface_pieces(const InterfaceMesh& m) {
         local.push_back(m.triangles[t]);
       }
     const meshing::TriangleComponents cc = meshing::triangle_components(local);
+    const auto first = static_cast<std::int32_t>(sp.parts);
     for (std::size_t i = 0; i < tris.size(); ++i) {
-      if (m.label_front[tris[i]] == l) front[tris[i]] = cc.of[i];
-      if (m.label_back[tris[i]] == l) back[tris[i]] = cc.of[i];
+      if (m.label_front[tris[i]] == l) front[tris[i]] = first + cc.of[i];
+      if (m.label_back[tris[i]] == l) back[tris[i]] = first + cc.of[i];
     }
+    sp.parts += cc.count;
   }
   std::map<std::array<std::int64_t, 4>, std::int32_t> id;
-  std::vector<std::int32_t> piece(T);
+  std::vector<std::int32_t>& piece = sp.piece;
+  piece.resize(T);
   for (std::size_t t = 0; t < T; ++t) {
     const bool swap = m.label_front[t] > m.label_back[t];
     const std::array<std::int64_t, 4> key{swap ? m.label_back[t] : m.label_front[t], swap ? back[t] : front[t],
                                           swap ? m.label_front[t] : m.label_back[t], swap ? front[t] : back[t]};
     piece[t] = id.emplace(key, static_cast<std::int32_t>(id.size())).first->second;
   }
-  return piece;
+  return sp;
 }
 
 /// A vertex's allowed region: the closed ball (centre, radius); radius -1 = unbounded. The
@@ -401,8 +413,11 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
     // neighbouring label's, nor by another part of the same two labels (another vessel,
     // another bone: a part seen on one section is a cap, whatever its label pair shows
     // elsewhere; docs/fairing.md "Surface pieces").
-    const std::vector<std::int32_t> piece = surface_pieces(m);
-    auto pair_key = [&](std::int32_t t) { return static_cast<std::int64_t>(piece[t]); };
+    const SurfacePieces sp = surface_pieces(m);
+    auto pair_key = [&](std::int32_t t) { return static_cast<std::int64_t>(sp.piece[t]); };
+    // The sections on which each part has a contour vertex (up to two: seen once or more).
+    std::vector<std::array<std::size_t, 2>> part_seen(sp.parts, {S, S});
+    std::vector<char> between(V, 0);  // bounded as between two sections of its first piece
     std::map<std::int64_t, std::vector<std::vector<Point3>>> on_plane;  // pair -> section -> points
     for (std::size_t i = 0; i < V; ++i) {
       if (!cl.c[i].on_section) continue;
@@ -414,7 +429,14 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
         if (d < bd) { bd = d; best = k; }
       }
       std::vector<std::int64_t> keys;
-      for (int k = tstart[i]; k < tstart[i + 1]; ++k) keys.push_back(pair_key(tv[k]));
+      for (int k = tstart[i]; k < tstart[i + 1]; ++k) {
+        keys.push_back(pair_key(tv[k]));
+        for (const std::int32_t part : {sp.front[tv[k]], sp.back[tv[k]]}) {
+          auto& seen = part_seen[part];
+          if (seen[0] == S) seen[0] = best;
+          else if (seen[0] != best && seen[1] == S) seen[1] = best;
+        }
+      }
       std::sort(keys.begin(), keys.end());
       keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
       for (std::int64_t key : keys) {
@@ -474,6 +496,7 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
         }
         const Point3 c = qa + t * ab;
         const double dev = norm(p - c);
+        between[i] = 1;
         if (opt.toward_interpolant) {
           // The ball on the diameter [p, p + f (c - p)]: p may move toward the straight
           // interpolation c, not away from both it and where the exact partition put it.
@@ -484,6 +507,21 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
         }
       }
     }
+  // A part (a component of one label's surface) with contours on at most one section: its
+  // shape away from that section is the fronts' guess only, so every vertex of it is a cap,
+  // its junction curves too. Its own pieces are seen once, so their vertices are caps
+  // already (with the closed-cap test); a vertex it shares with a neighbour's piece seen
+  // twice (a junction curve) was bounded by that piece as between two sections, and moving
+  // it alone shrinks the part (a stray label of 252 voxels seen on one slice lost 30% of
+  // its volume, docs/fairing.md "Surface pieces"): it becomes an open cap.
+  for (std::size_t i = 0; i < V; ++i) {
+    if (!between[i]) continue;
+    bool once = false;
+    for (int k = tstart[i]; k < tstart[i + 1] && !once; ++k)
+      for (const std::int32_t part : {sp.front[tv[k]], sp.back[tv[k]]})
+        if (part_seen[part][1] == S) once = true;
+    if (once) radius[i] = {m.vertices[i], opt.cap_move_fraction * known_dist(m.vertices[i])};
+  }
   return radius;
 }
 
