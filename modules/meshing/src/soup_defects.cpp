@@ -16,6 +16,7 @@
 #include <limits>
 #include <optional>
 #include <tuple>
+#include <type_traits>
 #include <unordered_map>
 
 namespace xsect::meshing {
@@ -525,7 +526,14 @@ struct Buckets {
   int bits = 0;
   std::vector<std::uint32_t> start;
   std::vector<Entry> e;
+  std::vector<std::array<std::int32_t, 6>> ranges;  ///< build's scratch: the cells of each box
   std::size_t of(std::uint64_t key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> (64 - bits)); }
+  /// No bucket (buckets() == 0); the vectors keep their capacity for the next build, and `e`
+  /// its old entries, which no bucket reaches (build overwrites every entry it places).
+  void reset() {
+    bits = 0;
+    start.clear();
+  }
   /// Triangles `tris` with boxes `boxes` (same order), `total` entries on grid g. With
   /// threads > 1 the triangles in `threads` chunks (at most 8) on the pool: each chunk counts
   /// its entries per bucket, a chunk's entries of bucket b start after those of the chunks
@@ -540,9 +548,14 @@ struct Buckets {
     bits = 1;
     while ((std::size_t(1) << bits) < total) ++bits;
     const std::size_t nb = std::size_t(1) << bits, n = tris.size();
-    std::vector<std::array<std::int32_t, 6>> r(n);
+    std::vector<std::array<std::int32_t, 6>>& r = ranges;
+    r.resize(n);
     parallel_for(n, threads, [&](std::size_t a) { r[a] = g.range(boxes[a]); });
     start.assign(nb + 1, 0);
+    if (e.capacity() < total) {  // not resize's growth: the old entries need not be copied, nor doubled
+      e = std::vector<Entry>();
+      e.reserve(total + total / 8);
+    }
     e.resize(total);
     constexpr double inf = std::numeric_limits<double>::infinity();
     auto enter = [&](std::size_t a, std::uint32_t* fill) {
@@ -597,11 +610,20 @@ struct Buckets {
     pairs_in(0, buckets(), test);
   }
   /// all_pairs restricted to the buckets [b0, b1) (a pair lies in one cell, so in one bucket).
-  template <class Test>
-  void pairs_in(std::size_t b0, std::size_t b1, Test&& test) const {
+  /// `ahead(tri, stage)` (optional) is called for the entries kAhead and 2 kAhead places
+  /// after each entry (stage 1 and 0) while it is visited: the exact tests read the triangles
+  /// and points of the entries at random places, and the entries' order is known ahead.
+  static constexpr std::uint32_t kAhead = 16;
+  template <class Test, class Ahead = std::nullptr_t>
+  void pairs_in(std::size_t b0, std::size_t b1, Test&& test, Ahead&& ahead = nullptr) const {
+    const std::uint32_t last = b1 > b0 ? start[b1] : 0;
     for (std::size_t b = b0; b < b1; ++b) {
       const std::uint32_t end = start[b + 1];
       for (std::uint32_t p = start[b]; p < end; ++p) {
+        if constexpr (!std::is_same_v<std::decay_t<Ahead>, std::nullptr_t>) {
+          if (p + 2 * kAhead < last) ahead(e[p + 2 * kAhead].tri, 0);
+          if (p + kAhead < last) ahead(e[p + kAhead].tri, 1);
+        }
         const Entry& P = e[p];
         for (std::uint32_t q = p + 1; q < end; ++q) {
           const Entry& Q = e[q];
@@ -649,10 +671,20 @@ void bucket_defects(const Buckets& bk, const ExactSoup<CGAL::Epick>& s, int thre
   const std::size_t nb = bk.buckets(), nc = chunks_for(nb, threads);
   std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> found(nc);
   parallel_for(nc, threads, [&](std::size_t c) {
-    bk.pairs_in(nb * c / nc, nb * (c + 1) / nc, [&](std::int32_t a, std::int32_t b) {
-      const std::int32_t i = std::min(a, b), j = std::max(a, b);
-      if (improper_intersection(s, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
-    });
+    bk.pairs_in(
+        nb * c / nc, nb * (c + 1) / nc,
+        [&](std::int32_t a, std::int32_t b) {
+          const std::int32_t i = std::min(a, b), j = std::max(a, b);
+          if (improper_intersection(s, std::size_t(i), std::size_t(j))) found[c].emplace_back(i, j);
+        },
+        [&](std::int32_t t, int stage) {  // prefetch: the triangle's corners, then its points
+          const auto& q = s.tris[std::size_t(t)];
+          if (stage == 0) {
+            __builtin_prefetch(&q);
+          } else {
+            for (std::size_t x : q) __builtin_prefetch(&s.points[x]);
+          }
+        });
   });
   for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
 }
@@ -747,6 +779,7 @@ struct SoupDefectIndex::Impl {
     parallel_for(chunks, threads, [&](std::size_t c) { body(c, n * c / chunks, n * (c + 1) / chunks); });
   }
   std::size_t chunks_for(std::size_t n) const { return meshing::chunks_for(n, threads); }
+  static constexpr std::size_t kAhead = 4;  ///< candidates looked ahead by the prefetches
 
   void rebuild(const std::vector<Point3>& v) {
     ++rebuilds;
@@ -775,7 +808,10 @@ struct SoupDefectIndex::Impl {
     in_overlay.assign(T, 0);
     overlay.clear();
     updated = 0;
-    base = Buckets{};
+    // The last rebuild's buffers are reused (their capacity kept): a new Buckets per rebuild
+    // put fresh pages under its ~36 MB of entries each time (the frog every 8th slice: page
+    // faults and the kernel's zeroing ~1% of the fairing, perf 2026-12-14).
+    base.reset();
     if (!grid) return;
     range.resize(T);
     parallel_for(T, threads, [&](std::size_t i) { range[i] = grid->range(box[i]); });
@@ -844,6 +880,14 @@ struct SoupDefectIndex::Impl {
         if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) found[chunk].emplace_back(i, j);
       };
       for (std::size_t ci = c0; ci < c1; ++ci) {
+        // Prefetch (no effect on the result): the bucket starts of a later candidate's cells,
+        // then the first entries of a nearer one's buckets (random places in the index).
+        if (ci + 2 * kAhead < c1)
+          CellGrid::for_each_cell(range[std::size_t(cand[ci + 2 * kAhead])],
+                                  [&](std::uint64_t k) { __builtin_prefetch(&base.start[base.of(k)]); });
+        if (ci + kAhead < c1)
+          CellGrid::for_each_cell(range[std::size_t(cand[ci + kAhead])],
+                                  [&](std::uint64_t k) { __builtin_prefetch(base.e.data() + base.start[base.of(k)]); });
         const std::int32_t i = cand[ci];
         const std::size_t ti = std::size_t(i);
         if (soup->degenerate[ti]) continue;
