@@ -779,7 +779,6 @@ struct SoupDefectIndex::Impl {
     parallel_for(chunks, threads, [&](std::size_t c) { body(c, n * c / chunks, n * (c + 1) / chunks); });
   }
   std::size_t chunks_for(std::size_t n) const { return meshing::chunks_for(n, threads); }
-  static constexpr std::size_t kAhead = 4;  ///< candidates looked ahead by the prefetches
 
   void rebuild(const std::vector<Point3>& v) {
     ++rebuilds;
@@ -880,14 +879,6 @@ struct SoupDefectIndex::Impl {
         if (improper_intersection(*soup, std::size_t(i), std::size_t(j))) found[chunk].emplace_back(i, j);
       };
       for (std::size_t ci = c0; ci < c1; ++ci) {
-        // Prefetch (no effect on the result): the bucket starts of a later candidate's cells,
-        // then the first entries of a nearer one's buckets (random places in the index).
-        if (ci + 2 * kAhead < c1)
-          CellGrid::for_each_cell(range[std::size_t(cand[ci + 2 * kAhead])],
-                                  [&](std::uint64_t k) { __builtin_prefetch(&base.start[base.of(k)]); });
-        if (ci + kAhead < c1)
-          CellGrid::for_each_cell(range[std::size_t(cand[ci + kAhead])],
-                                  [&](std::uint64_t k) { __builtin_prefetch(base.e.data() + base.start[base.of(k)]); });
         const std::int32_t i = cand[ci];
         const std::size_t ti = std::size_t(i);
         if (soup->degenerate[ti]) continue;
