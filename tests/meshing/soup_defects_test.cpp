@@ -107,6 +107,44 @@ TEST(SoupDefects, AgreeWithExactIntersectionSetsOnDegenerateRandomSoups) {
   EXPECT_LT(intersecting, total_pairs / 2);
 }
 
+TEST(SoupDefects, CrossingPairsAgreeWithExactIntersectionSets) {
+  // Two triangles without a shared vertex, each crossing the other's plane (soup_defects.cpp
+  // decides these by Devillers and Guigue's signs on the certified filter): random doubles,
+  // and in a third of the scenes the second triangle a copy of the first moved by 1e-9 along
+  // random directions (near-touching, nearly coplanar: signs the filter cannot certify).
+  xsect::test::Lcg rng{2026};
+  std::size_t crossing = 0, meeting = 0;
+  auto side = [](const std::vector<Point3>& v, int a, int b, int c, int d) {
+    auto P = [&](int k) { return EK::Point_3(v[std::size_t(k)].x, v[std::size_t(k)].y, v[std::size_t(k)].z); };
+    return int(CGAL::orientation(P(a), P(b), P(c), P(d)));
+  };
+  auto crosses = [&](const std::vector<Point3>& v, int a, int q) {  // q..q+2 against a's plane
+    const int s0 = side(v, a, a + 1, a + 2, q), s1 = side(v, a, a + 1, a + 2, q + 1), s2 = side(v, a, a + 1, a + 2, q + 2);
+    return !(s0 == s1 && s1 == s2);
+  };
+  for (int scene = 0; scene < 3000; ++scene) {
+    std::vector<Point3> v(6);
+    for (int k = 0; k < 3; ++k) v[std::size_t(k)] = {rng(), rng(), rng()};
+    for (int k = 3; k < 6; ++k) {
+      const Point3& o = v[std::size_t(k - 3)];
+      v[std::size_t(k)] = scene % 3 == 2 ? Point3{o.x + 1e-9 * rng(), o.y + 1e-9 * rng(), o.z + 1e-9 * rng()}
+                                         : Point3{rng(), rng(), rng()};
+    }
+    const std::vector<Tri> t{{0, 1, 2}, {3, 4, 5}};
+    const auto d = xsect::meshing::find_soup_defects(v, t);
+    if (d.degenerate[0] || d.degenerate[1] || !crosses(v, 0, 3) || !crosses(v, 3, 0)) continue;
+    ++crossing;
+    const auto expect = oracle_pairs(v, t, d.degenerate);
+    const std::set<std::pair<std::int32_t, std::int32_t>> got(d.intersecting.begin(), d.intersecting.end());
+    ASSERT_EQ(got, expect) << "scene " << scene;
+    meeting += expect.size();
+  }
+  // Both answers, many times (a generator that never meets proves nothing).
+  EXPECT_GT(crossing, 1000u);
+  EXPECT_GT(meeting, crossing / 5);
+  EXPECT_LT(meeting, crossing * 9 / 10);  // 1,302 of 1,672 (the near copies nearly all meet)
+}
+
 TEST(SoupDefects, CoplanarFanAroundAVertexIsCleanAndAFoldIsNot) {
   // Six coplanar triangles around the origin (a planar patch, as the core's output has):
   // none intersect. Folding one onto its neighbour makes exactly the pairs that overlap.
