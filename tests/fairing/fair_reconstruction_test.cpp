@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -555,6 +556,24 @@ TEST(FairDenseSweep, CapVerticesBeyondEveryFrameStayWhereTheExactPartitionPutThe
   EXPECT_GT(beyond, 20u);
 }
 
+/// Three sections z = 0, 10, 20, each known on [-10, 50]^2, with the regions `regions(z)`,
+/// and their exact partition (callers ASSERT `valid`).
+ExactPartition three_slices(std::vector<sections::LabelInfo> labels,
+                            const std::function<std::vector<sections::Region>(double)>& regions) {
+  sections::SectionSet s0;
+  s0.labels = std::move(labels);
+  for (const double z : {0.0, 10.0, 20.0}) {
+    sections::Section q;
+    q.id = "z" + std::to_string(int(z));
+    q.origin = {0, 0, z};
+    q.known = std::vector<Polygon2WithHoles>{{{{-10, -10}, {50, -10}, {50, 50}, {-10, 50}}, {}}};
+    q.regions = regions(z);
+    s0.sections.push_back(q);
+  }
+  sections::validate_sections(s0, "test");
+  return exact_partition(s0);
+}
+
 // The displacement bound takes a vertex's contours from its own surface piece (the same
 // label pair on the same two components of the labels' surfaces: docs/fairing.md "Surface
 // pieces"). Label 1 has two parts: A, seen on z = 0 and z = 10 (an 8 mm square, then a 4 mm
@@ -563,21 +582,12 @@ TEST(FairDenseSweep, CapVerticesBeyondEveryFrameStayWhereTheExactPartitionPutThe
 // the rule its cap at z = 15 took A's contours on z = 10 as its second section: measured
 // moves up to 2.25 mm), while A's staircase is smoothed.
 TEST(FairPieces, APartSeenOnOneSectionStaysWhereTheExactPartitionPutItWhateverItsLabelShowsElsewhere) {
-  sections::SectionSet s0;
-  s0.labels = {{1, "one", {1, 0, 0}}};
   auto square = [](double a, double b) { return Polygon2WithHoles{{{a, a}, {b, a}, {b, b}, {a, b}}, {}}; };
-  for (const double z : {0.0, 10.0, 20.0}) {
-    sections::Section q;
-    q.id = "z" + std::to_string(int(z));
-    q.origin = {0, 0, z};
-    q.known = std::vector<Polygon2WithHoles>{square(-10, 50)};
-    if (z == 0) q.regions.push_back({1, square(0, 8)});
-    if (z == 10) q.regions.push_back({1, square(2, 6)});
-    if (z == 20) q.regions.push_back({1, square(30, 36)});
-    s0.sections.push_back(q);
-  }
-  sections::validate_sections(s0, "test");
-  const ExactPartition ex = exact_partition(s0);
+  const ExactPartition ex = three_slices({{1, "one", {1, 0, 0}}}, [&](double z) {
+    if (z == 0) return std::vector<sections::Region>{{1, square(0, 8)}};
+    if (z == 10) return std::vector<sections::Region>{{1, square(2, 6)}};
+    return std::vector<sections::Region>{{1, square(30, 36)}};
+  });
   ASSERT_TRUE(ex.valid);
   const meshing::InterfaceMesh& m = ex.rec.interfaces;
   const FairingResult r = fair_checked(m, ex.s, FairOptions{}, "two parts of label 1");
@@ -613,26 +623,16 @@ TEST(FairPieces, APartSeenOnOneSectionStaysWhereTheExactPartitionPutItWhateverIt
 // the part lost a quarter of its volume (320 -> 237 mm^3; a stray frog label seen on one
 // slice lost 30%).
 TEST(FairPieces, ThePartSeenOnceKeepsItsJunctionCurvesAndItsVolume) {
-  sections::SectionSet s0;
-  s0.labels = {{1, "one", {1, 0, 0}}, {2, "two", {0, 1, 0}}};
   auto rect = [](double x0, double y0, double x1, double y1) {
     return Polygon2WithHoles{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, {}};
   };
-  for (const double z : {0.0, 10.0, 20.0}) {
-    sections::Section q;
-    q.id = "z" + std::to_string(int(z));
-    q.origin = {0, 0, z};
-    q.known = std::vector<Polygon2WithHoles>{rect(-10, -10, 40, 40)};
-    if (z == 10) {  // label 1 around the bar's left half
-      q.regions.push_back({1, Polygon2WithHoles{{{0, 0}, {20, 0}, {20, 8}, {16, 8}, {16, 12}, {20, 12}, {20, 20}, {0, 20}}, {}}});
-      q.regions.push_back({2, rect(16, 8, 24, 12)});
-    } else {
-      q.regions.push_back({1, rect(0, 0, 20 + z / 10, 20)});  // a wall that leans: smoothing moves it
-    }
-    s0.sections.push_back(q);
-  }
-  sections::validate_sections(s0, "test");
-  const ExactPartition ex = exact_partition(s0);
+  const ExactPartition ex = three_slices({{1, "one", {1, 0, 0}}, {2, "two", {0, 1, 0}}}, [&](double z) {
+    if (z == 10)  // label 1 around the bar's left half
+      return std::vector<sections::Region>{
+          {1, Polygon2WithHoles{{{0, 0}, {20, 0}, {20, 8}, {16, 8}, {16, 12}, {20, 12}, {20, 20}, {0, 20}}, {}}},
+          {2, rect(16, 8, 24, 12)}};
+    return std::vector<sections::Region>{{1, rect(0, 0, 20 + z / 10, 20)}};  // a wall that leans: smoothing moves it
+  });
   ASSERT_TRUE(ex.valid);
   const meshing::InterfaceMesh& m = ex.rec.interfaces;
   const FairingResult r = fair_checked(m, ex.s, FairOptions{}, "a part seen once");
