@@ -576,7 +576,7 @@ ExactPartition three_slices(std::vector<sections::LabelInfo> labels,
 
 // The displacement bound takes a vertex's contours from its own surface piece (the same
 // label pair on the same two components of the labels' surfaces: docs/fairing.md "Surface
-// pieces"). Label 1 has two parts: A, seen on z = 0 and z = 10 (an 8 mm square, then a 4 mm
+// pieces and parts seen once"). Label 1 has two parts: A, seen on z = 0 and z = 10 (an 8 mm square, then a 4 mm
 // one: a staircase between them), and B, a 6 mm square seen on z = 20 only, 22 mm away. B
 // is a part seen once, so every vertex of it stays where the exact partition put it (before
 // the rule its cap at z = 15 took A's contours on z = 10 as its second section: measured

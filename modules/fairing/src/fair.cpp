@@ -409,10 +409,10 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
   };
     // Contour vertices (fixed on a section), grouped by the surface piece of their incident
     // triangles and the section plane they are on: a vertex is bounded by the contours of
-    // its own interface (label pair) on the same two pieces of surface, not by a
-    // neighbouring label's, nor by another part of the same two labels (another vessel,
-    // another bone: a part seen on one section is a cap, whatever its label pair shows
-    // elsewhere; docs/fairing.md "Surface pieces").
+    // its own interface (label pair) between the same two parts, not by a neighbouring
+    // label's, nor by another part of the same two labels (another vessel, another bone: a
+    // part seen on one section is a cap, whatever its label pair shows elsewhere;
+    // docs/fairing.md "Surface pieces and parts seen once").
     const SurfacePieces sp = surface_pieces(m);
     auto pair_key = [&](std::int32_t t) { return static_cast<std::int64_t>(sp.piece[t]); };
     // The sections on which each part has a contour vertex (up to two: seen once or more).
@@ -448,7 +448,7 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
     // Free vertices by the piece of their first triangle (all their triangles are on it,
     // except on junction curves, where it is one of the pieces that meet there; the
     // strictest ball of those pieces was measured and lost on the sphere phantoms:
-    // docs/fairing.md "Surface pieces").
+    // docs/fairing.md "Surface pieces and parts seen once").
     std::map<std::int64_t, std::vector<std::int32_t>> queries;
     for (std::size_t i = 0; i < V; ++i)
       if (!cl.c[i].fixed() && tstart[i + 1] > tstart[i]) queries[pair_key(tv[tstart[i]])].push_back(static_cast<std::int32_t>(i));
@@ -513,7 +513,7 @@ std::vector<MoveBall> move_balls(const InterfaceMesh& m, const sections::Section
   // already (with the closed-cap test); a vertex it shares with a neighbour's piece seen
   // twice (a junction curve) was bounded by that piece as between two sections, and moving
   // it alone shrinks the part (a stray label of 252 voxels seen on one slice lost 30% of
-  // its volume, docs/fairing.md "Surface pieces"): it becomes an open cap.
+  // its volume, docs/fairing.md "Surface pieces and parts seen once"): it becomes an open cap.
   for (std::size_t i = 0; i < V; ++i) {
     if (!between[i]) continue;
     bool once = false;
