@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "internal/rounding.h"
@@ -230,7 +231,7 @@ TEST(Rounding, AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem
 /// contour edge carried by the lens's triangles alone, so no collapse, removal (shell()) or
 /// hand-over (which a part facing one label does not get anyway) may touch it. `dx` moves
 /// the lens along x by a double (a second lens beside the first, same rounding).
-void add_lens(ExactMesh& m, const FT& lift, double dx) {
+void add_lens(ExactMesh& m, const FT& lift, double dx, double dy = 0) {
   const FT x0 = FT(0.5) + FT(std::ldexp(1.0, -53)) + dx;
   constexpr int n = 6;
   const int first = int(m.points.size());
@@ -239,8 +240,8 @@ void add_lens(ExactMesh& m, const FT& lift, double dx) {
     const double v = std::ldexp(std::round(std::ldexp(0.5 + 0.5 * std::sin(2 * M_PI * k / n), 20)), -20);
     m.points.emplace_back(u, v, u + 1);
   }
-  m.points.emplace_back(0.25 + dx, 0.5, 1.25 + dx);   // c1, on the plane
-  m.points.emplace_back(x0, FT(0.5), x0 + 1 + lift);  // c2
+  m.points.emplace_back(0.25 + dx, 0.5 - dy, 1.25 + dx);   // c1, on the plane
+  m.points.emplace_back(x0, FT(0.5 + dy), x0 + 1 + lift);  // c2
   m.contour.resize(m.points.size(), 1);
   const int c1 = first + n, c2 = first + n + 1;
   const K::Point_3 above(0.29 + dx, 0.5, 1.74 + dx), below(0.71 + dx, 0.5, 1.26 + dx);
@@ -314,6 +315,95 @@ TEST(Rounding, AnInvertedPartFacingOneLabelOnlyIsTurnedRightSideOut) {
     EXPECT_EQ(forward, 1) << "contour edge " << e;
     EXPECT_EQ(backward, 1) << "contour edge " << e;
   }
+}
+
+/// Lens A of add_lens() (lift 1e-20: inside out on the doubles; c1 and c2 moved off the
+/// line y = 0.5 that two rim vertices are on, by dy = 1/8) and, over the same hexagon rim, a
+/// sound lens S of label 1 above it: its bottom a fan around c3 (2^-8 above the plane in z),
+/// its top a fan around c4 (2^-7 above), both apexes doubles at (0.5, 0.5625), so the four
+/// fans are nested tents that meet at the rim only (label 0 between A's top and S's
+/// bottom). Every rim edge carries four triangles, all with label 1 behind, so the closed
+/// sets of label 1's surface through a triangle of A (thin_parts()) are not A alone: A and
+/// S together (24 triangles) is one too, facing label 0 only. Every vertex is an input
+/// contour vertex, every rim edge an input contour edge.
+ExactMesh lens_under_a_sound_lens() {
+  ExactMesh m;
+  add_lens(m, FT(1) / FT(1e20), 0, 0.125);  // points 0-5 rim, 6 c1, 7 c2
+  m.points.emplace_back(0.5, 0.5625, 1.5 + std::ldexp(1.0, -8));  // c3 = 8
+  m.points.emplace_back(0.5, 0.5625, 1.5 + std::ldexp(1.0, -7));  // c4 = 9
+  m.contour.resize(m.points.size(), 1);
+  const K::Point_3 in_s(0.5, 0.5625, 1.5 + 1.5 * std::ldexp(1.0, -8));  // above c3, below c4
+  for (int k = 0; k < 6; ++k) {
+    const int u = k, w = (k + 1) % 6;
+    add_group(m, {{u, w, 8}}, 1, 0, in_s);  // S's bottom: label 1 above it
+    add_group(m, {{u, w, 9}}, 1, 0, in_s);  // S's top: label 1 below it
+  }
+  return m;
+}
+
+TEST(Rounding, AReversalThatWouldTurnASoundPartInsideOutIsRefused) {
+  // The first three runs edit A (edge insertions, a flip, fusions: S's fans carry the rim
+  // edges too, so A's rim triangles are not their only carriers) and end on one violation,
+  // label 1's winding number -1 in front of A. In the fourth run the first reversal tried
+  // for it (Repairer::reversals(); traced with a print) is the 24-triangle part A + S:
+  // swapping its labels puts A right side out and S inside out, the violations stay at 1,
+  // so it must be refused; the next, A alone (12 triangles), leaves none and is kept. With
+  // the "violations fall" check dropped (every reversal kept) the fourth run swaps A + S
+  // back and forth, ends inverted and is discarded: the output is the first run's, with the
+  // inverted pocket, and this test fails (checked, docs/core.md).
+  const ExactMesh m = lens_under_a_sound_lens();
+  const double cx = CGAL::to_double(m.points[7].x().exact()), cz = CGAL::to_double(m.points[7].z().exact());
+  EXPECT_LT(FT(cz) - FT(cx) - 1, 0);  // A's c2 is below the plane on the doubles
+  RoundingReport rr;
+  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  EXPECT_EQ(rr.max_collapse, 0.0);
+  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  // No vertex moved.
+  ASSERT_EQ(out.vertices.size(), m.points.size());
+  std::vector<int> id(m.points.size(), -1);  // point -> output vertex
+  for (std::size_t p = 0; p < m.points.size(); ++p) {
+    const Point3 d{CGAL::to_double(m.points[p].x().exact()), CGAL::to_double(m.points[p].y().exact()),
+                   CGAL::to_double(m.points[p].z().exact())};
+    for (std::size_t i = 0; i < out.vertices.size(); ++i)
+      if (out.vertices[i] == d) id[p] = int(i);
+    EXPECT_GE(id[p], 0) << "point " << p << " moved";
+  }
+  auto canonical = [](std::array<int, 3> t) {
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    return t;
+  };
+  // S's 12 triangles (the groups after A's): each still there, same corners and
+  // orientation, labels kept (1 behind, 0 in front); every other triangle is A's (a corner
+  // c1 or c2), labels swapped (0 behind, 1 in front).
+  std::vector<std::array<int, 3>> s_tris;
+  for (std::size_t g = 0; g < m.groups.size(); ++g)
+    for (const auto& t : m.groups[g].tris)
+      if (std::count(t.begin(), t.end(), 8) + std::count(t.begin(), t.end(), 9) == 1)
+        s_tris.push_back(canonical({id[std::size_t(t[0])], id[std::size_t(t[1])], id[std::size_t(t[2])]}));
+  ASSERT_EQ(s_tris.size(), 12u);
+  std::size_t s_found = 0, s_kept = 0, a_tris = 0, a_swapped = 0;
+  for (std::size_t i = 0; i < out.triangles.size(); ++i) {
+    const std::array<int, 3> t = canonical(out.triangles[i]);
+    const bool in_s = std::find(s_tris.begin(), s_tris.end(), t) != s_tris.end();
+    const bool in_a = std::find(t.begin(), t.end(), id[6]) != t.end() || std::find(t.begin(), t.end(), id[7]) != t.end();
+    EXPECT_NE(in_s, in_a) << "triangle " << i;
+    if (in_s) {
+      ++s_found;
+      s_kept += out.label_back[i] == 1 && out.label_front[i] == 0;
+    } else if (in_a) {
+      ++a_tris;
+      a_swapped += out.label_back[i] == 0 && out.label_front[i] == 1;
+    }
+  }
+  EXPECT_EQ(s_found, 12u);
+  EXPECT_EQ(s_kept, 12u);
+  EXPECT_GE(a_tris, 1u);
+  EXPECT_EQ(a_swapped, a_tris);
+  std::printf("[ measured ] lens A under sound lens S: %zu repairs, %zu defects, %zu validator issues; "
+              "S: %zu of 12 triangles kept with labels 1|0; A: %zu of %zu triangles swapped to 0|1\n",
+              rr.repairs, rr.defects.size(), v.issues.size(), s_kept, a_swapped, a_tris);
 }
 
 /// A thin wedge of label 2 in label 0: an upper sheet on the plane z = -1 - 2^-35 y (p, q,
