@@ -230,7 +230,9 @@ TEST(Rounding, AnInvertedLayerOfTheBackgroundBetweenTwoLabelsIsHandedToOneOfThem
 /// intersecting. Every vertex is an input contour vertex and every rim edge an input
 /// contour edge carried by the lens's triangles alone, so no collapse, removal (shell()) or
 /// hand-over (which a part facing one label does not get anyway) may touch it. `dx` moves
-/// the lens along x by a double (a second lens beside the first, same rounding).
+/// the lens along x by a double (a second lens beside the first, same rounding); `dy` moves
+/// c1 by -dy and c2 by +dy along y (off the line y = 0.5 that rim vertices 0 and 3 are on;
+/// the rounding of c2 is the same).
 void add_lens(ExactMesh& m, const FT& lift, double dx, double dy = 0) {
   const FT x0 = FT(0.5) + FT(std::ldexp(1.0, -53)) + dx;
   constexpr int n = 6;
