@@ -258,6 +258,26 @@ void add_lens(ExactMesh& m, const FT& lift, double dx, double dy = 0) {
   add_group(m, bottom, 1, 0, above);  // the bottom: label 1 above it
 }
 
+/// The output vertex of every exact point of `m` (its double, found in `out`); a point with
+/// no output vertex at its double (it moved) fails the test and maps to -1.
+std::vector<int> output_vertex_of_points(const ExactMesh& m, const meshing::InterfaceMesh& out) {
+  std::vector<int> id(m.points.size(), -1);
+  for (std::size_t p = 0; p < m.points.size(); ++p) {
+    const Point3 d{CGAL::to_double(m.points[p].x().exact()), CGAL::to_double(m.points[p].y().exact()),
+                   CGAL::to_double(m.points[p].z().exact())};
+    for (std::size_t i = 0; i < out.vertices.size(); ++i)
+      if (out.vertices[i] == d) id[p] = int(i);
+    EXPECT_GE(id[p], 0) << "point " << p << " moved";
+  }
+  return id;
+}
+
+/// A triangle's corners rotated to start at the smallest (same orientation).
+std::array<int, 3> canonical(std::array<int, 3> t) {
+  std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+  return t;
+}
+
 TEST(Rounding, AnInvertedPartFacingOneLabelOnlyIsTurnedRightSideOut) {
   // Lens A (points 0-7) inverted by the doubles, lens B (points 8-15) sound: its c2 is
   // 2^-40 above the plane, which the doubles keep. Without the fourth run's reversal
@@ -278,21 +298,10 @@ TEST(Rounding, AnInvertedPartFacingOneLabelOnlyIsTurnedRightSideOut) {
   for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
   // No vertex moved: the output's vertices are the points' doubles.
   ASSERT_EQ(out.vertices.size(), m.points.size());
-  std::vector<int> id(m.points.size(), -1);  // point -> output vertex
-  for (std::size_t p = 0; p < m.points.size(); ++p) {
-    const Point3 d{CGAL::to_double(m.points[p].x().exact()), CGAL::to_double(m.points[p].y().exact()),
-                   CGAL::to_double(m.points[p].z().exact())};
-    for (std::size_t i = 0; i < out.vertices.size(); ++i)
-      if (out.vertices[i] == d) id[p] = int(i);
-    EXPECT_GE(id[p], 0) << "point " << p << " moved";
-  }
+  const std::vector<int> id = output_vertex_of_points(m, out);
   // Same triangles (corners and orientation); lens A's labels swapped (0 behind, 1 in
   // front), lens B's kept (1 behind, 0 in front).
   ASSERT_EQ(out.triangles.size(), 24u);
-  auto canonical = [](std::array<int, 3> t) {
-    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-    return t;
-  };
   std::vector<std::array<int, 3>> expected;
   for (const ExactGroup& g : m.groups)
     for (const auto& t : g.tris) expected.push_back(canonical({id[std::size_t(t[0])], id[std::size_t(t[1])], id[std::size_t(t[2])]}));
@@ -364,18 +373,7 @@ TEST(Rounding, AReversalThatWouldTurnASoundPartInsideOutIsRefused) {
   for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
   // No vertex moved.
   ASSERT_EQ(out.vertices.size(), m.points.size());
-  std::vector<int> id(m.points.size(), -1);  // point -> output vertex
-  for (std::size_t p = 0; p < m.points.size(); ++p) {
-    const Point3 d{CGAL::to_double(m.points[p].x().exact()), CGAL::to_double(m.points[p].y().exact()),
-                   CGAL::to_double(m.points[p].z().exact())};
-    for (std::size_t i = 0; i < out.vertices.size(); ++i)
-      if (out.vertices[i] == d) id[p] = int(i);
-    EXPECT_GE(id[p], 0) << "point " << p << " moved";
-  }
-  auto canonical = [](std::array<int, 3> t) {
-    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-    return t;
-  };
+  const std::vector<int> id = output_vertex_of_points(m, out);
   // S's 12 triangles (the groups after A's): each still there, same corners and
   // orientation, labels kept (1 behind, 0 in front); every other triangle is A's (a corner
   // c1 or c2), labels swapped (0 behind, 1 in front).
