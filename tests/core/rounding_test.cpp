@@ -258,6 +258,17 @@ void add_lens(ExactMesh& m, const FT& lift, double dx, double dy = 0) {
   add_group(m, bottom, 1, 0, above);  // the bottom: label 1 above it
 }
 
+/// round_exact_mesh(m, rr) with what every repair test asks of it: no defect left, no
+/// vertex collapsed, and the validator (`v`) without issues.
+meshing::InterfaceMesh rounded_valid(const ExactMesh& m, RoundingReport& rr, eval::ValidationResult& v) {
+  meshing::InterfaceMesh out = round_exact_mesh(m, rr);
+  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  EXPECT_EQ(rr.max_collapse, 0.0);
+  v = eval::validate_interface_mesh(out, nullptr);
+  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  return out;
+}
+
 /// The output vertex of every exact point of `m` (its double, found in `out`); a point with
 /// no output vertex at its double (it moved) fails the test and maps to -1.
 std::vector<int> output_vertex_of_points(const ExactMesh& m, const meshing::InterfaceMesh& out) {
@@ -290,12 +301,9 @@ TEST(Rounding, AnInvertedPartFacingOneLabelOnlyIsTurnedRightSideOut) {
   EXPECT_GT(m.points[7].z() - m.points[7].x() - 1, 0);
   EXPECT_LT(FT(cz) - FT(cx) - 1, 0);  // A's c2 is below the plane on the doubles
   RoundingReport rr;
-  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
-  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
+  eval::ValidationResult v;
+  const meshing::InterfaceMesh out = rounded_valid(m, rr, v);
   EXPECT_EQ(rr.repairs, 1u);  // one edit: the reversal
-  EXPECT_EQ(rr.max_collapse, 0.0);
-  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
-  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
   // No vertex moved: the output's vertices are the points' doubles.
   ASSERT_EQ(out.vertices.size(), m.points.size());
   const std::vector<int> id = output_vertex_of_points(m, out);
@@ -366,11 +374,8 @@ TEST(Rounding, AReversalThatWouldTurnASoundPartInsideOutIsRefused) {
   const double cx = CGAL::to_double(m.points[7].x().exact()), cz = CGAL::to_double(m.points[7].z().exact());
   EXPECT_LT(FT(cz) - FT(cx) - 1, 0);  // A's c2 is below the plane on the doubles
   RoundingReport rr;
-  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
-  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
-  EXPECT_EQ(rr.max_collapse, 0.0);
-  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
-  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  eval::ValidationResult v;
+  const meshing::InterfaceMesh out = rounded_valid(m, rr, v);
   // No vertex moved.
   ASSERT_EQ(out.vertices.size(), m.points.size());
   const std::vector<int> id = output_vertex_of_points(m, out);
@@ -446,11 +451,8 @@ TEST(Rounding, NoEditMakesAFlatPocketWhoseFusionWouldUncoverAContourEdge) {
   // by the doubles, right side out (Repairer::reversals()). With either rule switched off in
   // kRuns the pair is what is left (checked).
   RoundingReport rr;
-  const meshing::InterfaceMesh out = round_exact_mesh(m, rr);
-  EXPECT_TRUE(rr.defects.empty()) << rr.defects.front();
-  EXPECT_EQ(rr.max_collapse, 0.0);
-  const eval::ValidationResult v = eval::validate_interface_mesh(out, nullptr);
-  for (const auto& i : v.issues) ADD_FAILURE() << i.check << " " << i.where << ": " << i.message;
+  eval::ValidationResult v;
+  const meshing::InterfaceMesh out = rounded_valid(m, rr, v);
   // No two triangles on the same corners.
   std::vector<std::array<int, 3>> corners;
   for (auto t : out.triangles) {
