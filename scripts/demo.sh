@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the bundled default: four-sphere phantom (15 labelled domains) sliced by
-# 20 oblique full planes -> reconstruction (exact partition, then light fairing) ->
+# 20 oblique full planes -> reconstruction (exact partition, then full fairing: the rounder
+# level, measured closer to the truth than light on smooth objects cut by full planes) ->
 # validation -> picture. (Other families: `xsect phantom spheres --planes
 # parallel|orthogonal|fan`; fan = partial frames, docs/phantoms.md.)
 # Usage: scripts/demo.sh [OUTDIR]   (default: ./xsect-demo)
@@ -14,7 +15,7 @@ cmake --build "$build" -j"$(nproc)" --target xsect
 x="$build/tools/xsect"
 mkdir -p "$out"
 "$x" phantom spheres --planes oblique -o "$out/phantom"
-"$x" reconstruct "$out/phantom/sections.json" -o "$out/reconstruction" --fair light
+"$x" reconstruct "$out/phantom/sections.json" -o "$out/reconstruction" --fair full
 "$x" validate "$out/reconstruction" --sections "$out/phantom/sections.json"
 if "$x" --help | grep -q "^  render"; then
   xvfb-run -a "$x" render "$out/reconstruction" -o "$out/picture.png" --sections

@@ -362,11 +362,11 @@ TEST(FairInterfaceMesh, BoxFaceVerticesMoveWithinTheFacePlane) {
   EXPECT_LT(r.stats.roughness_after, r.stats.roughness_before);
 }
 
-TEST(FairInterfaceMesh, FullSplitsLongEdgesAndStaysValid) {
+TEST(FairInterfaceMesh, SplitLongEdgesSplitsAndStaysValid) {
   const InterfaceMesh m = staircase();
   const sections::SectionSet s = no_sections({{-2, -2, -2}, {12, 6, 9}});
   FairOptions o;
-  o.level = FairLevel::full;
+  o.split_long_edges = true;
   const FairingResult r = fair_interface_mesh(m, s, o);
   EXPECT_GT(r.stats.edges_split, 0u);
   EXPECT_EQ(r.mesh.vertices.size(), m.vertices.size() + r.stats.edges_split);

@@ -21,17 +21,24 @@ namespace xsect::cli {
 void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt) {
   c->add_option("--fair", level,
                 "fairing: none (the exact piecewise-planar partition), light (guarded Taubin "
-                "smoothing, no new vertices), full (split long edges first); docs/fairing.md")
+                "smoothing within the displacement bound, 10 pairs: the default, accurate on real "
+                "label maps), full (rounder: 3x the bound, caps closed off by data rounded, 60 pairs: "
+                "closer to the truth on smooth objects cut by full planes, farther on partial fans "
+                "and multi-organ label maps); docs/fairing.md")
       ->check(CLI::IsMember({"none", "light", "full"}))
       ->capture_default_str();
   c->add_option("--fair-iterations", opt.iterations,
-                "Taubin lambda/mu pairs (0: the level's default, light 10, full 20)")
+                "Taubin lambda/mu pairs (0: the level's default, light 10, full 60)")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   c->add_option("--fair-max-move", opt.max_move_fraction,
                 "between sections a free vertex moves at most this fraction of its distance to the "
-                "straight line between its interface's nearest contours (0: no bound; docs/fairing.md)")
-      ->check(CLI::Range(0.0, 1e6))
+                "straight line between its interface's nearest contours (0: no bound; default: the "
+                "level's, light 1, full 3; docs/fairing.md)")
+      ->check(CLI::Range(0.0, 1e6));
+  c->add_option("--fair-split", opt.split_long_edges,
+                "before smoothing, split edges longer than 4/3 of the median edge length (true|false; "
+                "what full did before session 13)")
       ->capture_default_str();
   c->add_option("--fair-curvature", opt.curvature_allowance,
                 "extra move allowed between sections, as a fraction of the distance between the two contours")
@@ -44,9 +51,9 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
       ->capture_default_str();
   c->add_option("--fair-closed-cap", opt.closed_cap_fraction,
                 "caps closed off by a section's known region beyond them move at most this fraction "
-                "of their distance to the nearest known region (-1: as --fair-cap)")
-      ->check(CLI::Range(-1.0, 1e6))
-      ->capture_default_str();
+                "of their distance to the nearest known region (-1: as --fair-cap; default: the "
+                "level's, light -1, full 3)")
+      ->check(CLI::Range(-1.0, 1e6));
   c->add_option("--fair-toward", opt.toward_interpolant,
                 "between sections a vertex moves only toward the straight interpolation of its "
                 "nearest contours (true|false)")
@@ -120,7 +127,8 @@ nlohmann::json angles_json(const fairing::MinAngleStats& a) {
 }  // namespace
 
 nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::FairingResult& r,
-                            const fairing::FairOptions& opt) {
+                            const fairing::FairOptions& opt_in) {
+  const fairing::FairOptions opt = fairing::resolved(opt_in);  // the level's defaults filled in
   const fairing::FairingStats& st = r.stats;
   nlohmann::json rep;
   rep["options"] = {{"fair", fairing::to_string(st.level)},
@@ -128,6 +136,7 @@ nlohmann::json fairing_json(const meshing::InterfaceMesh& m, const fairing::Fair
                     {"lambda", st.lambda},
                     {"mu", st.mu},
                     {"fixed_virtual_step", st.level != fairing::FairLevel::none && opt.fixed_virtual_step},
+                    {"split_long_edges", opt.split_long_edges},
                     {"split_factor", opt.split_factor},
                     {"split_passes", opt.split_passes},
                     {"max_halvings", opt.max_halvings},

@@ -168,7 +168,7 @@ void vertex_neighbours(std::size_t V, const std::vector<Tri>& t, std::vector<std
   for (std::size_t i = 0; i < pairs.size(); ++i) nb[i] = pairs[i].second;
 }
 
-/// Splits long edges (fair.h, FairLevel::full). Each pass splits, longest first, edges none
+/// Splits long edges (fair.h, FairOptions::split_long_edges). Each pass splits, longest first, edges none
 /// of whose triangles is touched by another split of the pass. Returns the edges split.
 std::size_t split_long_edges(InterfaceMesh& m, const sections::SectionSet& s, const FairOptions& opt) {
   std::size_t total = 0;
@@ -620,8 +620,18 @@ std::size_t winding_rule_fallback(const InterfaceMesh& input, InterfaceMesh& fai
   return bad;
 }
 
+FairOptions resolved(const FairOptions& in) {
+  FairOptions o = in;
+  const bool full = o.level == FairLevel::full;
+  if (o.iterations <= 0) o.iterations = full ? 60 : 10;
+  if (o.max_move_fraction < 0) o.max_move_fraction = full ? 3.0 : 1.0;
+  if (o.closed_cap_fraction < -1) o.closed_cap_fraction = full ? 3.0 : -1.0;
+  return o;
+}
+
 FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::SectionSet& s,
-                                  const FairOptions& opt, const Progress& progress) {
+                                  const FairOptions& opt_in, const Progress& progress) {
+  const FairOptions opt = resolved(opt_in);
   XSECT_CHECK(in.label_front.size() == in.triangles.size() && in.label_back.size() == in.triangles.size(),
               "interface mesh label arrays do not match its triangles");
   if (opt.level != FairLevel::none)
@@ -640,8 +650,8 @@ FairingResult fair_interface_mesh(const InterfaceMesh& in, const sections::Secti
   if (opt.level != FairLevel::none) {
     st.lambda = opt.lambda;
     st.mu = opt.mu;
-    st.iterations = opt.iterations > 0 ? opt.iterations : opt.level == FairLevel::full ? 20 : 10;
-    if (opt.level == FairLevel::full) {
+    st.iterations = opt.iterations;
+    if (opt.split_long_edges) {
       const auto t0 = std::chrono::steady_clock::now();
       progress("fair-remesh", 0);
       // The nesting guard (detail::Nesting) over the splits: their rounded midpoints are

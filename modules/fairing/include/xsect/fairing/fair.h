@@ -36,8 +36,15 @@ namespace xsect::fairing {
 ///  none:  the identity (the exact piecewise-planar reconstruction).
 ///  light: Taubin λ/μ smoothing on the mesh as it is, within the displacement bound
 ///         (the default of `xsect fair` and `xsect reconstruct`: no new vertices, cheap).
-///  full:  first split long edges (longer than `split_factor` × median edge length) so the
-///         long skinny triangles of the exact result can bend, then smooth.
+///  full:  rounder: the same rules with a 3× wider ball between sections
+///         (max_move_fraction 3), caps closed off by data rounded (closed_cap_fraction 3)
+///         and 60 pairs; open caps and parts seen once stay as in light, volumes are kept.
+///         Closer to the truth than light on smooth objects cut by full planes (the
+///         four-sphere sweep's oblique, parallel and orthogonal families, the CGAL liver),
+///         farther on partial fans and on multi-organ label maps (docs/fairing.md, "full:
+///         rounder"). Before session 13 (2026-12-14) full split long edges with light's
+///         bound and 20 pairs (now `split_long_edges`: measured less accurate than light
+///         and 3–17× slower).
 enum class FairLevel { none, light, full };
 
 /// "none" | "light" | "full" -> level. Throws InputError naming `field` otherwise.
@@ -47,7 +54,7 @@ std::string to_string(FairLevel l);
 struct FairOptions {
   FairLevel level = FairLevel::light;  ///< --fair; light by default (docs/fairing.md)
   /// --fair-iterations N: Taubin pairs (one λ step + one μ step). 0 = level default
-  /// (light 10, full 20).
+  /// (light 10, full 60).
   int iterations = 0;
   double lambda = 0.5;   ///< Taubin shrink step (0 < λ < 1)
   double mu = -0.51;     ///< Taubin inflate step (μ < -λ; -0.51: volume within 5% on the test blocks)
@@ -59,8 +66,10 @@ struct FairOptions {
   /// membrane spanning the contours (inside every convex part; the behaviour until
   /// 2026-12-14).
   bool fixed_virtual_step = true;
-  /// full only: split edges longer than split_factor × the input's median edge length (at most
-  /// `split_passes` passes; an edge whose two endpoints are fixed is never split).
+  /// --fair-split: before smoothing, split edges longer than split_factor × the input's median
+  /// edge length (at most `split_passes` passes; an edge whose two endpoints are fixed is
+  /// never split). Off by default (full did this before session 13).
+  bool split_long_edges = false;
   double split_factor = 4.0 / 3.0;
   int split_passes = 3;
   /// A vertex whose step makes a triangle degenerate or intersecting is halved this many
@@ -77,8 +86,8 @@ struct FairOptions {
   /// distance to the nearest known region of a section (the plane if wholly known); 0 by
   /// default: nothing in the data says where such an open cap ends, and moving caps was
   /// wrong for most cap vertices on the frog (docs/fairing.md). max_move_fraction = 0: no
-  /// bound (pure Taubin).
-  double max_move_fraction = 1.0;
+  /// bound (pure Taubin). < 0 (the default): the level's, light 1, full 3.
+  double max_move_fraction = -1.0;
   double curvature_allowance = 0.0;
   double cap_move_fraction = 0.0;
   /// Between sections, the allowed region is the ball on the diameter from the vertex to
@@ -92,7 +101,7 @@ struct FairOptions {
   /// to closed_cap_fraction × its distance to the nearest known region. -1: like any cap
   /// (cap_move_fraction). Opt-in: 1 rounds the flat caps of the shells, but the sagittal
   /// 3-label volume loses (docs/fairing.md).
-  double closed_cap_fraction = -1;
+  double closed_cap_fraction = -2;  ///< -2 (the default): the level's, light -1, full 3
   double cap_reach = 3;
   /// Volume keeping (docs/fairing.md, "Volume keeping"): every step gets the smallest extra
   /// displacement of the free surface vertices (least squares; not junction-curve, fixed or
@@ -282,6 +291,12 @@ std::size_t winding_rule_fallback(const meshing::InterfaceMesh& input, meshing::
 FairingResult fair_interface_mesh(const meshing::InterfaceMesh& m,
                                   const sections::SectionSet& sections_used,
                                   const FairOptions& opt = {}, const Progress& progress = {});
+
+/// `opt` with the level's defaults filled in where it leaves them open (iterations 0,
+/// max_move_fraction < 0, closed_cap_fraction -2): light 10 pairs, bound 1, closed caps as
+/// any cap (-1); full 60 pairs, bound 3, closed caps 3. What fair_interface_mesh uses and
+/// the reports record.
+FairOptions resolved(const FairOptions& opt);
 
 /// `m` without the vertices no triangle uses (those a collapse removed), the others in their
 /// order: what the CLI writes. O(V + T).
