@@ -347,8 +347,8 @@ INSTANTIATE_TEST_SUITE_P(
                       SphereCase{eval::PlaneFamily::oblique, 20, FairLevel::light, Variant::plain, true, 12},
                       SphereCase{eval::PlaneFamily::orthogonal, 3, FairLevel::light, Variant::plain, true, 64},
                       SphereCase{eval::PlaneFamily::fan, 14, FairLevel::light, Variant::plain, true, 12},
-                      // The demo (scripts/demo.sh): full on the oblique default.
-                      SphereCase{eval::PlaneFamily::oblique, 20, FairLevel::full, Variant::plain, true, 12}),
+                      // The demo (scripts/demo.sh): full on 20 oblique planes, 32-gons.
+                      SphereCase{eval::PlaneFamily::oblique, 20, FairLevel::full, Variant::plain, true, 32}),
     case_name);
 
 INSTANTIATE_TEST_SUITE_P(CoarseParallel, FairSphere,
