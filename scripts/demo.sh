@@ -3,8 +3,9 @@
 # 20 oblique full planes, each circle drawn as a 32-gon (the phantom's oblique default is 12,
 # sized like the paper's example; 32 is closer to a segmentation's contours) ->
 # reconstruction (exact partition, then full fairing: the rounder level, measured closer to
-# the truth than light on smooth objects cut by full planes) -> validation -> picture. (Other families: `xsect phantom spheres --planes
-# parallel|orthogonal|fan`; fan = partial frames, docs/phantoms.md.)
+# the truth than light on smooth objects cut by full planes) -> validation -> picture.
+# (Other families: `xsect phantom spheres --planes parallel|orthogonal|fan`; fan = partial
+# frames, docs/phantoms.md.)
 # Usage: scripts/demo.sh [OUTDIR]   (default: ./xsect-demo)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

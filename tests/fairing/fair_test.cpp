@@ -660,6 +660,30 @@ TEST(FairInterfaceMesh, RemeshingNeverFlipsAContourEdge) {
 // Remeshing on the phantom-like exact partition of a sphere is covered by
 // fair_reconstruction_test.cpp (every FairSphere case runs with the default remeshing).
 
+// The level's defaults fill only what the options leave open (fair.h, resolved): a value
+// set by hand wins, 0 included (--fair-max-move 0 = no bound, also with full).
+TEST(FairOptionsResolved, LevelDefaultsFillOnlyWhatIsLeftOpen) {
+  FairOptions light;
+  const FairOptions l = resolved(light);
+  EXPECT_EQ(l.iterations, 10);
+  EXPECT_EQ(l.max_move_fraction, 1.0);
+  EXPECT_EQ(l.closed_cap_fraction, -1.0);
+  FairOptions full;
+  full.level = FairLevel::full;
+  const FairOptions f = resolved(full);
+  EXPECT_EQ(f.iterations, 60);
+  EXPECT_EQ(f.max_move_fraction, 3.0);
+  EXPECT_EQ(f.closed_cap_fraction, 3.0);
+  EXPECT_FALSE(f.split_long_edges);
+  full.iterations = 5;
+  full.max_move_fraction = 0;
+  full.closed_cap_fraction = -1;
+  const FairOptions g = resolved(full);
+  EXPECT_EQ(g.iterations, 5);
+  EXPECT_EQ(g.max_move_fraction, 0.0);
+  EXPECT_EQ(g.closed_cap_fraction, -1.0);
+}
+
 TEST(ParseFairLevel, AcceptsTheThreeLevelsAndRejectsOthersNamingTheField) {
   EXPECT_EQ(parse_fair_level("none"), FairLevel::none);
   EXPECT_EQ(parse_fair_level("light"), FairLevel::light);
