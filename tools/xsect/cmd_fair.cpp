@@ -37,8 +37,9 @@ void add_fair_options(CLI::App* c, std::string& level, fairing::FairOptions& opt
                 "level's, light 1, full 3; docs/fairing.md)")
       ->check(CLI::Range(0.0, 1e6));
   c->add_option("--fair-split", opt.split_long_edges,
-                "before smoothing, split edges longer than 4/3 of the median edge length (true|false; "
-                "what full did before session 13)")
+                "before smoothing, split edges longer than 4/3 of the median edge length, so the few long "
+                "triangles of a very coarse mesh can bend (true|false; "
+                "full did this until 2026-12-14)")
       ->capture_default_str();
   c->add_option("--fair-curvature", opt.curvature_allowance,
                 "extra move allowed between sections, as a fraction of the distance between the two contours")
