@@ -710,6 +710,29 @@ TEST(ReconstructFairCli, DefaultIsLightNoneIsExactAndTheRecordIsInTheReport) {
   EXPECT_EQ(bad.exit_code, 2);
 }
 
+// `--fair full` on real contour files of other tools (testdata/sections: a CSL heart, the
+// bishop's 10 nonparallel sections, a CycleGrouping knot): valid with the sections, every
+// label's volume kept, and the level's values recorded. (All 21 shared CSL/.contour files
+// pass too, docs/fairing.md "full: rounder".)
+TEST(ReconstructFairCli, FullOnRealContourFilesIsValidAndKeepsTheVolumes) {
+  namespace fs = std::filesystem;
+  const fs::path d = test::fresh_dir("reconstruct_fair_full_real");
+  auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
+  for (const char* name : {"Heart-simplified.csl", "SideBishop.csl", "knot.contour"}) {
+    const fs::path in = fs::path(XSECT_TESTDATA) / "sections" / name;
+    const fs::path out = d / name;
+    const auto r = test::run_cli("-q reconstruct " + q(in) + " -o " + q(out) + " --fair full");
+    ASSERT_EQ(r.exit_code, 0) << name << r.err;
+    const auto f = nlohmann::json::parse(test::slurp(out / "report.json")).at("fairing");
+    EXPECT_EQ(f["options"]["fair"], "full") << name;
+    EXPECT_EQ(f["options"]["iterations"].get<int>(), 60) << name;
+    EXPECT_GT(f["moves"]["max_mm"].get<double>(), 0.0) << name;
+    EXPECT_LT(f["volume"]["max_relative_change"].get<double>(), 0.01) << name;
+    const auto v = test::run_cli("validate " + q(out) + " --sections " + q(out / "sections.json"));
+    EXPECT_EQ(v.exit_code, 0) << name << v.out << v.err;
+  }
+}
+
 }  // namespace
 }  // namespace xsect::fairing
 #endif
