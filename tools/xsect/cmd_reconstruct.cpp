@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -16,6 +17,7 @@
 #include "xsect/core/stages.h"
 #include "xsect/io/mesh_io.h"
 #include "xsect/meshing/label_stats.h"
+#include "xsect/sections/crossings.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
@@ -56,6 +58,20 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   sections::SectionSet s = sections::read_sections_any(a.input, &notes);
   sections::validate_sections(s, a.input, &notes);
   for (const auto& m : notes.messages) note(m);
+  // Where intersecting sections disagree along their common line the exact surface is
+  // pinched (docs/sections.md, "Crossing sections"): said, not repaired.
+  const sections::CrossingReport crossings = sections::crossing_agreement(s);
+  if (crossings.pairs_disagreeing > 0) {
+    const sections::CrossingPair& w = crossings.worst.front();
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "%zu of %zu pairs of crossing sections disagree along their common line, over "
+                  "%.3g mm of %.3g mm in all (most: '%s' and '%s', %.3g mm; longest stretch %.3g mm): "
+                  "the surface interpolates both and is pinched there (docs/sections.md, Crossing sections)",
+                  crossings.pairs_disagreeing, crossings.pairs, crossings.disagree_mm, crossings.shared_mm,
+                  s.sections[w.a].id.c_str(), s.sections[w.b].id.c_str(), w.disagree_mm, crossings.longest_mm);
+    note(buf);
+  }
   const std::vector<io::MeshFormat> formats = io::parse_mesh_formats(a.formats);
   // Output folders first: a bad -o must not cost a whole reconstruction.
   make_output_folder(a.outdir);
@@ -112,6 +128,21 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   rep["version"] = XSECT_VERSION;
   rep["command_line"] = command_line();
   rep["input"] = a.input;
+  {
+    nlohmann::json worst = nlohmann::json::array();
+    for (const auto& w : crossings.worst)
+      worst.push_back({{"a", s.sections[w.a].id},
+                       {"b", s.sections[w.b].id},
+                       {"shared_mm", w.shared_mm},
+                       {"disagree_mm", w.disagree_mm},
+                       {"longest_mm", w.longest_mm}});
+    rep["crossings"] = {{"pairs", crossings.pairs},
+                        {"pairs_disagreeing", crossings.pairs_disagreeing},
+                        {"shared_mm", crossings.shared_mm},
+                        {"disagree_mm", crossings.disagree_mm},
+                        {"longest_mm", crossings.longest_mm},
+                        {"worst", worst}};
+  }
   rep["options"] = {{"margin_mm", opt.margin_mm ? nlohmann::json(*opt.margin_mm) : nlohmann::json()},
                     {"extension_speed", opt.extension_speed},
                     {"threads", opt.threads},
