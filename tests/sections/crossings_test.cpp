@@ -23,19 +23,15 @@ Ring2 rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, 
 SectionSet pair(double ax0, double ax1, Label la, double bx0, double bx1, Label lb) {
   SectionSet s;
   s.labels = {{1, "one", {1, 0, 0}}, {2, "two", {0, 1, 0}}};
-  Section a;
-  a.id = "A";
-  a.origin = {0, 0, 0};
-  a.u = {1, 0, 0};
-  a.v = {0, 1, 0};
-  a.regions.push_back({la, {rect(ax0, -1, ax1, 1), {}}});
-  Section b;
-  b.id = "B";
-  b.origin = {0, 0, 0};
-  b.u = {1, 0, 0};
-  b.v = {0, 0, 1};
-  b.regions.push_back({lb, {rect(bx0, -1, bx1, 1), {}}});
-  s.sections = {a, b};
+  auto section = [](const char* id, const Vector3& v, Label l, double x0, double x1) {
+    Section c;
+    c.id = id;
+    c.u = {1, 0, 0};
+    c.v = v;
+    c.regions.push_back({l, {rect(x0, -1, x1, 1), {}}});
+    return c;
+  };
+  s.sections = {section("A", {0, 1, 0}, la, ax0, ax1), section("B", {0, 0, 1}, lb, bx0, bx1)};
   return s;
 }
 
