@@ -108,6 +108,22 @@ TEST(CrossingAgreement, ReconstructNotesAndReportsADisagreement) {
   EXPECT_EQ(rep.at("crossings").at("pairs_disagreeing"), 1);
   EXPECT_NEAR(rep["crossings"]["disagree_mm"].get<double>(), 0.5, 1e-12);
   EXPECT_EQ(rep["crossings"]["worst"][0]["a"], "A");
+  // `xsect convert` says it too; agreeing sections get no such note.
+  const std::string cv = std::string(XSECT_CLI) + " convert '" + (d / "in.json").string() + "' '" +
+                         (d / "c.json").string() + "' > /dev/null 2> '" + err + "'";
+  ASSERT_EQ(std::system(cv.c_str()), 0);
+  std::ifstream in2(err);
+  std::stringstream s2;
+  s2 << in2.rdbuf();
+  EXPECT_NE(s2.str().find("1 of 1 pairs of crossing sections disagree"), std::string::npos) << s2.str();
+  write_sections_json(pair(-1, 1, 1, -1, 1, 1), (d / "ok.json").string());
+  const std::string ok = std::string(XSECT_CLI) + " convert '" + (d / "ok.json").string() + "' '" +
+                         (d / "c2.json").string() + "' > /dev/null 2> '" + err + "'";
+  ASSERT_EQ(std::system(ok.c_str()), 0);
+  std::ifstream in3(err);
+  std::stringstream s3;
+  s3 << in3.rdbuf();
+  EXPECT_EQ(s3.str().find("crossing sections"), std::string::npos) << s3.str();
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // xsect convert IN OUT: read any supported sections input, validate it, write sections JSON.
 #include "xsect/command.h"
+#include "xsect/sections/crossings.h"
 #include "xsect/sections/io.h"
 #include "xsect/sections/validate.h"
 
@@ -20,7 +21,8 @@ xsect::cli::Register reg{10, [](CLI::App& app) -> std::function<int()> {
       ".contour (CycleGrouping labelled edge graphs). Validates exactly (docs/sections.md):\n"
       "repairs (duplicate vertices, ring orientation, slightly non-orthonormal axes) are\n"
       "printed as notes; anything else wrong is an error (exit 1) naming file, section and\n"
-      "field. OUT is written atomically (temporary file, then rename).\n");
+      "field. Where crossing sections disagree along their common line, a note says how much\n"
+      "(docs/sections.md, Crossing sections). OUT is written atomically (temporary file, then rename).\n");
   c->add_option("input", args->in, "input sections file (.json, .csl, .contour)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -35,6 +37,8 @@ xsect::cli::Register reg{10, [](CLI::App& app) -> std::function<int()> {
     auto s = xsect::sections::read_sections_any(args->in, &notes);
     xsect::sections::validate_sections(s, args->in, &notes, args->validate);
     for (const auto& m : notes.messages) xsect::cli::note(m);
+    if (const std::string n = xsect::sections::crossing_note(xsect::sections::crossing_agreement(s), s); !n.empty())
+      xsect::cli::note(n);
     xsect::sections::write_sections_json(s, args->out);
     xsect::cli::note("wrote " + args->out + ": " + std::to_string(s.sections.size()) + " sections, " +
                      std::to_string(s.labels.size()) + " labels, " +

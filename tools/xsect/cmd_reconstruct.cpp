@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -61,17 +60,7 @@ int run_reconstruct(const ReconstructArgs& a, bool margin_set) {
   // Where intersecting sections disagree along their common line the exact surface is
   // pinched (docs/sections.md, "Crossing sections"): said, not repaired.
   const sections::CrossingReport crossings = sections::crossing_agreement(s);
-  if (crossings.pairs_disagreeing > 0) {
-    const sections::CrossingPair& w = crossings.worst.front();
-    char buf[512];
-    std::snprintf(buf, sizeof buf,
-                  "%zu of %zu pairs of crossing sections disagree along their common line, over "
-                  "%.3g mm of %.3g mm in all (most: '%s' and '%s', %.3g mm; longest stretch %.3g mm): "
-                  "the surface interpolates both and is pinched there (docs/sections.md, Crossing sections)",
-                  crossings.pairs_disagreeing, crossings.pairs, crossings.disagree_mm, crossings.shared_mm,
-                  s.sections[w.a].id.c_str(), s.sections[w.b].id.c_str(), w.disagree_mm, crossings.longest_mm);
-    note(buf);
-  }
+  if (const std::string n = sections::crossing_note(crossings, s); !n.empty()) note(n);
   const std::vector<io::MeshFormat> formats = io::parse_mesh_formats(a.formats);
   // Output folders first: a bad -o must not cost a whole reconstruction.
   make_output_folder(a.outdir);

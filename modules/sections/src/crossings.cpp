@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace xsect::sections {
 namespace {
@@ -148,6 +149,19 @@ CrossingReport crossing_agreement(const SectionSet& s, std::size_t keep) {
   if (all.size() > keep) all.resize(keep);
   rep.worst = std::move(all);
   return rep;
+}
+
+std::string crossing_note(const CrossingReport& r, const SectionSet& s) {
+  if (r.pairs_disagreeing == 0 || r.worst.empty()) return {};
+  const CrossingPair& w = r.worst.front();
+  char buf[768];
+  std::snprintf(buf, sizeof buf,
+                "%zu of %zu pairs of crossing sections disagree along their common line, over %.3g mm of "
+                "%.3g mm in all (most: '%s' and '%s', %.3g mm; longest stretch %.3g mm): the surface "
+                "interpolates both and is pinched there (docs/sections.md, Crossing sections)",
+                r.pairs_disagreeing, r.pairs, r.disagree_mm, r.shared_mm, s.sections[w.a].id.c_str(),
+                s.sections[w.b].id.c_str(), w.disagree_mm, r.longest_mm);
+  return buf;
 }
 
 }  // namespace xsect::sections

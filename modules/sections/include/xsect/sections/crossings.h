@@ -6,6 +6,7 @@
 /// reconstruction interpolates both and so pinches the surface there (docs/fairing.md,
 /// "full: rounder"). Measured in doubles: a report for the user, it decides nothing.
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "xsect/sections/section_set.h"
@@ -34,5 +35,10 @@ struct CrossingReport {
 /// line. Label 0 where a known section has no region. Cost O(S² · (E + k·E)) for S
 /// sections, E ring edges per section and k crossings on a line.
 CrossingReport crossing_agreement(const SectionSet& s, std::size_t keep = 5);
+
+/// One line for the user when some pair disagrees (empty otherwise): how many pairs, how
+/// much of the common lines, the worst pair by id, the longest stretch, what it does to the
+/// surface. Printed as a note by `xsect convert` and `xsect reconstruct`.
+std::string crossing_note(const CrossingReport& r, const SectionSet& s);
 
 }  // namespace xsect::sections
