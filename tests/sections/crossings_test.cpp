@@ -87,43 +87,41 @@ TEST(CrossingAgreement, ParallelSectionsHaveNoCommonLine) {
   EXPECT_EQ(r.disagree_mm, 0.0);
 }
 
-// `xsect reconstruct` says it (a note naming the worst pair) and records it in report.json.
-TEST(CrossingAgreement, ReconstructNotesAndReportsADisagreement) {
+// Runs `xsect ARGS` (stdout discarded); false if it failed, else its stderr in `err`.
+bool run_xsect(const std::string& args, const std::filesystem::path& err_file, std::string& err) {
+  const std::string cmd = std::string(XSECT_CLI) + " " + args + " > /dev/null 2> '" + err_file.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  err = ss.str();
+  return rc == 0;
+}
+
+// `xsect reconstruct` and `xsect convert` say it (a note naming the worst pair), reconstruct
+// records it in report.json; agreeing sections get no such note.
+TEST(CrossingAgreement, ReconstructAndConvertNoteADisagreement) {
   namespace fs = std::filesystem;
   const fs::path d = fs::path(testing::TempDir()) / "xsect_crossings_cli";
   fs::remove_all(d);
   fs::create_directories(d);
+  auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
   write_sections_json(pair(-1, 1, 1, -1, 1.5, 1), (d / "in.json").string());
-  const std::string err = (d / "err.txt").string();
-  const std::string cmd = std::string(XSECT_CLI) + " reconstruct '" + (d / "in.json").string() + "' -o '" +
-                          (d / "out").string() + "' --fair none > /dev/null 2> '" + err + "'";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  std::ifstream in(err);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  EXPECT_NE(ss.str().find("1 of 1 pairs of crossing sections disagree"), std::string::npos) << ss.str();
-  EXPECT_NE(ss.str().find("'A' and 'B', 0.5 mm"), std::string::npos) << ss.str();
+  std::string err;
+  ASSERT_TRUE(run_xsect("reconstruct " + q(d / "in.json") + " -o " + q(d / "out") + " --fair none", d / "err", err))
+      << err;
+  EXPECT_NE(err.find("1 of 1 pairs of crossing sections disagree"), std::string::npos) << err;
+  EXPECT_NE(err.find("'A' and 'B', 0.5 mm"), std::string::npos) << err;
   std::ifstream rj(d / "out" / "report.json");
   const auto rep = nlohmann::json::parse(rj);
   EXPECT_EQ(rep.at("crossings").at("pairs_disagreeing"), 1);
   EXPECT_NEAR(rep["crossings"]["disagree_mm"].get<double>(), 0.5, 1e-12);
   EXPECT_EQ(rep["crossings"]["worst"][0]["a"], "A");
-  // `xsect convert` says it too; agreeing sections get no such note.
-  const std::string cv = std::string(XSECT_CLI) + " convert '" + (d / "in.json").string() + "' '" +
-                         (d / "c.json").string() + "' > /dev/null 2> '" + err + "'";
-  ASSERT_EQ(std::system(cv.c_str()), 0);
-  std::ifstream in2(err);
-  std::stringstream s2;
-  s2 << in2.rdbuf();
-  EXPECT_NE(s2.str().find("1 of 1 pairs of crossing sections disagree"), std::string::npos) << s2.str();
+  ASSERT_TRUE(run_xsect("convert " + q(d / "in.json") + " " + q(d / "c.json"), d / "err", err)) << err;
+  EXPECT_NE(err.find("1 of 1 pairs of crossing sections disagree"), std::string::npos) << err;
   write_sections_json(pair(-1, 1, 1, -1, 1, 1), (d / "ok.json").string());
-  const std::string ok = std::string(XSECT_CLI) + " convert '" + (d / "ok.json").string() + "' '" +
-                         (d / "c2.json").string() + "' > /dev/null 2> '" + err + "'";
-  ASSERT_EQ(std::system(ok.c_str()), 0);
-  std::ifstream in3(err);
-  std::stringstream s3;
-  s3 << in3.rdbuf();
-  EXPECT_EQ(s3.str().find("crossing sections"), std::string::npos) << s3.str();
+  ASSERT_TRUE(run_xsect("convert " + q(d / "ok.json") + " " + q(d / "c2.json"), d / "err", err)) << err;
+  EXPECT_EQ(err.find("crossing sections"), std::string::npos) << err;
 }
 
 }  // namespace
