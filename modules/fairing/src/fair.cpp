@@ -15,7 +15,6 @@
 #include "xsect/meshing/contour_tolerance.h"
 #include "xsect/meshing/parallel.h"
 #include "xsect/meshing/soup_defects.h"
-#include "xsect/meshing/triangle_components.h"
 #include "xsect/meshing/winding.h"
 #include "xsect/common/errors.h"
 
@@ -334,20 +333,14 @@ SurfacePieces surface_pieces(const InterfaceMesh& m) {
   front.assign(T, -1);
   back.assign(T, -1);
   for (const meshing::Label l : meshing::labels_in(m)) {
-    std::vector<std::int32_t> tris;
-    std::vector<meshing::Tri> local;
-    for (std::size_t t = 0; t < T; ++t)
-      if (m.label_back[t] == l || m.label_front[t] == l) {
-        tris.push_back(static_cast<std::int32_t>(t));
-        local.push_back(m.triangles[t]);
-      }
-    const meshing::TriangleComponents cc = meshing::triangle_components(local);
+    const detail::LabelParts lp = detail::label_parts(m, l);
     const auto first = static_cast<std::int32_t>(sp.parts);
-    for (std::size_t i = 0; i < tris.size(); ++i) {
-      if (m.label_front[tris[i]] == l) front[tris[i]] = first + cc.of[i];
-      if (m.label_back[tris[i]] == l) back[tris[i]] = first + cc.of[i];
+    for (std::size_t i = 0; i < lp.index.size(); ++i) {
+      const std::int32_t t = lp.index[i];
+      if (m.label_front[t] == l) front[t] = first + lp.parts.of[i];
+      if (m.label_back[t] == l) back[t] = first + lp.parts.of[i];
     }
-    sp.parts += cc.count;
+    sp.parts += lp.parts.count;
   }
   std::map<std::array<std::int64_t, 4>, std::int32_t> id;
   std::vector<std::int32_t>& piece = sp.piece;

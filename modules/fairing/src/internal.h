@@ -17,11 +17,31 @@
 
 #include "xsect/fairing/fair.h"
 #include "xsect/meshing/interface_mesh.h"
+#include "xsect/meshing/triangle_components.h"
 #include "xsect/meshing/volume_sign.h"
 #include "xsect/meshing/voxel_grid.h"
 #include "xsect/sections/section_set.h"
 
 namespace xsect::fairing::detail {
+
+/// Label l's closed surface as the validator takes it: the triangles with l on one side, in
+/// mesh order (`index` into m, `tris` their copies), and its edge-connected components
+/// (`parts.of[i]` for tris[i]). What surface_pieces (fair.cpp) and Nesting number. O(T).
+struct LabelParts {
+  std::vector<std::int32_t> index;
+  std::vector<meshing::Tri> tris;
+  meshing::TriangleComponents parts;
+};
+inline LabelParts label_parts(const meshing::InterfaceMesh& m, meshing::Label l) {
+  LabelParts lp;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    if (m.label_back[t] == l || m.label_front[t] == l) {
+      lp.index.push_back(static_cast<std::int32_t>(t));
+      lp.tris.push_back(m.triangles[t]);
+    }
+  lp.parts = meshing::triangle_components(lp.tris);
+  return lp;
+}
 
 /// One undirected edge occurrence: (lo, hi) and the triangle using it.
 struct EdgeUse {

@@ -10,7 +10,6 @@
 
 #include "internal.h"
 #include "xsect/common/union_find.h"
-#include "xsect/meshing/triangle_components.h"
 
 namespace xsect::fairing::detail {
 namespace {
@@ -32,16 +31,12 @@ int perturbed_orientation(const Point3& q, const Point3& a, const Point3& b) {
 Nesting::Nesting(const meshing::InterfaceMesh& m) : triangles_(m.triangles) {
   uses_.assign(m.triangles.size(), {});
   for (meshing::Label l : meshing::labels_in(m)) {
-    std::vector<std::int32_t> tris;  // l's surface
-    for (std::size_t t = 0; t < m.triangles.size(); ++t)
-      if (m.label_back[t] == l || m.label_front[t] == l) tris.push_back(static_cast<std::int32_t>(t));
-    std::vector<meshing::Tri> local;
-    local.reserve(tris.size());
-    for (std::int32_t t : tris) local.push_back(m.triangles[t]);
-    // Edge-connected components (as the validator and report.json take them).
-    const meshing::TriangleComponents cc = meshing::triangle_components(local);
-    const std::vector<std::int32_t>& comp = cc.of;
-    const std::size_t nc = cc.count;
+    // l's surface and its edge-connected components (as the validator and report.json take them).
+    const LabelParts lp = label_parts(m, l);
+    const std::vector<std::int32_t>& tris = lp.index;
+    const std::vector<meshing::Tri>& local = lp.tris;
+    const std::vector<std::int32_t>& comp = lp.parts.of;
+    const std::size_t nc = lp.parts.count;
     // (vertex, component) incidences.
     std::vector<std::pair<std::int32_t, std::int32_t>> vc;
     for (std::size_t i = 0; i < local.size(); ++i)
