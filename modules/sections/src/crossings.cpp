@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace xsect::sections {
 namespace {
@@ -72,7 +73,7 @@ CrossingReport crossing_agreement(const SectionSet& s, std::size_t keep) {
   CrossingReport rep;
   const std::size_t S = s.sections.size();
   std::vector<CrossingPair> all;
-  std::vector<double> ta, tb, ts;
+  std::vector<double> ts;
   for (std::size_t a = 0; a < S; ++a)
     for (std::size_t b = a + 1; b < S; ++b) {
       const Section& A = s.sections[a];
@@ -89,16 +90,12 @@ CrossingReport crossing_agreement(const SectionSet& s, std::size_t keep) {
       const Line2 la = in_plane(A, p0, d), lb = in_plane(B, p0, d);
       // Breakpoints: every ring crossing of either section (the two parametrisations share
       // t up to rounding: both measure from p0 along d).
-      ta.clear();
-      tb.clear();
-      if (A.known)
-        for (const auto& p : *A.known) polygon_crossings(p, la, ta);
-      for (const auto& r : A.regions) polygon_crossings(r.shape, la, ta);
-      if (B.known)
-        for (const auto& p : *B.known) polygon_crossings(p, lb, tb);
-      for (const auto& r : B.regions) polygon_crossings(r.shape, lb, tb);
-      ts = ta;
-      ts.insert(ts.end(), tb.begin(), tb.end());
+      ts.clear();
+      for (const auto& [sec, l] : {std::pair<const Section*, const Line2*>{&A, &la}, {&B, &lb}}) {
+        if (sec->known)
+          for (const auto& p : *sec->known) polygon_crossings(p, *l, ts);
+        for (const auto& r : sec->regions) polygon_crossings(r.shape, *l, ts);
+      }
       if (ts.size() < 2) continue;
       std::sort(ts.begin(), ts.end());
       CrossingPair cp{a, b, 0, 0, 0};
