@@ -117,6 +117,9 @@ TEST(CrossingAgreement, ReconstructAndConvertNoteADisagreement) {
   EXPECT_EQ(rep.at("crossings").at("pairs_disagreeing"), 1);
   EXPECT_NEAR(rep["crossings"]["disagree_mm"].get<double>(), 0.5, 1e-12);
   EXPECT_EQ(rep["crossings"]["worst"][0]["a"], "A");
+  // The pinched reconstruction is still valid and interpolates both contours.
+  EXPECT_TRUE(run_xsect("validate " + q(d / "out") + " --sections " + q(d / "out" / "sections.json"), d / "err", err))
+      << err;
   ASSERT_TRUE(run_xsect("convert " + q(d / "in.json") + " " + q(d / "c.json"), d / "err", err)) << err;
   EXPECT_NE(err.find("1 of 1 pairs of crossing sections disagree"), std::string::npos) << err;
   write_sections_json(pair(-1, 1, 1, -1, 1, 1), (d / "ok.json").string());
